@@ -1,0 +1,34 @@
+# srl collect: fill an SRL memory (o_t, a_t, r_{t+1}, d) by random exploration with OU noise (thesis 4.2.2).
+# Writes outputs/<env>/data/<name>.npz, <name>.yaml (this config, resolved) and <name>.preview.png.
+defaults:
+  - collect_schema
+  - env: small_square
+  - robot: waffle_pi
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+samples: 30000        # transitions to store (thesis: 30000 per room)
+name: train           # dataset file name under outputs/<env>/data/
+seed: 0
+overwrite: false      # replace an existing dataset that was collected with another config
+out_root: outputs
+# Eq. 4.1 in normalised action units: each action dimension is clip(x, -1, 1) mapped onto its limits,
+# so mu = 0 centres v on v_max / 2 and w on 0. The noise restarts every episode.
+noise:
+  theta: 0.15
+  sigma: 0.3
+  mu: 0.0
+  dt: 1.0
+preview_frames: 8     # camera frames (with their lidar scans) shown in the preview figure
+
+hydra:
+  job:
+    name: collect
+    chdir: false
+  run:
+    dir: .
+  sweep:
+    dir: ${out_root}/multirun/collect
+    subdir: ${hydra.job.num}
+  output_subdir: null

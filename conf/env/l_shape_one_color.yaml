@@ -1,0 +1,16 @@
+# Thesis fig. 4.3a. The L-shape with every wall one colour and no shading, so the camera cannot tell the
+# walls apart: only the shape of the corridors (camera and lidar) and memory disambiguate the pose.
+defaults:
+  - l_shape
+  - _self_
+
+name: l_shape_one_color
+description: "L-shape, one colour, no shading (thesis 4.3a)"
+walls:
+  - {start: [-0.05, -0.05], end: [-0.05, 4.55], color: [0.55, 0.60, 0.75]}
+  - {start: [-0.05, 4.55], end: [1.65, 4.55], color: [0.55, 0.60, 0.75]}
+  - {start: [1.65, 4.55], end: [1.65, 1.65], color: [0.55, 0.60, 0.75]}
+  - {start: [1.65, 1.65], end: [4.55, 1.65], color: [0.55, 0.60, 0.75]}
+  - {start: [4.55, 1.65], end: [4.55, -0.05], color: [0.55, 0.60, 0.75]}
+  - {start: [4.55, -0.05], end: [-0.05, -0.05], color: [0.55, 0.60, 0.75]}
+shading: false

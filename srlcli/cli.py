@@ -1,0 +1,140 @@
+"""The ``srl`` command: ``srl <command> [hydra overrides]``, each command its own Hydra app.
+
+This is the only place that turns errors into messages and exit codes: 0 done, 2 bad input (config,
+arguments, artefacts, Ctrl-C), 1 a crash (with its traceback).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+import traceback
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+EXIT_OK, EXIT_CRASH, EXIT_BAD_INPUT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Command:
+    module: str  # module with ``main(cfg)``; its primary config is conf/<config>.yaml
+    config: str
+    summary: str
+
+
+COMMANDS: dict[str, Command] = {
+    "collect": Command("srlcli.collect", "collect",
+                       "gather an SRL dataset in a room by random exploration with OU noise"),
+}
+
+
+def usage() -> str:
+    width = max(len(name) for name in COMMANDS)
+    lines = ["usage: srl <command> [hydra overrides] [hydra flags: -m, --cfg job, --help, ...]", "",
+             "commands:"]
+    lines += [f"  {name:<{width}}  {cmd.summary}" for name, cmd in COMMANDS.items()]
+    lines += ["", "examples:", "  srl collect env=small_square", "  srl collect env=l_shape samples=5000 seed=1",
+              "  srl collect --help          (the command's config groups and keys)",
+              "  srl collect --cfg job       (the composed config, without running)"]
+    return "\n".join(lines)
+
+
+def _err(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+def _one_line(exc: BaseException) -> str:
+    """Returns a Hydra/OmegaConf error as one line: its first line, the cause's first line and the key."""
+    from hydra.errors import MissingConfigException
+
+    if isinstance(exc, MissingConfigException) and exc.options is not None and exc.missing_cfg_file:
+        group, _, name = exc.missing_cfg_file.rpartition("/")
+        options = sorted(o for o in exc.options if not o.endswith("_schema"))
+        return f"unknown {group or 'config'} '{name}'; choose one of: {', '.join(options)}"
+    parts = [str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__]
+    cause = exc.__cause__ or exc.__context__
+    if cause is not None and str(cause).strip():
+        parts.append(str(cause).strip().splitlines()[0])
+        full_key = getattr(cause, "full_key", None)
+        if full_key:
+            parts.append(f"(key: {full_key})")
+    return " ".join(parts)
+
+
+def run_command(name: str, args: Sequence[str]) -> int:
+    """Runs one command as a Hydra app with ``args`` as its command line; returns the exit code."""
+    import hydra
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from srlcli.errors import SrlError
+    from srlcli.paths import conf_dir
+    from srlcli.schema import register_schemas
+
+    command = COMMANDS[name]
+    stage_main: Callable = importlib.import_module(command.module).main
+    register_schemas()
+    # Let Hydra raise instead of printing its own multi-line report, so errors below become one line.
+    user_wants_full_error = os.environ.get("HYDRA_FULL_ERROR") == "1"
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    hint = f"see `srl {name} --help` or `srl {name} --cfg job`"
+    failures: list[SrlError] = []
+
+    def task(cfg):
+        # Bad input comes back as a value: raised, Hydra would first print its own "Error executing job".
+        try:
+            return stage_main(cfg)
+        except SrlError as exc:
+            failures.append(exc)
+            return None
+
+    app = hydra.main(version_base=None, config_path=str(conf_dir()), config_name=command.config)(task)
+    saved_argv = sys.argv
+    sys.argv = [f"srl-{name}", *args]
+    try:
+        app()
+        if failures:  # in a multirun every failed job is reported
+            for exc in failures:
+                _err(f"srl {name}: error: {exc}")
+            return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        _err(f"srl {name}: interrupted; nothing was written (partial files removed)")
+        return EXIT_BAD_INPUT
+    except (HydraException, OmegaConfBaseException) as exc:
+        if user_wants_full_error:
+            raise
+        _err(f"srl {name}: config error: {_one_line(exc)}; {hint}")
+        return EXIT_BAD_INPUT
+    except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
+        return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    except Exception:
+        traceback.print_exc()
+        _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
+        return EXIT_CRASH
+    finally:
+        sys.argv = saved_argv
+        if not user_wants_full_error:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(usage())
+        return EXIT_OK
+    if args[0] in ("-V", "--version"):
+        from srlcli import __version__
+
+        print(f"srl {__version__}")
+        return EXIT_OK
+    name = args[0]
+    if name not in COMMANDS:
+        _err(f"srl: unknown command '{name}'\n\n{usage()}")
+        return EXIT_BAD_INPUT
+    return run_command(name, args[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,117 @@
+"""srl collect: explore a room at random with OU noise and write the SRL dataset (thesis 4.2.2)."""
+
+from __future__ import annotations
+
+import datetime as dt
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+
+from srlcli import __version__
+from srlcli.data.dataset import read_meta, save_dataset
+from srlcli.data.exploration import explore
+from srlcli.errors import ArtefactError
+from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.paths import (atomic_write, dataset_config_path, dataset_path, dataset_preview_path,
+                          ensure_writable_dir)
+from srlcli.plots.preview import dataset_preview
+from srlcli.progress import progress_bar
+from srlcli.schema import CollectConfig, to_object, validate_collect
+from srlcli.sim.env import NavigationEnv
+
+# Keys that say where or how to write, not what the dataset is.
+_NOT_IDENTITY = ("overwrite", "out_root", "preview_frames")
+
+
+def dataset_identity(cfg: DictConfig) -> dict[str, Any]:
+    """Returns the resolved config that defines a dataset's content (used to spot a changed config)."""
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    return {k: v for k, v in resolved.items() if k not in _NOT_IDENTITY and k != "hydra"}
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in d.items():
+        name = f"{prefix}{key}"
+        flat.update(_flatten(value, name + ".") if isinstance(value, dict) else {name: value})
+    return flat
+
+
+def _config_diff(old: dict[str, Any], new: dict[str, Any], limit: int = 3) -> str:
+    a, b = _flatten(old), _flatten(new)
+    changed = [f"{k}: {a.get(k, '<unset>')!r} -> {b.get(k, '<unset>')!r}" for k in sorted(set(a) | set(b))
+               if a.get(k) != b.get(k)]
+    more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
+    return "; ".join(changed[:limit]) + more
+
+
+def git_commit() -> str:
+    """Returns the git commit of the srl source tree (with -dirty), or "unknown" outside a checkout."""
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"],
+                             cwd=Path(__file__).parent, capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() if out.returncode == 0 else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def main(cfg: DictConfig) -> Path:
+    """Runs the stage for a composed ``collect`` config; returns the dataset path."""
+    c: CollectConfig = to_object(cfg, CollectConfig)
+    validate_collect(c)
+    console = Console(stderr=True)
+    path = dataset_path(c.out_root, c.env.name, c.name)
+    identity = dataset_identity(cfg)
+    if path.exists() and not c.overwrite:
+        old = read_meta(path).get("config", {})
+        if old == identity:
+            console.print(f"dataset [bold]{path}[/] already exists with this config "
+                          f"({old.get('samples')} samples); nothing to do")
+            return path
+        raise ArtefactError(f"{path} exists with a different config ({_config_diff(old, identity)}); "
+                            "pass overwrite=true to replace it, or name=<other> to keep both")
+    ensure_writable_dir(path.parent)
+
+    env = NavigationEnv(c.env, c.robot)
+    start = time.perf_counter()
+    try:
+        noise = OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(c.seed),
+                                       mu=c.noise.mu, dt=c.noise.dt)
+        with progress_bar(f"collect {c.env.name}", c.samples, unit="samples") as bar:
+            def on_step(done: int, episodes: int) -> None:
+                if done % 100 == 0 or done == c.samples:
+                    bar.update(0, completed=done, status=f"{episodes} episodes")
+
+            arrays = explore(env, c.samples, noise, c.seed, on_step)
+    finally:
+        env.close()
+    seconds = time.perf_counter() - start
+
+    meta = {"config": identity, "seed": c.seed, "srl_version": __version__, "git_commit": git_commit(),
+            "created_utc": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+            "collect_seconds": round(seconds, 2)}
+    written: list[Path] = []
+    try:
+        preview = dataset_preview_path(path)
+        dataset_preview(arrays, c.env, c.robot.lidar.max_range_m, preview, frames=c.preview_frames)
+        written.append(preview)
+        config_yaml = dataset_config_path(path)
+        with atomic_write(config_yaml) as tmp:
+            tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        written.append(config_yaml)
+        save_dataset(path, arrays, meta)  # last: the .npz appearing marks a complete dataset
+    except BaseException:
+        for f in written:
+            f.unlink(missing_ok=True)
+        raise
+    episodes = int(arrays["episode"][-1]) + 1
+    outcomes = np.bincount(arrays["outcome"][arrays["episode_end"]], minlength=4)
+    console.print(f"wrote [bold]{path}[/]: {c.samples} samples, {episodes} episodes "
+                  f"({outcomes[1]} collisions, {outcomes[2]} target hits, {outcomes[3]} time-outs) "
+                  f"in {seconds:.1f} s ({c.samples / seconds:,.0f} samples/s); preview {preview}")
+    return path

@@ -1,0 +1,96 @@
+"""The SRL dataset file: arrays of (o_t, a_t, r_{t+1}, d) plus ground truth, in one .npz (4.2.2).
+
+Ground truth (pose, target) is stored for evaluation only; the encoder never trains on it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from srlcli.errors import ArtefactError
+from srlcli.paths import atomic_write
+
+SCHEMA_VERSION = 1
+
+# name -> (dtype, per-sample shape description); every array has the samples on axis 0.
+FIELDS: dict[str, tuple[str, str]] = {
+    "camera": ("uint8", "[N, H, W, 3] camera image o_t"),
+    "lidar": ("float32", "[N, beams] lidar ranges o_t in metres"),
+    "action": ("float32", "[N, 2] action a_t = (v, w)"),
+    "reward": ("float32", "[N] reward r_{t+1} received after a_t"),
+    "episode_end": ("bool", "[N] d: the last sample of its episode"),
+    "terminal": ("bool", "[N] s_{t+1} is terminal (collision or target), not a time-out"),
+    "outcome": ("int8", "[N] how the step ended: 0 running, 1 collision, 2 target, 3 time-out"),
+    "pose": ("float32", "[N, 3] ground-truth (x, y, theta) at o_t"),
+    "target": ("float32", "[N, 2] target (x, y)"),
+    "episode": ("int32", "[N] episode index"),
+}
+
+
+@dataclass
+class Dataset:
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, Any]
+
+    def __len__(self) -> int:
+        return int(self.arrays["reward"].shape[0])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+
+def save_dataset(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+    """Writes arrays and JSON metadata to ``path`` atomically (a temporary file, then a rename)."""
+    missing = set(FIELDS) - set(arrays)
+    if missing:
+        raise ValueError(f"dataset is missing fields {sorted(missing)}")
+    payload = {name: np.asarray(arrays[name], dtype=FIELDS[name][0]) for name in FIELDS}
+    payload["schema_version"] = np.array(SCHEMA_VERSION)
+    payload["meta"] = np.array(json.dumps({**meta, "schema_version": SCHEMA_VERSION}, sort_keys=True))
+    with atomic_write(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, **payload)
+
+
+def read_meta(path: Path) -> dict[str, Any]:
+    """Returns the JSON metadata of a dataset without loading its arrays."""
+    try:
+        with np.load(path) as npz:
+            return json.loads(str(npz["meta"]))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
+        raise ArtefactError(f"{path} is not a readable srl dataset ({exc}); delete it and run srl collect again") \
+            from None
+
+
+def load_dataset(path: Path) -> Dataset:
+    """Returns the dataset at ``path``; raises ArtefactError if it is missing, unreadable or of another schema."""
+    if not path.exists():
+        raise ArtefactError(f"no dataset at {path}; run `srl collect` for that room first")
+    try:
+        with np.load(path) as npz:
+            version = int(npz["schema_version"]) if "schema_version" in npz else 0
+            if version != SCHEMA_VERSION:
+                raise ArtefactError(
+                    f"{path} has dataset schema {version}, this srl reads schema {SCHEMA_VERSION}; "
+                    "collect it again with `srl collect ... overwrite=true`")
+            arrays = {name: npz[name] for name in FIELDS}
+            meta = json.loads(str(npz["meta"]))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
+        raise ArtefactError(f"{path} is not a readable srl dataset ({exc}); delete it and run srl collect again") \
+            from None
+    return Dataset(arrays, meta)
+
+
+def file_sha256(path: Path) -> str:
+    """Returns the hex SHA-256 of a file: the identity later stages record for the dataset they used."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()

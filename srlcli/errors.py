@@ -1,0 +1,13 @@
+"""Errors that library code raises; only the CLI turns them into messages and exit codes."""
+
+
+class SrlError(Exception):
+    """Bad input the user can fix: the message names the problem and the fix (CLI exit code 2)."""
+
+
+class ConfigError(SrlError):
+    """A config value that is out of range or inconsistent with another."""
+
+
+class ArtefactError(SrlError):
+    """A missing, stale or mismatched artefact (dataset, checkpoint) or an unwritable output folder."""

@@ -1,0 +1,64 @@
+"""Where configs and artefacts live: the one place that knows file names and layout."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+from importlib import resources
+from pathlib import Path
+from typing import Iterator
+
+from srlcli.errors import ArtefactError
+
+
+def conf_dir() -> Path:
+    """Returns the Hydra config folder: ``conf/`` in a checkout, ``srlcli/conf`` in an installed wheel."""
+    return Path(str(resources.files("srlcli.conf")))
+
+
+def asset_path(name: str) -> Path:
+    """Returns the path of a packaged asset such as the robot's URDF."""
+    return Path(str(resources.files("srlcli.sim") / "assets" / name))
+
+
+def env_dir(out_root: str | Path, env_name: str) -> Path:
+    return Path(out_root) / env_name
+
+
+def dataset_path(out_root: str | Path, env_name: str, name: str) -> Path:
+    """outputs/<env>/data/<name>.npz"""
+    return env_dir(out_root, env_name) / "data" / f"{name}.npz"
+
+
+def dataset_config_path(dataset: Path) -> Path:
+    """The resolved config written beside a dataset: <name>.yaml."""
+    return dataset.with_suffix(".yaml")
+
+
+def dataset_preview_path(dataset: Path) -> Path:
+    """The preview figure written beside a dataset: <name>.preview.png."""
+    return dataset.with_suffix(".preview.png")
+
+
+def ensure_writable_dir(folder: Path) -> None:
+    """Creates ``folder`` if needed and proves a file can be written there; raises ArtefactError if not."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise ArtefactError(
+            f"cannot write to output folder {folder}: {exc.strerror or exc}; set out_root=<a writable folder>"
+        ) from None
+
+
+@contextmanager
+def atomic_write(path: Path) -> Iterator[Path]:
+    """Yields a temporary path beside ``path``; renames it onto ``path`` only if the block succeeds."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -1,0 +1,32 @@
+"""The one progress-bar helper: a rich bar with a rate column."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator
+
+from rich.console import Console
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn,
+                           TimeElapsedColumn, TimeRemainingColumn)
+
+
+class _RateColumn(TextColumn):
+    def __init__(self, unit: str):
+        super().__init__("")
+        self.unit = unit
+
+    def render(self, task):  # noqa: D102
+        speed = task.finished_speed or task.speed
+        return f"{speed:,.0f} {self.unit}/s" if speed else f"- {self.unit}/s"
+
+
+@contextmanager
+def progress_bar(description: str, total: int, unit: str = "it") -> Iterator[Progress]:
+    """Yields a started rich Progress with one task (id 0) of ``total`` steps, shown on stderr."""
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TaskProgressColumn(), _RateColumn(unit), TimeElapsedColumn(), TextColumn("eta"),
+                   TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
+                   console=Console(stderr=True), transient=False)
+    with bar:
+        bar.add_task(description, total=total, status="")
+        yield bar

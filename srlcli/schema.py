@@ -1,0 +1,240 @@
+"""Typed config schemas (structured configs) and their range checks.
+
+Hydra merges every YAML file into these dataclasses, so a misspelt key or a wrong type fails during
+composition. Ranges and cross-field limits (v_max above the robot's 0.26 m/s, say) are checked by
+``validate_*`` right after composition, before any work, with the full key in the message.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, List
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from srlcli.errors import ConfigError
+
+
+class DriveMode(str, Enum):
+    kinematic = "kinematic"
+    wheels = "wheels"
+
+
+@dataclass
+class LidarConfig:
+    num_beams: int = 40
+    min_range_m: float = 0.12
+    max_range_m: float = 3.5
+    noise_std_m: float = 0.0
+
+
+@dataclass
+class CameraConfig:
+    width_px: int = 32
+    height_px: int = 24
+    hfov_deg: float = 62.2
+    # Rendered at render_scale x the observation size, then area-averaged down (anti-aliasing).
+    render_scale: int = 2
+    near_m: float = 0.01
+    far_m: float = 20.0
+
+
+@dataclass
+class RobotConfig:
+    name: str = "waffle_pi"
+    urdf: str = "turtlebot3_waffle_pi.urdf"
+    wheel_radius_m: float = 0.033
+    wheel_separation_m: float = 0.287
+    max_v_mps: float = 0.26
+    max_w_radps: float = 1.82
+    drive: DriveMode = DriveMode.kinematic
+    physics_dt_s: float = 1.0 / 240.0
+    wheel_max_torque_nm: float = 1.5
+    collision_distance_m: float = 0.26
+    lidar: LidarConfig = field(default_factory=LidarConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+
+
+@dataclass
+class WallConfig:
+    """A straight wall along its centre line from ``start`` to ``end`` (x, y in metres)."""
+
+    start: List[float] = MISSING
+    end: List[float] = MISSING
+    color: List[float] = MISSING
+    thickness_m: float = 0.1
+    height_m: float = 1.0
+
+
+@dataclass
+class BlockConfig:
+    """A box standing on the floor; ``collision: false`` makes it a visual-only feature."""
+
+    center: List[float] = MISSING
+    size_m: List[float] = MISSING
+    color: List[float] = MISSING
+    yaw_rad: float = 0.0
+    collision: bool = True
+
+
+@dataclass
+class PoseConfig:
+    x: float = 0.0
+    y: float = 0.0
+    theta_rad: float = 0.0
+
+
+@dataclass
+class RewardConfig:
+    """Eq. 4.3: -terminal on collision, +terminal at the target, else 1 - exp(a * distance)."""
+
+    terminal: float = 20.0
+    a: float = 0.5
+
+
+@dataclass
+class ActionLimits:
+    """v in [0, v_max_mps] (zeta), w in [-w_max_radps, w_max_radps]."""
+
+    v_max_mps: float = 0.15
+    w_max_radps: float = 0.2
+
+
+@dataclass
+class EnvConfig:
+    name: str = MISSING
+    description: str = ""
+    walls: List[WallConfig] = MISSING
+    blocks: List[BlockConfig] = field(default_factory=list)
+    shading: bool = True
+    floor_color: List[float] = field(default_factory=lambda: [0.55, 0.55, 0.55])
+    start: PoseConfig = field(default_factory=PoseConfig)
+    targets: List[List[float]] = MISSING
+    target: int = 0
+    target_radius_m: float = 0.25
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    action: ActionLimits = field(default_factory=ActionLimits)
+    max_steps: int = 150
+    control_dt_s: float = 1.0
+
+
+@dataclass
+class OUNoiseConfig:
+    """Eq. 4.1 in normalised action units: x in [-1, 1] maps linearly onto [low, high] of each action."""
+
+    theta: float = 0.15
+    sigma: float = 0.3
+    mu: float = 0.0
+    dt: float = 1.0
+
+
+@dataclass
+class CollectConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    samples: int = 30000
+    name: str = "train"
+    seed: int = 0
+    overwrite: bool = False
+    out_root: str = "outputs"
+    noise: OUNoiseConfig = field(default_factory=OUNoiseConfig)
+    preview_frames: int = 8
+
+
+def register_schemas() -> None:
+    """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
+    cs = ConfigStore.instance()
+    cs.store(name="collect_schema", node=CollectConfig)
+    cs.store(group="env", name="env_schema", node=EnvConfig)
+    cs.store(group="robot", name="robot_schema", node=RobotConfig)
+
+
+def to_object(cfg: DictConfig | Any, schema: type) -> Any:
+    """Returns the config as a typed dataclass instance (merging it over ``schema`` first)."""
+    merged = OmegaConf.merge(OmegaConf.structured(schema), cfg)
+    return OmegaConf.to_object(merged)
+
+
+def _check(ok: bool, key: str, value: Any, need: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value!r} is out of range: {need}")
+
+
+def _check_xy(key: str, value: List[float]) -> None:
+    _check(len(value) == 2 and all(math.isfinite(v) for v in value), key, value, "need [x, y]")
+
+
+def _check_color(key: str, value: List[float]) -> None:
+    _check(len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value, "need [r, g, b] in [0, 1]")
+
+
+def validate_robot(robot: RobotConfig, prefix: str = "robot") -> None:
+    """Raises ConfigError naming the first robot key outside its range."""
+    for key in ("wheel_radius_m", "wheel_separation_m", "max_v_mps", "max_w_radps", "physics_dt_s",
+                "wheel_max_torque_nm", "collision_distance_m"):
+        value = getattr(robot, key)
+        _check(value > 0, f"{prefix}.{key}", value, "must be > 0")
+    lidar, cam = robot.lidar, robot.camera
+    _check(lidar.num_beams >= 1, f"{prefix}.lidar.num_beams", lidar.num_beams, "must be >= 1")
+    _check(0 <= lidar.min_range_m < lidar.max_range_m, f"{prefix}.lidar.min_range_m", lidar.min_range_m,
+           f"must be in [0, lidar.max_range_m={lidar.max_range_m})")
+    _check(lidar.noise_std_m >= 0, f"{prefix}.lidar.noise_std_m", lidar.noise_std_m, "must be >= 0")
+    _check(cam.width_px >= 1, f"{prefix}.camera.width_px", cam.width_px, "must be >= 1")
+    _check(cam.height_px >= 1, f"{prefix}.camera.height_px", cam.height_px, "must be >= 1")
+    _check(0 < cam.hfov_deg < 180, f"{prefix}.camera.hfov_deg", cam.hfov_deg, "must be in (0, 180)")
+    _check(1 <= cam.render_scale <= 8, f"{prefix}.camera.render_scale", cam.render_scale, "must be in [1, 8]")
+    _check(0 < cam.near_m < cam.far_m, f"{prefix}.camera.near_m", cam.near_m, "must be in (0, camera.far_m)")
+
+
+def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> None:
+    """Raises ConfigError naming the first room key outside its range or the robot's limits."""
+    act = env.action
+    _check(0 < act.v_max_mps <= robot.max_v_mps, f"{prefix}.action.v_max_mps", act.v_max_mps,
+           f"must be in (0, robot.max_v_mps={robot.max_v_mps}]")
+    _check(0 < act.w_max_radps <= robot.max_w_radps, f"{prefix}.action.w_max_radps", act.w_max_radps,
+           f"must be in (0, robot.max_w_radps={robot.max_w_radps}]")
+    _check(env.control_dt_s > 0, f"{prefix}.control_dt_s", env.control_dt_s, "must be > 0")
+    # A step longer than the collision distance could carry the robot through a wall unseen.
+    step_m = act.v_max_mps * env.control_dt_s
+    _check(step_m < robot.collision_distance_m, f"{prefix}.control_dt_s", env.control_dt_s,
+           f"v_max_mps * control_dt_s = {step_m:.3f} m must stay below "
+           f"robot.collision_distance_m={robot.collision_distance_m}")
+    _check(env.max_steps >= 1, f"{prefix}.max_steps", env.max_steps, "must be >= 1")
+    _check(env.target_radius_m > 0, f"{prefix}.target_radius_m", env.target_radius_m, "must be > 0")
+    _check(env.reward.terminal > 0, f"{prefix}.reward.terminal", env.reward.terminal, "must be > 0")
+    _check(env.reward.a > 0, f"{prefix}.reward.a", env.reward.a, "must be > 0")
+    _check(len(env.walls) >= 1, f"{prefix}.walls", len(env.walls), "need at least one wall")
+    for i, wall in enumerate(env.walls):
+        _check_xy(f"{prefix}.walls[{i}].start", wall.start)
+        _check_xy(f"{prefix}.walls[{i}].end", wall.end)
+        _check_color(f"{prefix}.walls[{i}].color", wall.color)
+        _check(wall.thickness_m > 0, f"{prefix}.walls[{i}].thickness_m", wall.thickness_m, "must be > 0")
+        _check(wall.height_m > 0, f"{prefix}.walls[{i}].height_m", wall.height_m, "must be > 0")
+    for i, block in enumerate(env.blocks):
+        _check_xy(f"{prefix}.blocks[{i}].center", block.center)
+        _check(len(block.size_m) == 3 and all(s > 0 for s in block.size_m), f"{prefix}.blocks[{i}].size_m",
+               block.size_m, "need [sx, sy, sz], each > 0")
+        _check_color(f"{prefix}.blocks[{i}].color", block.color)
+    _check_color(f"{prefix}.floor_color", env.floor_color)
+    _check(len(env.targets) >= 1, f"{prefix}.targets", len(env.targets), "need at least one target")
+    for i, target in enumerate(env.targets):
+        _check_xy(f"{prefix}.targets[{i}]", target)
+    _check(0 <= env.target < len(env.targets), f"{prefix}.target", env.target,
+           f"room '{env.name}' has targets 0..{len(env.targets) - 1}")
+
+
+def validate_collect(cfg: CollectConfig) -> None:
+    """Raises ConfigError naming the first collect key outside its range."""
+    validate_robot(cfg.robot)
+    validate_env(cfg.env, cfg.robot)
+    _check(cfg.samples >= 1, "samples", cfg.samples, "must be >= 1")
+    _check(bool(cfg.name) and "/" not in cfg.name and not cfg.name.startswith("."), "name", cfg.name,
+           "need a plain file name")
+    _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    _check(cfg.noise.theta >= 0, "noise.theta", cfg.noise.theta, "must be >= 0")
+    _check(cfg.noise.sigma >= 0, "noise.sigma", cfg.noise.sigma, "must be >= 0")
+    _check(cfg.noise.dt > 0, "noise.dt", cfg.noise.dt, "must be > 0")
+    _check(cfg.preview_frames >= 1, "preview_frames", cfg.preview_frames, "must be >= 1")

@@ -1,0 +1,95 @@
+"""The navigation task as a Gymnasium env: camera + lidar in, (v, w) out, reward eq. 4.3."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from srlcli.schema import EnvConfig, RobotConfig
+from srlcli.sim.world import Pose, World
+
+# Outcome codes, stored in datasets and reported in ``info["outcome"]``.
+OUTCOMES = ("running", "collision", "target", "timeout")
+RUNNING, COLLISION, TARGET, TIMEOUT = range(4)
+
+
+def distance_reward(distance_m: float, a: float) -> float:
+    """Eq. 4.3 away from walls and target: 1 - exp(a * distance)."""
+    return 1.0 - math.exp(a * distance_m)
+
+
+class NavigationEnv(gym.Env):
+    """A TurtleBot3 Waffle Pi driving to a target in one room.
+
+    Observation: ``Dict(camera=uint8[H, W, 3], lidar=float32[num_beams])``.
+    Action: (v, w) in ``Box([0, -w_max], [v_max, w_max])``; actions outside are clipped.
+    The episode terminates on a collision (any lidar reading below the collision distance, reward
+    -r_t) or on reaching the target (reward +r_t), and is truncated after ``max_steps`` steps.
+    ``info`` carries the ground-truth pose, the target and the outcome.
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, room: EnvConfig, robot: RobotConfig, render_mode: str | None = None):
+        self.room, self.robot_cfg = room, robot
+        self.render_mode = render_mode
+        self.world = World(room, robot)
+        cam, lidar = robot.camera, robot.lidar
+        self.observation_space = spaces.Dict({
+            "camera": spaces.Box(0, 255, shape=(cam.height_px, cam.width_px, 3), dtype=np.uint8),
+            "lidar": spaces.Box(lidar.min_range_m, lidar.max_range_m, shape=(lidar.num_beams,), dtype=np.float32),
+        })
+        act = room.action
+        self.action_space = spaces.Box(np.array([0.0, -act.w_max_radps], dtype=np.float32),
+                                       np.array([act.v_max_mps, act.w_max_radps], dtype=np.float32))
+        self.target = np.asarray(room.targets[room.target], dtype=np.float64)
+        self._steps = 0
+        self._camera: np.ndarray | None = None
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        self._camera = self.world.read_camera()
+        return {"camera": self._camera, "lidar": self.world.read_lidar(self.np_random)}
+
+    def _info(self, outcome: int) -> dict[str, Any]:
+        p = self.world.pose
+        return {"pose": np.array([p.x, p.y, p.theta]), "target": self.target.copy(),
+                "outcome": OUTCOMES[outcome], "steps": self._steps}
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        start = self.room.start
+        self.world.reset_robot(Pose(start.x, start.y, start.theta_rad))
+        self._steps = 0
+        return self._observe(), self._info(RUNNING)
+
+    def step(self, action):
+        v, w = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        pose = self.world.drive(float(v), float(w), self.room.control_dt_s)
+        self._steps += 1
+        obs = self._observe()
+        distance = math.hypot(pose.x - self.target[0], pose.y - self.target[1])
+        r_t = self.room.reward.terminal
+        # A collision is checked first: touching a wall inside the target circle is still a crash.
+        if float(obs["lidar"].min()) < self.robot_cfg.collision_distance_m:
+            outcome, reward = COLLISION, -r_t
+        elif distance < self.room.target_radius_m:
+            outcome, reward = TARGET, r_t
+        else:
+            outcome, reward = RUNNING, distance_reward(distance, self.room.reward.a)
+        terminated = outcome != RUNNING
+        truncated = not terminated and self._steps >= self.room.max_steps
+        if truncated:
+            outcome = TIMEOUT
+        return obs, float(reward), terminated, truncated, self._info(outcome)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self._camera if self._camera is not None else self.world.read_camera()
+        return None
+
+    def close(self):
+        self.world.close()
