@@ -23,6 +23,11 @@ noise:
 preview_frames: 8     # camera frames (with their lidar scans) shown in the preview figure
 
 hydra:
+  help:
+    app_name: srl collect
+    header: |
+      srl collect: fill an SRL memory by random OU exploration of a room (thesis 4.2.2).
+      Writes outputs/<env>/data/<name>.npz (+ .yaml, .preview.png). Usage: srl collect [key=value ...]
   job:
     name: collect
     chdir: false

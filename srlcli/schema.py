@@ -147,9 +147,8 @@ class CollectConfig:
 def register_schemas() -> None:
     """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
     cs = ConfigStore.instance()
+    # Group files (env/, robot/) are checked through the typed fields of the primary schema they merge into.
     cs.store(name="collect_schema", node=CollectConfig)
-    cs.store(group="env", name="env_schema", node=EnvConfig)
-    cs.store(group="robot", name="robot_schema", node=RobotConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:

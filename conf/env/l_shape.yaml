@@ -2,10 +2,6 @@
 # colours. The robot starts at the end of one arm facing down it; the target sits at the end of the other
 # arm, about 6 m of driving and one 90-degree turn away, so random OU exploration from the start rarely
 # reaches the target area (the under-explored region the thesis describes).
-defaults:
-  - env_schema
-  - _self_
-
 name: l_shape
 description: "L-shape, six colours (thesis 4.1b)"
 walls:

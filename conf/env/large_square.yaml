@@ -2,10 +2,6 @@
 # about 1.2 m of it, so near a wall (away from the corners) only one wall is in view; and the lidar
 # (3.5 m) sees no wall at all from the middle. Target 1 near a corner (RQ1), target 2 near the middle
 # of the north wall (RQ2). v_max is raised to 0.25 m/s for the larger distances (4.1.1).
-defaults:
-  - env_schema
-  - _self_
-
 name: large_square
 description: "large square, four colours (thesis 4.2)"
 walls:

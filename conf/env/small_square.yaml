@@ -1,10 +1,6 @@
 # Thesis fig. 4.1a. Inner size 2.4 x 2.4 m, four walls of four colours: fully observable from the colours.
 # Start and target 1.7 m apart: about 12 steps at v_max = 0.15 m/s and 1 s control period, so the
 # terminal reward dominates the episode's return, as the thesis observes (5.1).
-defaults:
-  - env_schema
-  - _self_
-
 name: small_square
 description: "small square, four colours (thesis 4.1a)"
 walls:

@@ -1,10 +1,6 @@
 # Thesis fig. C.1b. Inner size 4 x 4 m, four colours, a 0.6 m block midway between start and target,
 # which face each other across the diagonal: the straight line to the target runs into the obstacle.
 # a = 0.3 keeps the reward range like the other rooms' (a x largest distance about 1.7).
-defaults:
-  - env_schema
-  - _self_
-
 name: square_obstacle
 description: "square with an obstacle between start and target (thesis C.1b)"
 walls:

@@ -1,8 +1,4 @@
 # TurtleBot3 Waffle Pi (ROBOTIS). Body, wheels and sensor mounts are in srlcli/sim/assets/turtlebot3_waffle_pi.urdf.
-defaults:
-  - robot_schema
-  - _self_
-
 name: waffle_pi
 urdf: turtlebot3_waffle_pi.urdf
 wheel_radius_m: 0.033

@@ -1,0 +1,34 @@
+# Set-up is part of every target: a fresh clone needs only `make run` or `make test`.
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.srl-installed
+PYTHON ?= python3
+
+.PHONY: install run test bench lint clean
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	# The CPU build of torch first: an unpinned torch would pull a multi-GB CUDA build.
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e ".[dev]"
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+# The main job: the whole pipeline on the small square (grows with each stage).
+run: $(STAMP)
+	$(VENV)/bin/srl collect env=small_square
+
+# pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
+test: $(STAMP)
+	@rc=0; $(PY) -m pytest $(PYTEST_ARGS) || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
+
+bench: $(STAMP)
+	$(PY) bench/bench_env.py
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check srlcli tests bench
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info
