@@ -91,7 +91,7 @@ def run_command(name: str, args: Sequence[str]) -> int:
 
     app = hydra.main(version_base=None, config_path=str(conf_dir()), config_name=command.config)(task)
     saved_argv = sys.argv
-    sys.argv = [f"srl-{name}", *args]
+    sys.argv = ["srl", *args]  # Hydra names the app after argv[0]; `-sc install=bash` completes `srl`
     try:
         app()
         if failures:  # in a multirun every failed job is reported
@@ -119,6 +119,19 @@ def run_command(name: str, args: Sequence[str]) -> int:
     return EXIT_OK
 
 
+def _complete(args: list[str]) -> int:
+    """Answers a shell-completion query from Hydra's bash script, which runs `srl -sc query=bash`."""
+    line = os.environ["COMP_LINE"]
+    words = line.split()
+    if len(words) >= 2 and words[1] in COMMANDS and (len(words) > 2 or line.endswith(" ")):
+        # Hydra completes overrides after the app name: hide the command word from it.
+        os.environ["COMP_LINE"] = " ".join(["srl", *words[2:]]) + (" " if line.endswith(" ") else "")
+        return run_command(words[1], args)
+    partial = words[1] if len(words) >= 2 else ""
+    print(" ".join(name for name in COMMANDS if name.startswith(partial)))
+    return EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] in ("-h", "--help", "help"):
@@ -129,6 +142,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         print(f"srl {__version__}")
         return EXIT_OK
+    if args[0] == "-sc" and "COMP_LINE" in os.environ:
+        return _complete(args)
     name = args[0]
     if name not in COMMANDS:
         _err(f"srl: unknown command '{name}'\n\n{usage()}")

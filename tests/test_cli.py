@@ -1,0 +1,57 @@
+"""The `srl` dispatcher: command list, unknown commands, Hydra's own flags per command."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from srlcli.cli import COMMANDS
+
+SRL = str(Path(sys.executable).parent / "srl")
+
+
+def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
+def test_srl_alone_and_help_list_every_command(tmp_path: Path):
+    for args in ((), ("--help",)):
+        proc = run(*args, cwd=tmp_path)
+        assert proc.returncode == 0
+        for name in COMMANDS:
+            assert name in proc.stdout
+
+
+def test_unknown_command_prints_the_list_and_exits_2(tmp_path: Path):
+    proc = run("trian-srl", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "unknown command 'trian-srl'" in proc.stderr
+    assert "collect" in proc.stderr
+
+
+def test_every_registered_command_has_a_primary_config_and_hydra_help(tmp_path: Path):
+    for name, command in COMMANDS.items():
+        proc = run(name, "--help", cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        assert f"srl {name}" in proc.stdout
+        assert "== Configuration groups ==" in proc.stdout
+        assert "env: " in proc.stdout
+
+
+def test_bash_completion_installs_for_srl_and_completes_commands_and_overrides(tmp_path: Path):
+    proc = run("collect", "-sc", "install=bash", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().endswith("-F hydra_bash_completion srl")
+
+    def query(line: str) -> list[str]:
+        out = subprocess.run([SRL, "-sc", "query=bash"], cwd=tmp_path, capture_output=True, text=True,
+                             env={**os.environ, "COMP_LINE": line}, timeout=120)
+        assert out.returncode == 0, out.stderr
+        return out.stdout.split()
+
+    assert query("srl col") == ["collect"]
+    assert query("srl collect env=large") == ["env=large_square", "env=large_square_cones",
+                                              "env=large_square_feature"]
+    assert "samples=" in query("srl collect ")
