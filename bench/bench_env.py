@@ -203,6 +203,8 @@ def parse_args(argv=None) -> argparse.Namespace:
 def main(argv=None) -> int:
     args = parse_args(argv)
     console = Console()
+    if not console.is_terminal:  # piped (make, CI): rich would wrap the table at 80 columns
+        console.width = 110
     room = load_room(args.env)
     robots = {"kinematic": load_robot("waffle_pi"), "wheels": load_robot("waffle_pi", ["drive=wheels"])}
     for robot in robots.values():
@@ -243,8 +245,9 @@ def main(argv=None) -> int:
     s = cam.render_scale
     console.print(f"room [bold]{room.name}[/]: camera {cam.width_px}x{cam.height_px} rendered at "
                   f"{cam.width_px * s}x{cam.height_px * s} (ER_TINY_RENDERER), "
-                  f"lidar {robots['kinematic'].lidar.num_beams} rays; best of {args.repeats}, "
-                  f"{args.warmup} warm-up steps each; seed {args.seed}")
+                  f"lidar {robots['kinematic'].lidar.num_beams} rays")
+    console.print(f"best of {args.repeats} repeats, {args.warmup} warm-up steps each, seed {args.seed}; "
+                  "env resets are not timed")
     console.print(f"scene check: floor reproduces the env's camera and lidar at {same}/{checked} poses")
     floor_rate = results["floor"].rate
     table = Table(title=f"env step throughput, {room.name}")
@@ -257,7 +260,7 @@ def main(argv=None) -> int:
                       f"{r.median_s:.3f}", f"{r.rate:,.0f}", f"{1e3 / r.rate:.3f}", f"{r.rate / floor_rate:.2f}x")
     console.print(table)
     if profile is not None:
-        console.print(profile, markup=False, highlight=False)
+        print(profile, flush=True)
     kin = results["kinematic"].rate / floor_rate
     whe = results["wheels"].rate / floor_rate
     console.print(f"wheels/floor = {whe:.2f}x (informative, no bar)", markup=False, highlight=False)
