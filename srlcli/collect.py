@@ -17,8 +17,7 @@ from srlcli.data.dataset import read_meta, save_dataset
 from srlcli.data.exploration import explore
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.paths import (atomic_write, dataset_config_path, dataset_path, dataset_preview_path,
-                          ensure_writable_dir)
+from srlcli.paths import atomic_write, dataset_config_path, dataset_path, dataset_preview_path, ensure_writable_dir
 from srlcli.plots.preview import dataset_preview
 from srlcli.progress import progress_bar
 from srlcli.schema import CollectConfig, to_object, validate_collect

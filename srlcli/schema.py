@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, List
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -62,9 +62,9 @@ class RobotConfig:
 class WallConfig:
     """A straight wall along its centre line from ``start`` to ``end`` (x, y in metres)."""
 
-    start: List[float] = MISSING
-    end: List[float] = MISSING
-    color: List[float] = MISSING
+    start: list[float] = MISSING
+    end: list[float] = MISSING
+    color: list[float] = MISSING
     thickness_m: float = 0.1
     height_m: float = 1.0
 
@@ -73,9 +73,9 @@ class WallConfig:
 class BlockConfig:
     """A box standing on the floor; ``collision: false`` makes it a visual-only feature."""
 
-    center: List[float] = MISSING
-    size_m: List[float] = MISSING
-    color: List[float] = MISSING
+    center: list[float] = MISSING
+    size_m: list[float] = MISSING
+    color: list[float] = MISSING
     yaw_rad: float = 0.0
     collision: bool = True
 
@@ -107,12 +107,12 @@ class ActionLimits:
 class EnvConfig:
     name: str = MISSING
     description: str = ""
-    walls: List[WallConfig] = MISSING
-    blocks: List[BlockConfig] = field(default_factory=list)
+    walls: list[WallConfig] = MISSING
+    blocks: list[BlockConfig] = field(default_factory=list)
     shading: bool = True
-    floor_color: List[float] = field(default_factory=lambda: [0.55, 0.55, 0.55])
+    floor_color: list[float] = field(default_factory=lambda: [0.55, 0.55, 0.55])
     start: PoseConfig = field(default_factory=PoseConfig)
-    targets: List[List[float]] = MISSING
+    targets: list[list[float]] = MISSING
     target: int = 0
     target_radius_m: float = 0.25
     reward: RewardConfig = field(default_factory=RewardConfig)
@@ -162,11 +162,11 @@ def _check(ok: bool, key: str, value: Any, need: str) -> None:
         raise ConfigError(f"{key}={value!r} is out of range: {need}")
 
 
-def _check_xy(key: str, value: List[float]) -> None:
+def _check_xy(key: str, value: list[float]) -> None:
     _check(len(value) == 2 and all(math.isfinite(v) for v in value), key, value, "need [x, y]")
 
 
-def _check_color(key: str, value: List[float]) -> None:
+def _check_color(key: str, value: list[float]) -> None:
     _check(len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value, "need [r, g, b] in [0, 1]")
 
 

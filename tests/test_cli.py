@@ -32,7 +32,7 @@ def test_unknown_command_prints_the_list_and_exits_2(tmp_path: Path):
 
 
 def test_every_registered_command_has_a_primary_config_and_hydra_help(tmp_path: Path):
-    for name, command in COMMANDS.items():
+    for name in COMMANDS:
         proc = run(name, "--help", cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
         assert f"srl {name}" in proc.stdout
