@@ -32,7 +32,7 @@ class NavigationEnv(gym.Env):
     ``info`` carries the ground-truth pose, the target and the outcome.
     """
 
-    metadata = {"render_modes": ["rgb_array"]}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 1}
 
     def __init__(self, room: EnvConfig, robot: RobotConfig, render_mode: str | None = None):
         self.room, self.robot_cfg = room, robot

@@ -22,12 +22,19 @@ def vertical_fov_deg(hfov_deg: float, width: int, height: int) -> float:
 
 
 def area_downsample(image: np.ndarray, scale: int) -> np.ndarray:
-    """Returns the [H, W, C] uint8 image averaged over scale x scale blocks of an [H*s, W*s, C] image."""
+    """Returns the [H, W, C] uint8 image averaged over scale x scale blocks of an [H*s, W*s, C] image.
+
+    Block means are rounded half up. Summing the scale^2 strided views in uint16 is several times faster
+    than a float mean over a reshaped view (this runs on every env step).
+    """
     if scale == 1:
         return image.astype(np.uint8, copy=False)
-    h, w, c = image.shape[0] // scale, image.shape[1] // scale, image.shape[2]
-    blocks = image.reshape(h, scale, w, scale, c).astype(np.float32)
-    return np.rint(blocks.mean(axis=(1, 3))).astype(np.uint8)
+    acc = np.zeros((image.shape[0] // scale, image.shape[1] // scale, image.shape[2]), dtype=np.uint16)
+    for i in range(scale):
+        for j in range(scale):
+            acc += image[i::scale, j::scale]
+    n = scale * scale
+    return ((acc + n // 2) // n).astype(np.uint8)
 
 
 @dataclass

@@ -59,6 +59,7 @@ class World:
         # Sensor mounts come from the URDF's fixed joints, one source of truth. pybullet reports a joint's
         # frame relative to the parent's centre of mass, so add the base's inertial offset back.
         base_com = np.array(b.getDynamicsInfo(self.robot, -1)[3])
+        self._base_com = base_com
         self.lidar_mount = base_com + np.array(b.getJointInfo(self.robot, joints["scan_joint"])[14])
         self.camera_mount = base_com + np.array(b.getJointInfo(self.robot, joints["camera_joint"])[14])
 
@@ -106,18 +107,25 @@ class World:
     def reset_robot(self, pose: Pose) -> None:
         """Places the robot at ``pose`` at rest."""
         self.pose = Pose(pose.x, pose.y, pose.theta)
-        self.bullet.resetBasePositionAndOrientation(self.robot, [pose.x, pose.y, 0.0], _quat_yaw(pose.theta))
+        self._place_base(pose.x, pose.y, pose.theta)
         if self.robot_cfg.drive == DriveMode.wheels:
             self.bullet.resetBaseVelocity(self.robot, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
             for wheel in self._wheels:
                 self.bullet.resetJointState(self.robot, wheel, 0.0, 0.0)
+
+    def _place_base(self, x: float, y: float, theta: float) -> None:
+        # pybullet's base position is the base's centre of mass, not the URDF root link (the footprint).
+        c, s = math.cos(theta), math.sin(theta)
+        com = self._base_com
+        self.bullet.resetBasePositionAndOrientation(
+            self.robot, [x + c * com[0] - s * com[1], y + s * com[0] + c * com[1], com[2]], _quat_yaw(theta))
 
     def drive(self, v: float, w: float, dt: float) -> Pose:
         """Holds body velocities (v, w) for dt seconds and returns the new pose."""
         if self.robot_cfg.drive == DriveMode.kinematic:
             x, y, theta = unicycle_step(self.pose.x, self.pose.y, self.pose.theta, v, w, dt)
             self.pose = Pose(x, y, theta)
-            self.bullet.resetBasePositionAndOrientation(self.robot, [x, y, 0.0], _quat_yaw(theta))
+            self._place_base(x, y, theta)
             return self.pose
         return self._drive_wheels(v, w, dt)
 
@@ -128,7 +136,9 @@ class World:
                                     targetVelocities=[left, right], forces=[cfg.wheel_max_torque_nm] * 2)
         for _ in range(max(1, round(dt / cfg.physics_dt_s))):
             b.stepSimulation()
-        (x, y, _), quat = b.getBasePositionAndOrientation(self.robot)
+        com, quat = b.getBasePositionAndOrientation(self.robot)
+        rot = np.array(b.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        x, y, _ = (np.array(com) - rot @ self._base_com).tolist()
         theta = b.getEulerFromQuaternion(quat)[2]
         self.pose = Pose(x, y, theta)
         return self.pose
