@@ -26,6 +26,8 @@ class Command:
 COMMANDS: dict[str, Command] = {
     "collect": Command("srlcli.collect", "collect",
                        "gather an SRL dataset in a room by random exploration with OU noise"),
+    "train-srl": Command("srlcli.train_srl", "train_srl",
+                         "train a state encoder on a dataset with robotic priors (prior sets 1-4, appendix D)"),
 }
 
 
@@ -35,6 +37,7 @@ def usage() -> str:
              "commands:"]
     lines += [f"  {name:<{width}}  {cmd.summary}" for name, cmd in COMMANDS.items()]
     lines += ["", "examples:", "  srl collect env=small_square", "  srl collect env=l_shape samples=5000 seed=1",
+              "  srl train-srl env=small_square priors=set3 encoder=late_fusion seed=0",
               "  srl collect --help          (the command's config groups and keys)",
               "  srl collect --cfg job       (the composed config, without running)"]
     return "\n".join(lines)

@@ -62,3 +62,12 @@ def atomic_write(path: Path) -> Iterator[Path]:
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def srl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
+    """outputs/<env>/srl/<run>/ : encoder.pt, losses.csv, states.npz, config.yaml, losses.png"""
+    return env_dir(out_root, env_name) / "srl" / run
+
+
+SRL_FILES = {"encoder": "encoder.pt", "losses": "losses.csv", "states": "states.npz", "config": "config.yaml",
+             "losses_plot": "losses.png"}

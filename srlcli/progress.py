@@ -36,4 +36,8 @@ def progress_bar(description: str, total: int, unit: str = "it") -> Iterator[Pro
                    console=Console(stderr=True), transient=False)
     with bar:
         bar.add_task(description, total=total, status="")
-        yield bar
+        try:
+            yield bar
+        except BaseException:
+            bar.live.transient = True  # on failure the bar clears, leaving the error message alone
+            raise

@@ -144,11 +144,60 @@ class CollectConfig:
     preview_frames: int = 8
 
 
+@dataclass
+class EncoderConfig:
+    """One of conf/encoder/: the architecture (fig. 4.5-4.7) and its widths."""
+
+    name: str = MISSING
+    arch: str = MISSING  # late_fusion | early_fusion | rgb_pooled
+    state_dim: int = 5
+    camera_channels: list[int] = field(default_factory=lambda: [4, 8])
+    lidar_channels: list[int] = field(default_factory=lambda: [8])
+    stream_width: int = 64  # early fusion: width of each stream before fusing
+    hidden: list[int] = field(default_factory=list)  # layers after fusion (early fusion, rgb_pooled)
+    output_noise_std: float = 1e-6
+
+
+@dataclass
+class PriorSetConfig:
+    """One of conf/priors/: which priors with which weights (w1-w4), L2 weight w5, parameters, training."""
+
+    name: str = MISSING
+    description: str = ""
+    weights: dict[str, float] = MISSING  # prior name (srlcli.srl.priors.PRIORS) -> weight
+    l2_weight: float = 0.0
+    eps: float = 0.01
+    kappa: float = 0.01
+    mu: float = 0.1
+    alpha: float = 2.0
+    beta: float = 10.0
+    lr: float = 5e-4
+    batch_size: int = 256
+    epochs: int = 20
+    split_size: int = 1000  # memory split scanned per step of the partner search (algorithms 3, 4)
+
+
+@dataclass
+class TrainSrlConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    dataset: str = "train"  # outputs/<env>/data/<dataset>.npz, written by srl collect
+    seed: int = 0
+    device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:1, ...
+    run: str = MISSING  # run folder name under outputs/<env>/srl/
+    overwrite: bool = False
+    out_root: str = "outputs"
+    max_samples: int = 0  # use only the first N dataset samples (0: all)
+
+
 def register_schemas() -> None:
     """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
     cs = ConfigStore.instance()
     # Group files (env/, robot/) are checked through the typed fields of the primary schema they merge into.
     cs.store(name="collect_schema", node=CollectConfig)
+    cs.store(name="train_srl_schema", node=TrainSrlConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -237,3 +286,36 @@ def validate_collect(cfg: CollectConfig) -> None:
     _check(cfg.noise.sigma >= 0, "noise.sigma", cfg.noise.sigma, "must be >= 0")
     _check(cfg.noise.dt > 0, "noise.dt", cfg.noise.dt, "must be > 0")
     _check(cfg.preview_frames >= 1, "preview_frames", cfg.preview_frames, "must be >= 1")
+
+
+def validate_train_srl(cfg: TrainSrlConfig) -> None:
+    """Raises ConfigError naming the first train-srl key outside its range or an unknown prior."""
+    from srlcli.srl.encoders import ARCHITECTURES
+    from srlcli.srl.priors import PRIORS
+
+    validate_robot(cfg.robot)
+    validate_env(cfg.env, cfg.robot)
+    p, e = cfg.priors, cfg.encoder
+    _check(len(p.weights) >= 1, "priors.weights", dict(p.weights), "need at least one prior")
+    for prior, weight in p.weights.items():
+        if prior not in PRIORS:
+            raise ConfigError(f"priors.weights.{prior}: unknown prior '{prior}'; known priors: {', '.join(PRIORS)}")
+        _check(weight >= 0, f"priors.weights.{prior}", weight, "must be >= 0")
+    for key in ("eps", "kappa", "mu", "alpha", "beta", "l2_weight"):
+        _check(getattr(p, key) >= 0, f"priors.{key}", getattr(p, key), "must be >= 0")
+    _check(p.lr > 0, "priors.lr", p.lr, "must be > 0")
+    _check(p.batch_size >= 2, "priors.batch_size", p.batch_size, "must be >= 2")
+    _check(p.epochs >= 1, "priors.epochs", p.epochs, "must be >= 1")
+    _check(p.split_size >= 1, "priors.split_size", p.split_size, "must be >= 1")
+    if e.arch not in ARCHITECTURES:
+        raise ConfigError(f"encoder.arch={e.arch!r} is unknown; known: {', '.join(ARCHITECTURES)}")
+    _check(e.state_dim >= 1, "encoder.state_dim", e.state_dim, "must be >= 1")
+    for key in ("camera_channels", "lidar_channels", "hidden"):
+        _check(all(c >= 1 for c in getattr(e, key)), f"encoder.{key}", list(getattr(e, key)), "each must be >= 1")
+    _check(e.output_noise_std >= 0, "encoder.output_noise_std", e.output_noise_std, "must be >= 0")
+    _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    _check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")
+    _check(bool(cfg.run) and "/" not in cfg.run and not cfg.run.startswith("."), "run", cfg.run,
+           "need a plain folder name")
+    _check(cfg.device == "auto" or cfg.device == "cpu" or cfg.device.startswith("cuda"), "device", cfg.device,
+           "use auto, cpu or cuda[:N]")

@@ -1,0 +1,19 @@
+# Prior set 4 (4.1.1): set 3 with e^{-beta ||Delta r1 - Delta r2||^2} weighting proportionality and
+# repeatability: the continuous counterpart of set 2.
+name: set4
+description: "continuous, reward-variation-weighted (eqs. 3.11, 5.1, set-4 3.12, set-4 3.13)"
+weights:
+  temporal_coherence_continuous: 1.0
+  causality_continuous: 1.0
+  proportionality_continuous_reward: 1.0
+  repeatability_continuous_reward: 1.0
+l2_weight: 1.0e-5                      # w5
+eps: 0.01
+kappa: 0.01
+mu: 0.1
+alpha: 2.0
+beta: 10.0
+lr: 5.0e-4
+batch_size: 256
+epochs: 20
+split_size: 1000

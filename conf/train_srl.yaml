@@ -1,0 +1,35 @@
+# srl train-srl: learn a state encoder phi(o) -> s from an srl collect dataset with robotic priors only.
+# Writes outputs/<env>/srl/<run>/: encoder.pt, losses.csv, states.npz, config.yaml, losses.png.
+defaults:
+  - train_srl_schema
+  - env: small_square
+  - robot: waffle_pi
+  - priors: set3
+  - encoder: late_fusion
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+dataset: train                # outputs/<env>/data/<dataset>.npz
+seed: 0
+device: auto                  # CUDA when present, else CPU
+run: ${priors.name}-${encoder.name}-seed${seed}
+overwrite: false
+out_root: outputs
+max_samples: 0                # train on the first N samples only (0: all)
+
+hydra:
+  help:
+    app_name: srl train-srl
+    header: |
+      srl train-srl: train a state encoder with robotic priors on an srl collect dataset (thesis 3.2, 4.2.2).
+      Writes outputs/<env>/srl/<run>/. Usage: srl train-srl [env=..] [priors=set1..set4] [encoder=..] [key=value ...]
+  job:
+    name: train-srl
+    chdir: false
+  run:
+    dir: .
+  sweep:
+    dir: ${out_root}/multirun/train-srl
+    subdir: ${hydra.job.num}
+  output_subdir: null

@@ -1,0 +1,27 @@
+"""The one seeding helper and the one device helper."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import torch
+
+from srlcli.errors import ConfigError
+
+
+def seed_everything(seed: int) -> np.random.Generator:
+    """Seeds Python, NumPy's legacy global and torch (CPU and CUDA); returns a NumPy Generator for ``seed``."""
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+    return np.random.default_rng(seed)
+
+
+def resolve_device(name: str) -> torch.device:
+    """Returns the torch device for ``auto`` (CUDA when present, else CPU), ``cpu`` or ``cuda[:N]``."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise ConfigError(f"device={name} but no CUDA device is available here; use device=auto or device=cpu")
+    return torch.device(name)

@@ -1,0 +1,55 @@
+"""The encoder checkpoint (encoder.pt): weights plus everything needed to rebuild and vet them."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+from pathlib import Path
+from typing import Any
+
+import torch
+from torch import nn
+
+from srlcli.errors import ArtefactError
+from srlcli.paths import atomic_write
+from srlcli.srl.encoders import ObservationSpec, build_encoder
+
+FORMAT_VERSION = 1
+
+
+def save_encoder(path: Path, encoder: nn.Module, encoder_config: dict[str, Any], meta: dict[str, Any]) -> None:
+    """Writes the encoder's state dict, plain-type config and ``meta`` to ``path`` atomically."""
+    payload = {"format_version": FORMAT_VERSION, "encoder_config": encoder_config,
+               "observation_spec": dataclasses.asdict(encoder.spec), "recurrent": bool(encoder.recurrent),
+               "state_dict": {k: v.detach().cpu() for k, v in encoder.state_dict().items()}, **meta}
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    with atomic_write(path) as tmp:
+        tmp.write_bytes(buffer.getvalue())
+
+
+def read_checkpoint(path: Path) -> dict[str, Any]:
+    """Returns the checkpoint's contents; raises ArtefactError if missing, unreadable or of another format."""
+    if not path.exists():
+        raise ArtefactError(f"no encoder checkpoint at {path}; run `srl train-srl` for it first")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several kinds for a damaged file
+        raise ArtefactError(f"{path} is not a readable encoder checkpoint ({exc}); train it again") from None
+    if payload.get("format_version") != FORMAT_VERSION:
+        raise ArtefactError(f"{path} has checkpoint format {payload.get('format_version')}, this srl reads "
+                            f"{FORMAT_VERSION}; train it again with `srl train-srl ... overwrite=true`")
+    return payload
+
+
+def load_encoder(path: Path, device: torch.device | str = "cpu") -> tuple[nn.Module, dict[str, Any]]:
+    """Returns (encoder in eval mode on ``device``, checkpoint metadata) for the checkpoint at ``path``."""
+    payload = read_checkpoint(path)
+    cfg = dict(payload["encoder_config"])
+    spec = ObservationSpec(**{k: tuple(v) if isinstance(v, list) else v
+                              for k, v in payload["observation_spec"].items()})
+    encoder = build_encoder(cfg.pop("arch"), spec, **cfg)
+    encoder.load_state_dict(payload["state_dict"])
+    encoder.to(device).eval()
+    meta = {k: v for k, v in payload.items() if k != "state_dict"}
+    return encoder, meta

@@ -1,0 +1,227 @@
+"""Training an encoder with a weighted sum of robotic priors (thesis 4.2.2, algorithm 5's inner loop).
+
+Each step takes B anchors t1 (samples that do not end their episode), finds one partner t2 per anchor
+for every pair condition the prior set uses, encodes all needed observations in one forward pass
+(o_t1, o_t1+1, o_t2, o_t2+1), and minimises
+
+    L = sum_k w_k L_k + w5 * sum ||W||^2       (L2 over the weight matrices and kernels)
+
+with Adam. Nothing here touches files: the caller gets a callback after every epoch.
+"""
+
+from __future__ import annotations
+
+import inspect
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+from srlcli.errors import SrlError
+from srlcli.schema import PriorSetConfig
+from srlcli.srl.pairing import CONDITIONS, PairMemory, find_partners
+from srlcli.srl.priors import PRIORS
+
+PARAMETERS = ("eps", "kappa", "mu", "alpha", "beta")
+
+
+class DivergedError(SrlError):
+    """The loss became NaN or infinite; names the prior that went first."""
+
+
+@dataclass
+class SrlData:
+    """A dataset's observations as tensors on the training device, plus what pairing looks at."""
+
+    camera: Tensor  # [N, H, W, 3] uint8
+    lidar: Tensor  # [N, beams] float32, metres
+    action: Tensor  # [N, 2]
+    reward: Tensor  # [N] r_{t+1}
+    reward_variation: Tensor  # [N]
+    memory: PairMemory
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device) -> SrlData:
+        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], arrays["episode_end"])
+        as_tensor = lambda a: torch.as_tensor(a).to(device)  # noqa: E731
+        return cls(as_tensor(arrays["camera"]), as_tensor(arrays["lidar"].astype(np.float32)),
+                   as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory)
+
+    def observations(self, index: Tensor) -> dict[str, Tensor]:
+        return {"camera": self.camera[index], "lidar": self.lidar[index]}
+
+
+@dataclass
+class EpochLog:
+    epoch: int
+    total: float
+    priors: dict[str, float]
+    partner_yield: dict[str, float]  # condition -> share of anchors that found a partner
+    seconds: float
+    steps: int = 0
+    extra: dict[str, float] = field(default_factory=dict)
+
+    def row(self) -> dict[str, float]:
+        """The epoch as one flat CSV row: total, each prior, each condition's yield, seconds."""
+        return {"epoch": self.epoch, "total": self.total, **self.priors,
+                **{f"yield_{c}": y for c, y in self.partner_yield.items()}, "seconds": self.seconds}
+
+
+@dataclass
+class _Term:
+    name: str
+    weight: float
+    fn: Callable[..., Tensor]
+    condition: str
+    args: tuple[str, ...]
+
+
+def _terms(priors: PriorSetConfig) -> list[_Term]:
+    terms = []
+    for name, weight in priors.weights.items():
+        fn, condition = PRIORS[name]
+        terms.append(_Term(name, float(weight), fn, condition, tuple(inspect.signature(fn).parameters)))
+    return terms
+
+
+def l2_penalty(model: nn.Module) -> Tensor:
+    """Returns sum ||W||^2 over the weight matrices and kernels (biases and batch-norm scales excluded)."""
+    return sum((p * p).sum() for p in model.parameters() if p.dim() > 1)
+
+
+class PriorLoss:
+    """Computes the prior set's loss for one batch of anchors; remembers which conditions it needs."""
+
+    def __init__(self, priors: PriorSetConfig, data: SrlData, rng: np.random.Generator):
+        self.cfg, self.data, self.rng = priors, data, rng
+        self.terms = _terms(priors)
+        # Only priors over pairs need partners (temporal coherence looks at t1 alone).
+        self.conditions = sorted({t.condition for t in self.terms if "s2" in t.args}, key=list(CONDITIONS).index)
+        # Partners whose o_{t2+1} some prior needs (proportionality, repeatability) get it encoded too.
+        self.needs_next = {c for c in self.conditions
+                           if any(t.condition == c and "s2_next" in t.args for t in self.terms)}
+        self.params = {p: float(getattr(priors, p)) for p in PARAMETERS}
+
+    def partners(self, anchors: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        partners, found = {}, {}
+        for c in self.conditions:
+            partners[c], found[c] = find_partners(self.data.memory, anchors, c, self.rng, eps=self.cfg.eps,
+                                                  kappa=self.cfg.kappa, mu=self.cfg.mu,
+                                                  split_size=self.cfg.split_size)
+        return partners, found
+
+    def __call__(self, encoder: nn.Module, anchors: np.ndarray,
+                 partners: dict[str, np.ndarray]) -> tuple[Tensor, dict[str, Tensor]]:
+        """Returns (weighted prior loss without L2, {prior: unweighted loss}) for anchors [B]."""
+        groups = [anchors, anchors + 1]
+        for c in self.conditions:
+            groups.append(partners[c])
+            if c in self.needs_next:
+                groups.append(partners[c] + 1)
+        device = self.data.camera.device
+        index = torch.as_tensor(np.concatenate(groups), device=device)
+        states = encoder(self.data.observations(index))
+        chunks = iter(torch.split(states, len(anchors)))
+        s1, s1_next = next(chunks), next(chunks)
+        a_index = torch.as_tensor(anchors, device=device)
+        base = {"s1": s1, "s1_next": s1_next, "a1": self.data.action[a_index], "r1": self.data.reward[a_index],
+                "dr1": self.data.reward_variation[a_index]}
+        per_condition = {}
+        for c in self.conditions:
+            p_index = torch.as_tensor(partners[c], device=device)
+            pair = {"s2": next(chunks), "a2": self.data.action[p_index], "r2": self.data.reward[p_index],
+                    "dr2": self.data.reward_variation[p_index]}
+            if c in self.needs_next:
+                pair["s2_next"] = next(chunks)
+            per_condition[c] = pair
+        values = {}
+        for t in self.terms:
+            bound = {**base, **per_condition.get(t.condition, {}), **self.params}
+            values[t.name] = t.fn(**{a: bound[a] for a in t.args})
+        total = sum(t.weight * values[t.name] for t in self.terms)
+        return total, values
+
+
+def check_partners(priors: PriorSetConfig, data: SrlData, seed: int, batches: int = 10) -> dict[str, float]:
+    """Returns each pair condition's partner yield over ``batches`` trial batches; raises SrlError if a
+    condition finds no partner at all (the prior set cannot train on this data)."""
+    probe = PriorLoss(priors, data, np.random.default_rng([seed, 1]))
+    batch = min(priors.batch_size, len(data.memory.candidates))
+    found = {c: 0 for c in probe.conditions}
+    for _ in range(batches):
+        anchors = probe.rng.choice(data.memory.candidates, size=batch, replace=False)
+        for c, ok in probe.partners(anchors)[1].items():
+            found[c] += int(ok.sum())
+    for condition, count in found.items():
+        if count == 0:
+            raise SrlError(f"prior set '{priors.name}': no anchor found a partner under condition '{condition}' "
+                           f"({CONDITIONS[condition]}, eps={priors.eps}, kappa={priors.kappa}, mu={priors.mu}); "
+                           "relax priors.eps/kappa/mu or use a continuous set such as priors=set3")
+    return {c: n / (batches * batch) for c, n in found.items()}
+
+
+def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, seed: int,
+                  on_epoch: Callable[[EpochLog], None] | None = None,
+                  on_step: Callable[[int, int, dict[str, float]], None] | None = None) -> list[EpochLog]:
+    """Trains ``encoder`` in place for ``priors.epochs`` epochs; returns one EpochLog per epoch.
+
+    An epoch visits every sample with an o_{t+1} once as anchor (in random order, last partial batch
+    dropped). Raises SrlError before training if a pair condition finds no partner (``check_partners``),
+    and DivergedError if the loss turns NaN or infinite (naming the prior that went first).
+    """
+    check_partners(priors, data, seed)
+    rng = np.random.default_rng(seed)
+    loss_fn = PriorLoss(priors, data, rng)
+    optimizer = torch.optim.Adam(encoder.parameters(), lr=priors.lr)
+    candidates = data.memory.candidates
+    batch = min(priors.batch_size, len(candidates))
+    steps_per_epoch = len(candidates) // batch
+    history: list[EpochLog] = []
+    for epoch in range(1, priors.epochs + 1):
+        encoder.train()
+        start = time.perf_counter()
+        order = rng.permutation(candidates)
+        sums = {t.name: 0.0 for t in loss_fn.terms}
+        sums["total"] = 0.0
+        found_epoch = {c: 0 for c in loss_fn.conditions}
+        for step in range(steps_per_epoch):
+            anchors = order[step * batch:(step + 1) * batch]
+            partners, found = loss_fn.partners(anchors)
+            for c in loss_fn.conditions:
+                found_epoch[c] += int(found[c].sum())
+            prior_loss, values = loss_fn(encoder, anchors, partners)
+            loss = prior_loss + priors.l2_weight * l2_penalty(encoder) if priors.l2_weight else prior_loss
+            if not torch.isfinite(loss):
+                bad = next((n for n, v in values.items() if not torch.isfinite(v)), "the L2 term")
+                raise DivergedError(f"the loss turned {loss.item()} at epoch {epoch}, step {step + 1}: prior "
+                                    f"'{bad}' diverged first; lower priors.lr (now {priors.lr}) or its weight")
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            for name, value in values.items():
+                sums[name] += float(value.detach())
+            sums["total"] += float(loss.detach())
+            if on_step is not None:
+                on_step(epoch, step + 1, {k: v / (step + 1) for k, v in sums.items()})
+        log = EpochLog(epoch, sums.pop("total") / steps_per_epoch, {k: v / steps_per_epoch for k, v in sums.items()},
+                       {c: found_epoch[c] / (steps_per_epoch * batch) for c in loss_fn.conditions if c != "none"},
+                       time.perf_counter() - start, steps_per_epoch)
+        history.append(log)
+        if on_epoch is not None:
+            on_epoch(log)
+    return history
+
+
+@torch.no_grad()
+def encode_dataset(encoder: nn.Module, data: SrlData, batch_size: int = 2048) -> np.ndarray:
+    """Returns the learned state of every sample, [N, state_dim] float32, in eval mode (no noise)."""
+    encoder.eval()
+    n = data.camera.shape[0]
+    out = []
+    for start in range(0, n, batch_size):
+        index = torch.arange(start, min(n, start + batch_size), device=data.camera.device)
+        out.append(encoder(data.observations(index)).float().cpu())
+    return torch.cat(out).numpy() if out else np.zeros((0, 0), np.float32)

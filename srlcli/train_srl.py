@@ -1,0 +1,130 @@
+"""srl train-srl: learn a state encoder from an srl collect dataset with robotic priors (thesis 3.2, 4.2.2)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+
+from srlcli import __version__
+from srlcli.analysis.representation import ground_truth_correlation
+from srlcli.collect import git_commit
+from srlcli.data.dataset import file_sha256, load_dataset
+from srlcli.errors import ArtefactError
+from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, srl_run_dir
+from srlcli.plots.losses import loss_curves
+from srlcli.progress import progress_bar
+from srlcli.runtime import resolve_device, seed_everything
+from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
+from srlcli.srl.checkpoint import read_checkpoint, save_encoder
+from srlcli.srl.encoders import ObservationSpec, build_encoder
+from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder
+
+# Keys that say where or on what to run, not what is learned.
+_NOT_IDENTITY = ("overwrite", "out_root", "device", "hydra")
+
+
+def run_identity(cfg: DictConfig) -> dict[str, Any]:
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    return {k: v for k, v in resolved.items() if k not in _NOT_IDENTITY}
+
+
+def _write_csv(path: Path, rows: list[dict[str, float]]) -> pd.DataFrame:
+    frame = pd.DataFrame(rows)
+    with atomic_write(path) as tmp:
+        frame.to_csv(tmp, index=False, float_format="%.6g")
+    return frame
+
+
+def main(cfg: DictConfig) -> Path:
+    """Runs the stage for a composed ``train_srl`` config; returns the run folder."""
+    c: TrainSrlConfig = to_object(cfg, TrainSrlConfig)
+    validate_train_srl(c)
+    console = Console(stderr=True)
+    data_file = dataset_path(c.out_root, c.env.name, c.dataset)
+    if not data_file.exists():
+        name = "" if c.dataset == "train" else f" name={c.dataset}"
+        raise ArtefactError(f"no dataset for env '{c.env.name}' at {data_file}; "
+                            f"run `srl collect env={c.env.name}{name}` first")
+    run_dir = srl_run_dir(c.out_root, c.env.name, c.run)
+    files = {k: run_dir / v for k, v in SRL_FILES.items()}
+    identity = run_identity(cfg)
+    if files["encoder"].exists() and not c.overwrite:
+        old = read_checkpoint(files["encoder"])
+        complete = old.get("epoch") == c.priors.epochs and files["states"].exists()
+        if old.get("config") == identity and complete:
+            console.print(f"SRL run [bold]{run_dir}[/] already exists with this config; nothing to do")
+            return run_dir
+        state = ("a different config" if old.get("config") != identity
+                 else f"an unfinished run (epoch {old.get('epoch')})")
+        raise ArtefactError(f"{run_dir} holds {state}; pass overwrite=true to replace it, or run=<other name>")
+
+    dataset = load_dataset(data_file)
+    if dataset.meta.get("config", {}).get("env", {}).get("name") != c.env.name:
+        raise ArtefactError(f"{data_file} was collected in another room; collect it again for env={c.env.name}")
+    arrays = dataset.arrays
+    if c.max_samples:
+        arrays = {k: v[: c.max_samples] for k, v in arrays.items()}
+        arrays["episode_end"] = arrays["episode_end"].copy()
+        arrays["episode_end"][-1] = True  # the cut makes the last kept sample an episode's last
+    ensure_writable_dir(run_dir)
+
+    device = resolve_device(c.device)
+    seed_everything(c.seed)
+    robot = dataset.meta["config"]["robot"]
+    spec = ObservationSpec(tuple(arrays["camera"].shape[1:]), int(arrays["lidar"].shape[1]),
+                           float(robot["lidar"]["max_range_m"]))
+    encoder_cfg = OmegaConf.to_container(cfg.encoder, resolve=True)
+    options = {k: v for k, v in encoder_cfg.items() if k not in ("name", "arch")}
+    encoder = build_encoder(c.encoder.arch, spec, **options).to(device)
+    data = SrlData.from_arrays(arrays, device)
+    meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
+            "env": c.env.name, "priors": c.priors.name,
+            "dataset": {"path": str(data_file), "sha256": file_sha256(data_file), "samples": len(arrays["reward"])},
+            "srl_version": __version__, "git_commit": git_commit()}
+    with atomic_write(files["config"]) as tmp:
+        tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+
+    rows: list[dict[str, float]] = []
+    steps = len(data.memory.candidates) // min(c.priors.batch_size, len(data.memory.candidates))
+
+    def on_epoch(log: EpochLog) -> None:
+        rows.append(log.row())
+        _write_csv(files["losses"], rows)
+        save_encoder(files["encoder"], encoder, meta["encoder_config"],
+                     {k: v for k, v in meta.items() if k != "encoder_config"} | {"epoch": log.epoch})
+
+    start = time.perf_counter()
+    with progress_bar(f"train-srl {c.priors.name}", c.priors.epochs * steps, unit="steps") as bar:
+        def on_step(epoch: int, step: int, running: dict[str, float]) -> None:
+            short = " ".join(f"{k.split('_')[0][:5]} {v:.3g}" for k, v in running.items() if k != "total")
+            bar.update(0, completed=(epoch - 1) * steps + step,
+                       status=f"epoch {epoch}/{c.priors.epochs} loss {running['total']:.4g} ({short})")
+
+        try:
+            history = train_encoder(encoder, data, c.priors, c.seed, on_epoch=on_epoch, on_step=on_step)
+        except DivergedError as exc:
+            kept = f"kept the checkpoint of epoch {rows[-1]['epoch']}" if rows else "no epoch finished, no checkpoint"
+            raise DivergedError(f"{exc}; {kept} in {run_dir}") from None
+    seconds = time.perf_counter() - start
+
+    states = encode_dataset(encoder, data)
+    with atomic_write(files["states"]) as tmp, open(tmp, "wb") as f:
+        np.savez(f, states=states, dataset_sha256=np.array(meta["dataset"]["sha256"]))
+    frame = pd.DataFrame(rows)
+    loss_curves(frame, list(c.priors.weights), f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
+                files["losses_plot"])
+    corr = ground_truth_correlation(states, arrays["pose"])
+    last = history[-1]
+    yields = ", ".join(f"{k} {v:.0%}" for k, v in last.partner_yield.items() if k != "none") or "no conditions"
+    console.print(
+        f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps in {seconds:.1f} s "
+        f"({c.priors.epochs * steps / seconds:.2f} steps/s), final loss {last.total:.4g}, partners found: {yields}; "
+        "ground-truth |r| (evaluation only) max over state dims / PCs: "
+        + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))
+    return run_dir
