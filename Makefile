@@ -18,6 +18,7 @@ install: $(STAMP)
 # The main job: the whole pipeline on the small square (grows with each stage).
 run: $(STAMP)
 	$(VENV)/bin/srl collect env=small_square
+	$(VENV)/bin/srl train-srl env=small_square priors=set3
 
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
 test: $(STAMP)
@@ -26,6 +27,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench_env.py
+	$(PY) bench/bench_srl.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check srlcli tests bench

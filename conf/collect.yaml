@@ -14,10 +14,12 @@ seed: 0
 overwrite: false      # replace an existing dataset that was collected with another config
 out_root: outputs
 # Eq. 4.1 in normalised action units: each action dimension is clip(x, -1, 1) mapped onto its limits,
-# so mu = 0 centres v on v_max / 2 and w on 0. The noise restarts every episode.
+# so mu = 0 centres v on v_max / 2 and w on 0. The noise restarts every episode. A slow reversion (theta
+# 0.05) keeps turns going long enough to face every wall: in the small square the rarest eighth of headings
+# holds 3.9% of 10000 samples, against 1.2% with theta 0.15, sigma 0.3.
 noise:
-  theta: 0.15
-  sigma: 0.3
+  theta: 0.05
+  sigma: 0.2
   mu: 0.0
   dt: 1.0
 preview_frames: 8     # camera frames (with their lidar scans) shown in the preview figure

@@ -125,8 +125,8 @@ class EnvConfig:
 class OUNoiseConfig:
     """Eq. 4.1 in normalised action units: x in [-1, 1] maps linearly onto [low, high] of each action."""
 
-    theta: float = 0.15
-    sigma: float = 0.3
+    theta: float = 0.05
+    sigma: float = 0.2
     mu: float = 0.0
     dt: float = 1.0
 

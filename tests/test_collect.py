@@ -225,9 +225,12 @@ def test_conf_and_urdf_ship_inside_the_wheel(tmp_path: Path):
     assert (site / "srlcli" / "conf" / "collect.yaml").exists()
     assert (site / "srlcli" / "conf" / "env" / "large_square_cones.yaml").exists()
     assert (site / "srlcli" / "sim" / "assets" / "turtlebot3_waffle_pi.urdf").exists()
+    packages = sorted(p.parent.relative_to(repo).as_posix() for p in (repo / "srlcli").rglob("__init__.py"))
+    for package in packages:
+        assert (site / package / "__init__.py").exists(), f"{package} is missing from the wheel"
     # The unpacked wheel, not the checkout, answers: its conf/ composes a config.
     env = {**os.environ, "PYTHONPATH": str(site)}
-    code = ("from srlcli.paths import conf_dir; print(conf_dir());"
+    code = ("import srlcli.cli, srlcli.train_srl; from srlcli.paths import conf_dir; print(conf_dir());"
             "from srlcli.config import load_room; print(load_room('large_square').action.v_max_mps)")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True,
                          timeout=120)

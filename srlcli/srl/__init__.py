@@ -1,0 +1,1 @@
+"""State representation learning: robotic priors, partner search, encoders, training."""
