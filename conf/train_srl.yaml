@@ -5,7 +5,7 @@ defaults:
   - env: small_square
   - robot: waffle_pi
   - priors: set3
-  - encoder: late_fusion
+  - encoder: early_fusion
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
   - _self_

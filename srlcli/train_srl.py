@@ -91,7 +91,7 @@ def main(cfg: DictConfig) -> Path:
         tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
 
     rows: list[dict[str, float]] = []
-    steps = len(data.memory.candidates) // min(c.priors.batch_size, len(data.memory.candidates))
+    steps = data.steps_per_epoch(c.priors.batch_size)
 
     def on_epoch(log: EpochLog) -> None:
         rows.append(log.row())

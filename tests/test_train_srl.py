@@ -122,7 +122,7 @@ def test_rgb_pooled_encoder_maps_100x100_images_to_the_state():
 def test_train_srl_writes_checkpoint_losses_states_and_figure(workspace):
     proc = srl("train-srl", "priors=set1", *FAST, cwd=workspace)
     assert proc.returncode == 0, proc.stderr
-    run = workspace / "outputs/small_square/srl/set1-late_fusion-seed0"
+    run = workspace / "outputs/small_square/srl/set1-early_fusion-seed0"
     losses = pd.read_csv(run / "losses.csv")
     assert list(losses["epoch"]) == [1, 2]
     assert {"total", "temporal_coherence", "causality_action_reward", "proportionality_action",
@@ -132,7 +132,7 @@ def test_train_srl_writes_checkpoint_losses_states_and_figure(workspace):
     payload = torch.load(run / "encoder.pt", weights_only=True)
     assert payload["format_version"] == 1 and payload["epoch"] == 2
     assert payload["dataset"]["sha256"] == str(np.load(run / "states.npz")["dataset_sha256"])
-    assert payload["encoder_config"]["arch"] == "late_fusion"
+    assert payload["encoder_config"]["arch"] == "early_fusion"
     assert (run / "config.yaml").read_text().count("set1") >= 1
     assert (run / "losses.png").read_bytes()[:4] == b"\x89PNG"
     again = srl("train-srl", "priors=set1", *FAST, cwd=workspace)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import inspect
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -53,6 +53,13 @@ class SrlData:
     def observations(self, index: Tensor) -> dict[str, Tensor]:
         return {"camera": self.camera[index], "lidar": self.lidar[index]}
 
+    def batch_size(self, requested: int) -> int:
+        """The anchors per step: ``requested``, or fewer on a memory that small."""
+        return min(requested, len(self.memory.candidates))
+
+    def steps_per_epoch(self, requested_batch: int) -> int:
+        return len(self.memory.candidates) // self.batch_size(requested_batch)
+
 
 @dataclass
 class EpochLog:
@@ -61,8 +68,7 @@ class EpochLog:
     priors: dict[str, float]
     partner_yield: dict[str, float]  # condition -> share of anchors that found a partner
     seconds: float
-    steps: int = 0
-    extra: dict[str, float] = field(default_factory=dict)
+    steps: int
 
     def row(self) -> dict[str, float]:
         """The epoch as one flat CSV row: total, each prior, each condition's yield, seconds."""
@@ -149,7 +155,7 @@ def check_partners(priors: PriorSetConfig, data: SrlData, seed: int, batches: in
     """Returns each pair condition's partner yield over ``batches`` trial batches; raises SrlError if a
     condition finds no partner at all (the prior set cannot train on this data)."""
     probe = PriorLoss(priors, data, np.random.default_rng([seed, 1]))
-    batch = min(priors.batch_size, len(data.memory.candidates))
+    batch = data.batch_size(priors.batch_size)
     found = {c: 0 for c in probe.conditions}
     for _ in range(batches):
         anchors = probe.rng.choice(data.memory.candidates, size=batch, replace=False)
@@ -177,8 +183,7 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
     loss_fn = PriorLoss(priors, data, rng)
     optimizer = torch.optim.Adam(encoder.parameters(), lr=priors.lr)
     candidates = data.memory.candidates
-    batch = min(priors.batch_size, len(candidates))
-    steps_per_epoch = len(candidates) // batch
+    batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
     history: list[EpochLog] = []
     for epoch in range(1, priors.epochs + 1):
         encoder.train()
