@@ -5,7 +5,7 @@ at most 1.3x the continuous set 3's time per step. Each set trains one epoch on 
 same initial weights, ``--repeats`` times, interleaved; the best epoch time counts (the partner probe
 before training is not timed).
 
-Run: ``.venv/bin/python bench/bench_srl.py [--samples 8000] [--encoder late_fusion]``. The dataset is
+Run: ``.venv/bin/python bench/bench_srl.py [--samples 8000] [--encoder late_fusion] [--repeats 3]``. The dataset is
 collected in memory once (random OU exploration of the small square). Exits 0 unless
 something raises; the bar is informative (PASS / MISS).
 """
@@ -49,15 +49,16 @@ def collect(samples: int, seed: int) -> dict[str, np.ndarray]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=8000)
-    parser.add_argument("--encoder", default="late_fusion")
-    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--encoder", default=None, help="an encoder config (default: train-srl's default)")
+    parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     console = Console()
 
     arrays = collect(args.samples, args.seed)
     data = SrlData.from_arrays(arrays, torch.device("cpu"))
-    enc_cfg = OmegaConf.to_container(compose_config("train_srl", [f"encoder={args.encoder}"]).encoder)
+    overrides = [f"encoder={args.encoder}"] if args.encoder else []
+    enc_cfg = OmegaConf.to_container(compose_config("train_srl", overrides).encoder)
     options = {k: v for k, v in enc_cfg.items() if k not in ("name", "arch")}
     torch.manual_seed(args.seed)
     initial = build_encoder(enc_cfg["arch"], ObservationSpec((24, 32, 3), 40, 3.5), **options)
@@ -67,7 +68,7 @@ def main() -> None:
     steps: dict[str, int] = {}
     yields: dict[str, dict[str, float]] = {}
     console.print(f"dataset: {args.samples} samples of small_square (OU exploration, seed {args.seed}); "
-                  f"encoder {args.encoder}; batch {priors['set3'].batch_size}; torch threads "
+                  f"encoder {enc_cfg['name']}; batch {priors['set3'].batch_size}; torch threads "
                   f"{torch.get_num_threads()}; best of {args.repeats}")
     for _ in range(args.repeats):
         for name in SETS:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from srlcli.srl.pairing import PairMemory, find_partners
+from srlcli.srl.pairing import PairMemory, find_action_partners, find_partners
 
 
 def synthetic_memory(n: int = 5000, seed: int = 0) -> tuple[PairMemory, np.ndarray]:
@@ -80,3 +80,39 @@ def test_partner_search_is_reproducible_with_the_same_generator():
     again = find_partners(memory, anchors, "action_reward", np.random.default_rng(5), eps=0.02)
     np.testing.assert_array_equal(first[0], again[0])
     np.testing.assert_array_equal(first[1], again[1])
+
+
+def test_the_last_sample_of_a_cut_memory_is_never_a_candidate():
+    memory = PairMemory.from_arrays(np.zeros((4, 2)), np.zeros(4), np.zeros(4, dtype=bool))
+    np.testing.assert_array_equal(memory.candidates, [0, 1, 2])
+
+
+def test_algorithm_3_partners_satisfy_their_conditions_and_keep_uniform_marginals():
+    memory, episode_end = synthetic_memory(n=3000)
+    rng = np.random.default_rng(2)
+    anchors = rng.choice(memory.candidates, size=200, replace=False)
+    eps, mu = 0.03, 0.3
+    c1, c2, found = find_action_partners(memory, anchors, rng, eps=eps, mu=mu, split_size=3000)
+    assert found.mean() > 0.9 and not episode_end[c1].any() and not episode_end[c2].any()
+    a = anchors[found]
+    assert (np.linalg.norm(memory.action[a] - memory.action[c1[found]], axis=1) < eps).all()
+    assert (np.linalg.norm(memory.action[a] - memory.action[c2[found]], axis=1) < eps).all()
+    assert (np.abs(memory.reward[a] - memory.reward[c2[found]]) > mu).all()
+    # c1 must not inherit c2's reward condition: over many draws for one anchor, c1 hits every member of C1.
+    eps = 0.008  # small C1 sets, so that 600 draws visit all of them
+
+    def sets(anchor):
+        diff = memory.action[memory.candidates] - memory.action[anchor]
+        c1_set = set(memory.candidates[(diff**2).sum(axis=1) < eps * eps].tolist()) - {int(anchor)}
+        return c1_set, {c for c in c1_set if abs(memory.reward[c] - memory.reward[anchor]) > mu}
+
+    anchor = next(a for a in memory.candidates
+                  if 6 <= len(sets(a)[0]) <= 20 and 2 <= len(sets(a)[1]) <= len(sets(a)[0]) - 2)
+    c1_set, c2_set = sets(anchor)
+    draws = [find_action_partners(memory, np.array([anchor]), rng, eps=eps, mu=mu, split_size=3000)
+             for _ in range(600)]
+    assert {int(d[1][0]) for d in draws} == c2_set
+    assert {int(d[0][0]) for d in draws} == c1_set
+    # Coupled: c1 = c2 exactly as often as a uniform c1 would land in C2.
+    share = np.mean([d[0][0] == d[1][0] for d in draws])
+    assert abs(share - len(c2_set) / len(c1_set)) < 0.08

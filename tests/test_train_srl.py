@@ -213,3 +213,10 @@ def test_prior_sets_hold_exactly_the_thesis_priors_weights_and_parameters(name, 
     assert dict(priors.weights) == weights
     assert (priors.lr, priors.batch_size, priors.epochs) == (lr, 256, 20)
     assert (priors.eps, priors.kappa, priors.mu, priors.alpha, priors.beta) == (0.01, 0.01, 0.1, 2.0, 10.0)
+
+
+def test_multirun_trains_one_encoder_per_prior_set(workspace):
+    proc = srl("train-srl", "-m", "priors=set3,set4", "priors.epochs=1", "priors.batch_size=64", cwd=workspace)
+    assert proc.returncode == 0, proc.stderr
+    for name in ("set3", "set4"):
+        assert (workspace / f"outputs/small_square/srl/{name}-early_fusion-seed0/encoder.pt").exists()

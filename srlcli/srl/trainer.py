@@ -22,7 +22,7 @@ from torch import Tensor, nn
 
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
-from srlcli.srl.pairing import CONDITIONS, PairMemory, find_partners
+from srlcli.srl.pairing import CONDITIONS, PairMemory, find_action_partners, find_partners
 from srlcli.srl.priors import PRIORS
 
 PARAMETERS = ("eps", "kappa", "mu", "alpha", "beta")
@@ -113,7 +113,13 @@ class PriorLoss:
 
     def partners(self, anchors: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
         partners, found = {}, {}
+        if {"action", "action_reward"} <= set(self.conditions):  # set 1: algorithm 3 finds both in one scan
+            partners["action"], partners["action_reward"], hit = find_action_partners(
+                self.data.memory, anchors, self.rng, eps=self.cfg.eps, mu=self.cfg.mu, split_size=self.cfg.split_size)
+            found["action"] = found["action_reward"] = hit
         for c in self.conditions:
+            if c in partners:
+                continue
             partners[c], found[c] = find_partners(self.data.memory, anchors, c, self.rng, eps=self.cfg.eps,
                                                   kappa=self.cfg.kappa, mu=self.cfg.mu,
                                                   split_size=self.cfg.split_size)
@@ -128,8 +134,10 @@ class PriorLoss:
             if c in self.needs_next:
                 groups.append(partners[c] + 1)
         device = self.data.camera.device
-        index = torch.as_tensor(np.concatenate(groups), device=device)
-        states = encoder(self.data.observations(index))
+        # Each distinct observation is encoded once (coupled partners of set 1 often coincide).
+        unique, inverse = np.unique(np.concatenate(groups), return_inverse=True)
+        states = encoder(self.data.observations(torch.as_tensor(unique, device=device)))
+        states = states[torch.as_tensor(inverse, device=device)]
         chunks = iter(torch.split(states, len(anchors)))
         s1, s1_next = next(chunks), next(chunks)
         a_index = torch.as_tensor(anchors, device=device)
