@@ -8,7 +8,7 @@ PYTHON ?= python3
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	# The CPU build of torch first: an unpinned torch would pull a multi-GB CUDA build.
+	@# The CPU build of torch first: an unpinned torch would pull a multi-GB CUDA build.
 	$(PY) -m pip install --quiet torch==2.13.0
 	$(PY) -m pip install --quiet -e ".[dev]"
 	@touch $(STAMP)
