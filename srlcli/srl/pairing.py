@@ -51,6 +51,40 @@ def _circular(values: np.ndarray, split: int) -> np.ndarray:
     return np.concatenate([values, values[:split]])
 
 
+def _split_rounds(memory: PairMemory, anchors: np.ndarray, fields: tuple[str, ...], rng: np.random.Generator,
+                  split_size: int, found: np.ndarray):
+    """Yields one round of the scan at a time: (todo [T], row, col) for the anchors not yet ``found``.
+
+    Each anchor starts at its own random place in the memory and moves one split on per round.
+    ``row[name]`` [T, split] holds the split's values of each field ("index": the candidates themselves;
+    "v", "w": action; "r": reward; "dr": reward variation), ``col[name]`` [T, 1] the anchors' own values.
+    The caller marks ``found`` in place; the scan ends when it is all True or the memory is exhausted.
+    """
+    cands = memory.candidates
+    m = len(cands)
+    split = min(split_size, m)
+    per_sample = {"v": memory.action[:, 0], "w": memory.action[:, 1], "r": memory.reward,
+                  "dr": memory.reward_variation}
+    # Per-candidate columns, extended circularly: the window of a start is a contiguous row copy.
+    views = {"index": np.lib.stride_tricks.sliding_window_view(_circular(cands, split), split)}
+    views |= {f: np.lib.stride_tricks.sliding_window_view(_circular(per_sample[f][cands], split), split)
+              for f in fields}
+    offsets = rng.integers(m, size=len(anchors))
+    for k in range(-(-m // split)):
+        todo = np.flatnonzero(~found)
+        if len(todo) == 0:
+            return
+        start = (offsets[todo] + k * split) % m
+        row = {name: view[start] for name, view in views.items()}
+        row["valid"] = row["index"] != anchors[todo, None]  # never the anchor itself
+        yield todo, row, {f: per_sample[f][anchors[todo], None] for f in fields}
+
+
+def _random_pick(ok: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """Returns per row the column of a uniformly random True entry of ``ok`` (the largest key among them)."""
+    return np.argmax(np.where(ok, keys, np.float32(-1.0)), axis=1)
+
+
 def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: np.random.Generator,
                   eps: float = 0.01, kappa: float = 0.01, mu: float = 0.1,
                   split_size: int = 1000) -> tuple[np.ndarray, np.ndarray]:
@@ -62,46 +96,22 @@ def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: 
     if condition not in CONDITIONS:
         raise ValueError(f"unknown pair condition '{condition}'; known: {', '.join(CONDITIONS)}")
     cands = memory.candidates
-    m = len(cands)
-    partners = cands[rng.integers(m, size=len(anchors))]
-    if condition == "none":
-        return partners, np.ones(len(anchors), dtype=bool)
-    split = min(split_size, m)
-    # Per-candidate columns, extended circularly: the window of a start is a contiguous row copy.
-    windows = {"index": _circular(cands, split)}
-    mine: dict[str, np.ndarray] = {}
-    if condition in ("action", "action_reward"):
-        for axis, name in enumerate(("v", "w")):
-            windows[name] = _circular(memory.action[cands, axis], split)
-            mine[name] = memory.action[anchors, axis]
-    if condition == "action_reward":
-        windows["r"], mine["r"] = _circular(memory.reward[cands], split), memory.reward[anchors]
-    if condition == "reward_variation":
-        windows["dr"] = _circular(memory.reward_variation[cands], split)
-        mine["dr"] = memory.reward_variation[anchors]
-    views = {k: np.lib.stride_tricks.sliding_window_view(v, split) for k, v in windows.items()}
-
+    partners = cands[rng.integers(len(cands), size=len(anchors))]
     found = np.zeros(len(anchors), dtype=bool)
-    offsets = rng.integers(m, size=len(anchors))
-    for k in range(-(-m // split)):
-        todo = np.flatnonzero(~found)
-        if len(todo) == 0:
-            break
-        start = (offsets[todo] + k * split) % m
-        row = {name: view[start] for name, view in views.items()}  # [T, split] each
-        col = {name: value[todo, None] for name, value in mine.items()}
+    if condition == "none":
+        return partners, ~found
+    fields = {"action": ("v", "w"), "action_reward": ("v", "w", "r"), "reward_variation": ("dr",)}[condition]
+    for todo, row, col in _split_rounds(memory, anchors, fields, rng, split_size, found):
         if condition == "reward_variation":
             ok = np.abs(row["dr"] - col["dr"]) < kappa
         else:
             ok = (row["v"] - col["v"]) ** 2 + (row["w"] - col["w"]) ** 2 < eps * eps
             if condition == "action_reward":
                 ok &= np.abs(row["r"] - col["r"]) > mu
-        ok &= row["index"] != anchors[todo, None]
-        hit = ok.any(axis=1)
-        # A uniformly random satisfying sample per row: the largest random key among the valid ones.
-        pick = np.argmax(np.where(ok, rng.random(ok.shape, dtype=np.float32), np.float32(-1.0)), axis=1)
-        rows = np.flatnonzero(hit)
-        partners[todo[rows]] = row["index"][rows, pick[rows]]
+        ok &= row["valid"]
+        rows = np.flatnonzero(ok.any(axis=1))
+        pick = _random_pick(ok[rows], rng.random(ok.shape, dtype=np.float32)[rows])
+        partners[todo[rows]] = row["index"][rows, pick]
         found[todo[rows]] = True
     return partners, found
 
@@ -116,36 +126,21 @@ def find_action_partners(memory: PairMemory, anchors: np.ndarray, rng: np.random
     marginal is unchanged, and the encoder sees one observation where the thesis would encode two.
     """
     cands = memory.candidates
-    m = len(cands)
-    c1 = cands[rng.integers(m, size=len(anchors))]
+    c1 = cands[rng.integers(len(cands), size=len(anchors))]
     c2 = c1.copy()
     found = np.zeros(len(anchors), dtype=bool)
-    split = min(split_size, m)
-    windows = {"index": _circular(cands, split), "v": _circular(memory.action[cands, 0], split),
-               "w": _circular(memory.action[cands, 1], split), "r": _circular(memory.reward[cands], split)}
-    views = {k: np.lib.stride_tricks.sliding_window_view(v, split) for k, v in windows.items()}
-    mine = {"v": memory.action[anchors, 0], "w": memory.action[anchors, 1], "r": memory.reward[anchors]}
-    offsets = rng.integers(m, size=len(anchors))
-    for k in range(-(-m // split)):
-        todo = np.flatnonzero(~found)
-        if len(todo) == 0:
-            break
-        start = (offsets[todo] + k * split) % m
-        row = {name: view[start] for name, view in views.items()}
-        col = {name: value[todo, None] for name, value in mine.items()}
-        in_c1 = (row["v"] - col["v"]) ** 2 + (row["w"] - col["w"]) ** 2 < eps * eps
-        in_c1 &= row["index"] != anchors[todo, None]
+    for todo, row, col in _split_rounds(memory, anchors, ("v", "w", "r"), rng, split_size, found):
+        in_c1 = ((row["v"] - col["v"]) ** 2 + (row["w"] - col["w"]) ** 2 < eps * eps) & row["valid"]
         in_c2 = in_c1 & (np.abs(row["r"] - col["r"]) > mu)
         rows = np.flatnonzero(in_c2.any(axis=1))
         if len(rows) == 0:
             continue
         in_c1, in_c2, index = in_c1[rows], in_c2[rows], row["index"][rows]
         keys = rng.random(in_c1.shape, dtype=np.float32)  # disjoint sets: their maxima are independent picks
-        pick2 = np.argmax(np.where(in_c2, keys, np.float32(-1.0)), axis=1)
+        pick2 = _random_pick(in_c2, keys)
         only_c1 = in_c1 & ~in_c2
-        pick1 = np.argmax(np.where(only_c1, keys, np.float32(-1.0)), axis=1)
         share = rng.random(len(rows)) * in_c1.sum(axis=1) < in_c2.sum(axis=1)
-        pick1 = np.where(share | ~only_c1.any(axis=1), pick2, pick1)
+        pick1 = np.where(share | ~only_c1.any(axis=1), pick2, _random_pick(only_c1, keys))
         hit = todo[rows]
         c2[hit] = index[np.arange(len(rows)), pick2]
         c1[hit] = index[np.arange(len(rows)), pick1]
