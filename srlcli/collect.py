@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import datetime as dt
-import subprocess
 import time
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -20,43 +18,12 @@ from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.paths import atomic_write, dataset_config_path, dataset_path, dataset_preview_path, ensure_writable_dir
 from srlcli.plots.preview import dataset_preview
 from srlcli.progress import progress_bar
+from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.schema import CollectConfig, to_object, validate_collect
 from srlcli.sim.env import NavigationEnv
 
 # Keys that say where or how to write, not what the dataset is.
 _NOT_IDENTITY = ("overwrite", "out_root", "preview_frames")
-
-
-def dataset_identity(cfg: DictConfig) -> dict[str, Any]:
-    """Returns the resolved config that defines a dataset's content (used to spot a changed config)."""
-    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    return {k: v for k, v in resolved.items() if k not in _NOT_IDENTITY and k != "hydra"}
-
-
-def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in d.items():
-        name = f"{prefix}{key}"
-        flat.update(_flatten(value, name + ".") if isinstance(value, dict) else {name: value})
-    return flat
-
-
-def _config_diff(old: dict[str, Any], new: dict[str, Any], limit: int = 3) -> str:
-    a, b = _flatten(old), _flatten(new)
-    changed = [f"{k}: {a.get(k, '<unset>')!r} -> {b.get(k, '<unset>')!r}" for k in sorted(set(a) | set(b))
-               if a.get(k) != b.get(k)]
-    more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
-    return "; ".join(changed[:limit]) + more
-
-
-def git_commit() -> str:
-    """Returns the git commit of the srl source tree (with -dirty), or "unknown" outside a checkout."""
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"],
-                             cwd=Path(__file__).parent, capture_output=True, text=True, timeout=5)
-        return out.stdout.strip() if out.returncode == 0 else "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 def main(cfg: DictConfig) -> Path:
@@ -65,14 +32,14 @@ def main(cfg: DictConfig) -> Path:
     validate_collect(c)
     console = Console(stderr=True)
     path = dataset_path(c.out_root, c.env.name, c.name)
-    identity = dataset_identity(cfg)
+    identity = config_identity(cfg, _NOT_IDENTITY)
     if path.exists() and not c.overwrite:
         old = read_meta(path).get("config", {})
         if old == identity:
             console.print(f"dataset [bold]{path}[/] already exists with this config "
                           f"({old.get('samples')} samples); nothing to do")
             return path
-        raise ArtefactError(f"{path} exists with a different config ({_config_diff(old, identity)}); "
+        raise ArtefactError(f"{path} exists with a different config ({config_diff(old, identity)}); "
                             "pass overwrite=true to replace it, or name=<other> to keep both")
     ensure_writable_dir(path.parent)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -13,12 +12,12 @@ from rich.console import Console
 
 from srlcli import __version__
 from srlcli.analysis.representation import ground_truth_correlation
-from srlcli.collect import git_commit
 from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, srl_run_dir
 from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar
+from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.runtime import resolve_device, seed_everything
 from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
@@ -26,12 +25,7 @@ from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder
 
 # Keys that say where or on what to run, not what is learned.
-_NOT_IDENTITY = ("overwrite", "out_root", "device", "hydra")
-
-
-def run_identity(cfg: DictConfig) -> dict[str, Any]:
-    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    return {k: v for k, v in resolved.items() if k not in _NOT_IDENTITY}
+_NOT_IDENTITY = ("overwrite", "out_root", "device")
 
 
 def _write_csv(path: Path, rows: list[dict[str, float]]) -> pd.DataFrame:
@@ -53,15 +47,15 @@ def main(cfg: DictConfig) -> Path:
                             f"run `srl collect env={c.env.name}{name}` first")
     run_dir = srl_run_dir(c.out_root, c.env.name, c.run)
     files = {k: run_dir / v for k, v in SRL_FILES.items()}
-    identity = run_identity(cfg)
+    identity = config_identity(cfg, _NOT_IDENTITY)
     if files["encoder"].exists() and not c.overwrite:
         old = read_checkpoint(files["encoder"])
         complete = old.get("epoch") == c.priors.epochs and files["states"].exists()
         if old.get("config") == identity and complete:
             console.print(f"SRL run [bold]{run_dir}[/] already exists with this config; nothing to do")
             return run_dir
-        state = ("a different config" if old.get("config") != identity
-                 else f"an unfinished run (epoch {old.get('epoch')})")
+        state = (f"a run with a different config ({config_diff(old.get('config', {}), identity)})"
+                 if old.get("config") != identity else f"an unfinished run (epoch {old.get('epoch')})")
         raise ArtefactError(f"{run_dir} holds {state}; pass overwrite=true to replace it, or run=<other name>")
 
     dataset = load_dataset(data_file)

@@ -1,0 +1,43 @@
+"""What every artefact records about how it was made: the config that defines it and the code version."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+
+def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
+    """Returns the resolved config without Hydra's node and the ``ignore`` keys (where or how to write or
+    run, not what is made): two runs with equal identities produce the same artefact."""
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    return {k: v for k, v in resolved.items() if k not in ignore and k != "hydra"}
+
+
+def git_commit() -> str:
+    """Returns the git commit of the srl source tree (with -dirty), or "unknown" outside a checkout."""
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=40"],
+                             cwd=Path(__file__).parent, capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() if out.returncode == 0 else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in d.items():
+        name = f"{prefix}{key}"
+        flat.update(_flatten(value, name + ".") if isinstance(value, dict) else {name: value})
+    return flat
+
+
+def config_diff(old: dict[str, Any], new: dict[str, Any], limit: int = 3) -> str:
+    """Returns the keys that differ between two identities, as 'key: old -> new; ...' (at most ``limit``)."""
+    a, b = _flatten(old), _flatten(new)
+    changed = [f"{k}: {a.get(k, '<unset>')!r} -> {b.get(k, '<unset>')!r}" for k in sorted(set(a) | set(b))
+               if a.get(k) != b.get(k)]
+    more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
+    return "; ".join(changed[:limit]) + more
