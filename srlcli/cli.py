@@ -28,6 +28,8 @@ COMMANDS: dict[str, Command] = {
                        "gather an SRL dataset in a room by random exploration with OU noise"),
     "train-srl": Command("srlcli.train_srl", "train_srl",
                          "train a state encoder on a dataset with robotic priors (prior sets 1-4, appendix D)"),
+    "train-rl": Command("srlcli.train_rl", "train_rl",
+                        "train DDPG to reach the target on the ground-truth or a learned state (algorithm 5)"),
 }
 
 
@@ -38,6 +40,8 @@ def usage() -> str:
     lines += [f"  {name:<{width}}  {cmd.summary}" for name, cmd in COMMANDS.items()]
     lines += ["", "examples:", "  srl collect env=small_square", "  srl collect env=l_shape samples=5000 seed=1",
               "  srl train-srl env=small_square priors=set3 encoder=late_fusion seed=0",
+              "  srl train-rl env=small_square state=gt seed=0",
+              "  srl train-rl env=large_square env.target=1 state=srl priors=set3",
               "  srl collect --help          (the command's config groups and keys)",
               "  srl collect --cfg job       (the composed config, without running)"]
     return "\n".join(lines)

@@ -71,3 +71,12 @@ def srl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
 
 SRL_FILES = {"encoder": "encoder.pt", "losses": "losses.csv", "states": "states.npz", "config": "config.yaml",
              "losses_plot": "losses.png"}
+
+
+def rl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
+    """outputs/<env>/rl/<run>/ : episodes.csv, trajectories.npz, actor.pt, critic.pt, config.yaml"""
+    return env_dir(out_root, env_name) / "rl" / run
+
+
+RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "actor": "actor.pt",
+            "critic": "critic.pt", "config": "config.yaml", "checkpoint": "checkpoint.pt"}

@@ -192,12 +192,86 @@ class TrainSrlConfig:
     max_samples: int = 0  # use only the first N dataset samples (0: all)
 
 
+class StateSource(str, Enum):
+    gt = "gt"  # ground truth (x_r, y_r, theta_r, x_t, y_t): the thesis's baseline
+    srl = "srl"  # the encoder of a train-srl run
+
+
+@dataclass
+class DdpgNoiseConfig:
+    """OU exploration noise of eq. 4.1, sigma decayed linearly over ``decay_episodes`` (4.2.1)."""
+
+    theta: float = 0.35
+    mu: float = 0.0
+    dt: float = 1.0
+    sigma_max: float = 0.15
+    sigma_min: float = 0.02
+    decay_episodes: int = 250
+
+
+@dataclass
+class DdpgConfig:
+    """conf/rl/: DDPG's networks and hyperparameters (4.2.1)."""
+
+    name: str = "ddpg"
+    episodes: int = 250
+    hidden: list[int] = field(default_factory=lambda: [256, 256])
+    gamma: float = 0.99
+    rho: float = 0.995  # Polyak: target <- rho * target + (1 - rho) * online
+    batch_size: int = 64
+    replay_size: int = 5000
+    lr_critic: float = 1e-3
+    lr_actor: float = 1e-4
+    updates_per_step: int = 1  # minibatch updates per env step, all taken when the episode ends
+    noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
+
+
+@dataclass
+class OnlineSrlConfig:
+    """Algorithm 5: retrain the encoder during RL from an SRL memory filled by the RL episodes."""
+
+    enabled: bool = False
+    every: int = 50  # retrain after every N episodes
+    memory: int = 30000  # SRL memory size (FIFO)
+    epochs: int = 5  # epochs of each retraining, with the priors group's other settings
+    init: str = "run"  # run: start from the train-srl run's encoder; random: from random weights
+
+
+@dataclass
+class StateConfig:
+    """conf/state/: what DDPG sees as its state."""
+
+    source: StateSource = StateSource.gt
+    tag: str = "gt"  # names the run folder
+    encoder_run: str = ""  # state=srl: outputs/<env>/srl/<encoder_run>/encoder.pt
+    encoder_path: str = ""  # state=srl: an explicit encoder.pt (wins over encoder_run)
+    online: OnlineSrlConfig = field(default_factory=OnlineSrlConfig)
+
+
+@dataclass
+class TrainRlConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    rl: DdpgConfig = MISSING
+    state: StateConfig = MISSING
+    priors: PriorSetConfig = MISSING  # state=srl: which train-srl run, and online retraining
+    encoder: EncoderConfig = MISSING
+    seed: int = 0
+    device: str = "auto"
+    run: str = MISSING  # run folder name under outputs/<env>/rl/
+    overwrite: bool = False
+    resume: bool = False  # continue an interrupted run from its checkpoint
+    checkpoint_every: int = 10  # episodes between checkpoints
+    out_root: str = "outputs"
+
+
 def register_schemas() -> None:
     """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
     cs = ConfigStore.instance()
     # Group files (env/, robot/) are checked through the typed fields of the primary schema they merge into.
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="train_srl_schema", node=TrainSrlConfig)
+    cs.store(name="train_rl_schema", node=TrainRlConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -319,3 +393,42 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
            "need a plain folder name")
     _check(cfg.device == "auto" or cfg.device == "cpu" or cfg.device.startswith("cuda"), "device", cfg.device,
            "use auto, cpu or cuda[:N]")
+
+
+def _check_run_name(run: str) -> None:
+    _check(bool(run) and "/" not in run and not run.startswith("."), "run", run, "need a plain folder name")
+
+
+def _check_device(device: str) -> None:
+    _check(device in ("auto", "cpu") or device.startswith("cuda"), "device", device, "use auto, cpu or cuda[:N]")
+
+
+def validate_train_rl(cfg: TrainRlConfig) -> None:
+    """Raises ConfigError naming the first train-rl key outside its range."""
+    validate_robot(cfg.robot)
+    validate_env(cfg.env, cfg.robot)
+    rl, noise, online = cfg.rl, cfg.rl.noise, cfg.state.online
+    for key in ("episodes", "batch_size", "replay_size", "updates_per_step"):
+        _check(getattr(rl, key) >= 1, f"rl.{key}", getattr(rl, key), "must be >= 1")
+    _check(len(rl.hidden) >= 1 and all(h >= 1 for h in rl.hidden), "rl.hidden", list(rl.hidden),
+           "need at least one layer, each >= 1")
+    _check(0 <= rl.gamma <= 1, "rl.gamma", rl.gamma, "must be in [0, 1]")
+    _check(0 <= rl.rho < 1, "rl.rho", rl.rho, "must be in [0, 1)")
+    _check(rl.lr_critic > 0, "rl.lr_critic", rl.lr_critic, "must be > 0")
+    _check(rl.lr_actor > 0, "rl.lr_actor", rl.lr_actor, "must be > 0")
+    _check(noise.theta >= 0, "rl.noise.theta", noise.theta, "must be >= 0")
+    _check(noise.dt > 0, "rl.noise.dt", noise.dt, "must be > 0")
+    _check(0 <= noise.sigma_min, "rl.noise.sigma_min", noise.sigma_min, "must be >= 0")
+    _check(noise.sigma_max >= noise.sigma_min, "rl.noise.sigma_max", noise.sigma_max,
+           f"must be >= rl.noise.sigma_min={noise.sigma_min}")
+    _check(noise.decay_episodes >= 1, "rl.noise.decay_episodes", noise.decay_episodes, "must be >= 1")
+    if online.enabled:
+        _check(cfg.state.source == StateSource.srl, "state.online.enabled", True, "needs state=srl (an encoder)")
+        _check(online.every >= 1, "state.online.every", online.every, "must be >= 1")
+        _check(online.memory >= 2, "state.online.memory", online.memory, "must be >= 2")
+        _check(online.epochs >= 1, "state.online.epochs", online.epochs, "must be >= 1")
+        _check(online.init in ("run", "random"), "state.online.init", online.init, "use run or random")
+    _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    _check(cfg.checkpoint_every >= 1, "checkpoint_every", cfg.checkpoint_every, "must be >= 1")
+    _check_run_name(cfg.run)
+    _check_device(cfg.device)

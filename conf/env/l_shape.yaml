@@ -5,18 +5,18 @@
 name: l_shape
 description: "L-shape, six colours (thesis 4.1b)"
 walls:
-  - {start: [-0.05, -0.05], end: [-0.05, 4.55], color: [0.80, 0.10, 0.10]}   # west, red
-  - {start: [-0.05, 4.55], end: [1.65, 4.55], color: [0.10, 0.65, 0.15]}     # north end, green
-  - {start: [1.65, 4.55], end: [1.65, 1.65], color: [0.10, 0.25, 0.85]}      # inner vertical, blue
-  - {start: [1.65, 1.65], end: [4.55, 1.65], color: [0.90, 0.80, 0.10]}      # inner horizontal, yellow
-  - {start: [4.55, 1.65], end: [4.55, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
-  - {start: [4.55, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
+  - {start: [-0.05, -0.05], end: [-0.05, 3.65], color: [0.80, 0.10, 0.10]}   # west, red
+  - {start: [-0.05, 3.65], end: [2.05, 3.65], color: [0.10, 0.65, 0.15]}     # north end, green
+  - {start: [2.05, 3.65], end: [2.05, 2.05], color: [0.10, 0.25, 0.85]}      # inner vertical, blue
+  - {start: [2.05, 2.05], end: [3.65, 2.05], color: [0.90, 0.80, 0.10]}      # inner horizontal, yellow
+  - {start: [3.65, 2.05], end: [3.65, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
+  - {start: [3.65, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
 shading: true
-start: {x: 0.8, y: 3.7, theta_rad: -1.5707963267948966}
+start: {x: 1.0, y: 3.0, theta_rad: -1.5707963267948966}
 targets:
-  - [3.7, 0.8]
+  - [3.0, 1.0]
 target: 0
-target_radius_m: 0.25
+target_radius_m: 0.4
 reward: {terminal: 20.0, a: 0.2}
 action: {v_max_mps: 0.2, w_max_radps: 0.2}
 max_steps: 150

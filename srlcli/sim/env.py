@@ -25,7 +25,8 @@ def distance_reward(distance_m: float, a: float) -> float:
 class NavigationEnv(gym.Env):
     """A TurtleBot3 Waffle Pi driving to a target in one room.
 
-    Observation: ``Dict(camera=uint8[H, W, 3], lidar=float32[num_beams])``.
+    Observation: ``Dict(camera=uint8[H, W, 3], lidar=float32[num_beams])``; with ``camera=False`` the
+    camera is not rendered and the dict holds the lidar only (the lidar decides collisions, so it stays).
     Action: (v, w) in ``Box([0, -w_max], [v_max, w_max])``; actions outside are clipped.
     The episode terminates on a collision (any lidar reading below the collision distance, reward
     -r_t) or on reaching the target (reward +r_t), and is truncated after ``max_steps`` steps.
@@ -34,15 +35,16 @@ class NavigationEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 1}
 
-    def __init__(self, room: EnvConfig, robot: RobotConfig, render_mode: str | None = None):
-        self.room, self.robot_cfg = room, robot
+    def __init__(self, room: EnvConfig, robot: RobotConfig, render_mode: str | None = None, camera: bool = True):
+        self.room, self.robot_cfg, self.use_camera = room, robot, camera
         self.render_mode = render_mode
         self.world = World(room, robot)
         cam, lidar = robot.camera, robot.lidar
-        self.observation_space = spaces.Dict({
-            "camera": spaces.Box(0, 255, shape=(cam.height_px, cam.width_px, 3), dtype=np.uint8),
-            "lidar": spaces.Box(lidar.min_range_m, lidar.max_range_m, shape=(lidar.num_beams,), dtype=np.float32),
-        })
+        sensors = {"lidar": spaces.Box(lidar.min_range_m, lidar.max_range_m, shape=(lidar.num_beams,),
+                                       dtype=np.float32)}
+        if camera:
+            sensors["camera"] = spaces.Box(0, 255, shape=(cam.height_px, cam.width_px, 3), dtype=np.uint8)
+        self.observation_space = spaces.Dict(sensors)
         act = room.action
         self.action_space = spaces.Box(np.array([0.0, -act.w_max_radps], dtype=np.float32),
                                        np.array([act.v_max_mps, act.w_max_radps], dtype=np.float32))
@@ -51,8 +53,10 @@ class NavigationEnv(gym.Env):
         self._camera: np.ndarray | None = None
 
     def _observe(self) -> dict[str, np.ndarray]:
-        self._camera = self.world.read_camera()
-        return {"camera": self._camera, "lidar": self.world.read_lidar(self.np_random)}
+        obs = {"lidar": self.world.read_lidar(self.np_random)}
+        if self.use_camera:
+            self._camera = obs["camera"] = self.world.read_camera()
+        return obs
 
     def _info(self, outcome: int) -> dict[str, Any]:
         p = self.world.pose

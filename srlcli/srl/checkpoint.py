@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import io
 from pathlib import Path
 from typing import Any
 
@@ -11,8 +10,8 @@ import torch
 from torch import nn
 
 from srlcli.errors import ArtefactError
-from srlcli.paths import atomic_write
 from srlcli.srl.encoders import ObservationSpec, build_encoder
+from srlcli.torchio import load_payload, save_payload
 
 FORMAT_VERSION = 1
 
@@ -22,20 +21,12 @@ def save_encoder(path: Path, encoder: nn.Module, encoder_config: dict[str, Any],
     payload = {"format_version": FORMAT_VERSION, "encoder_config": encoder_config,
                "observation_spec": dataclasses.asdict(encoder.spec), "recurrent": bool(encoder.recurrent),
                "state_dict": {k: v.detach().cpu() for k, v in encoder.state_dict().items()}, **meta}
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    with atomic_write(path) as tmp:
-        tmp.write_bytes(buffer.getvalue())
+    save_payload(path, payload)
 
 
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """Returns the checkpoint's contents; raises ArtefactError if missing, unreadable or of another format."""
-    if not path.exists():
-        raise ArtefactError(f"no encoder checkpoint at {path}; run `srl train-srl` for it first")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises several kinds for a damaged file
-        raise ArtefactError(f"{path} is not a readable encoder checkpoint ({exc}); train it again") from None
+    payload = load_payload(path, "encoder checkpoint", "run `srl train-srl` for it (again)")
     if payload.get("format_version") != FORMAT_VERSION:
         raise ArtefactError(f"{path} has checkpoint format {payload.get('format_version')}, this srl reads "
                             f"{FORMAT_VERSION}; train it again with `srl train-srl ... overwrite=true`")

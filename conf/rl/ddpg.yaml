@@ -1,0 +1,19 @@
+# DDPG as in thesis 4.2.1: actor and critic 2 x 256 ReLU, Polyak 0.995, one minibatch update per step
+# taken (all at the end of the episode), OU noise theta 0.35 with sigma 0.15 -> 0.02 over 250 episodes.
+name: ddpg
+episodes: 250
+hidden: [256, 256]
+gamma: 0.99
+rho: 0.995
+batch_size: 64
+replay_size: 5000
+lr_critic: 1.0e-3
+lr_actor: 1.0e-4
+updates_per_step: 1
+noise:
+  theta: 0.35
+  mu: 0.0
+  dt: 1.0
+  sigma_max: 0.15
+  sigma_min: 0.02
+  decay_episodes: ${rl.episodes}

@@ -1,0 +1,7 @@
+# DDPG sees phi(o_t) from the frozen encoder of a train-srl run (eval mode, no grad, every step).
+# The run is found from env/priors/encoder and srl_seed (default: the RL seed), like the stages before;
+# encoder_path=<.../encoder.pt> names one explicitly.
+source: srl
+tag: ${priors.name}-${encoder.name}
+encoder_run: ${priors.name}-${encoder.name}-seed${seed}
+encoder_path: ""

@@ -1,0 +1,39 @@
+# srl train-rl: DDPG on the ground-truth state or on a learned state (thesis 4.2.1, algorithm 5).
+# Writes outputs/<env>/rl/<run>/: episodes.csv, trajectories.npz, actor.pt, critic.pt, config.yaml,
+# and checkpoint.pt while it runs (removed when the run completes).
+defaults:
+  - train_rl_schema
+  - env: small_square
+  - robot: waffle_pi
+  - rl: ddpg
+  - state: gt
+  - priors: set3          # state=srl: which train-srl run to use (and online retraining's settings)
+  - encoder: early_fusion
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+seed: 0
+device: auto                  # CUDA when present, else CPU
+run: ${state.tag}-target${env.target}-seed${seed}
+overwrite: false
+resume: false                 # continue an interrupted run from its checkpoint.pt
+checkpoint_every: 10          # episodes between checkpoints
+out_root: outputs
+
+hydra:
+  help:
+    app_name: srl train-rl
+    header: |
+      srl train-rl: DDPG on the ground-truth state (state=gt) or on a train-srl encoder (state=srl,
+      state=srl_online for algorithm 5). Writes outputs/<env>/rl/<run>/.
+      Usage: srl train-rl [env=..] [state=gt|srl|srl_online] [priors=..] [encoder=..] [env.target=i] [key=value ...]
+  job:
+    name: train-rl
+    chdir: false
+  run:
+    dir: .
+  sweep:
+    dir: ${out_root}/multirun/train-rl
+    subdir: ${hydra.job.num}
+  output_subdir: null

@@ -1,0 +1,178 @@
+"""DDPG as the thesis runs it (2.1.3, 4.2.1), in one file: networks, replay memory, noise schedule, update.
+
+Read top to bottom: the actor maps a state to (v, w) inside the room's limits (sigmoid * zeta for v,
+tanh * w_max for w); the critic maps (state, action) to a Q-value; both have target copies moved by
+Polyak averaging with rho. The critic loss is eq. 4.2, masking terminal transitions only (a time-out
+still bootstraps). The caller takes one minibatch update per environment step, at the end of the episode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+
+def mlp(sizes: Sequence[int]) -> nn.Sequential:
+    """Linear layers of ``sizes`` with ReLU between them (none after the last)."""
+    layers: list[nn.Module] = []
+    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:])):
+        layers.append(nn.Linear(n_in, n_out))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    return nn.Sequential(*layers)
+
+
+class Actor(nn.Module):
+    """pi(s) -> (v, w): v = sigmoid(.) * v_max in [0, v_max], w = tanh(.) * w_max in [-w_max, w_max]."""
+
+    def __init__(self, state_dim: int, hidden: Sequence[int], v_max: float, w_max: float):
+        super().__init__()
+        self.net = mlp([state_dim, *hidden, 2])
+        self.register_buffer("scale", torch.tensor([v_max, w_max], dtype=torch.float32))
+
+    def forward(self, s: Tensor) -> Tensor:
+        out = self.net(s)
+        return torch.stack([torch.sigmoid(out[:, 0]), torch.tanh(out[:, 1])], dim=1) * self.scale
+
+
+class Critic(nn.Module):
+    """Q(s, a) -> one value per row."""
+
+    def __init__(self, state_dim: int, hidden: Sequence[int]):
+        super().__init__()
+        self.net = mlp([state_dim + 2, *hidden, 1])
+
+    def forward(self, s: Tensor, a: Tensor) -> Tensor:
+        return self.net(torch.cat([s, a], dim=1)).squeeze(1)
+
+
+class ReplayMemory:
+    """A FIFO of (s, a, r, s', terminal) in preallocated arrays; the oldest transition goes first."""
+
+    def __init__(self, capacity: int, state_dim: int):
+        self.capacity = capacity
+        self.s = np.zeros((capacity, state_dim), np.float32)
+        self.a = np.zeros((capacity, 2), np.float32)
+        self.r = np.zeros(capacity, np.float32)
+        self.s2 = np.zeros((capacity, state_dim), np.float32)
+        self.terminal = np.zeros(capacity, np.float32)
+        self.size = 0
+        self.next = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, s: np.ndarray, a: np.ndarray, r: float, s2: np.ndarray, terminal: bool) -> None:
+        i = self.next
+        self.s[i], self.a[i], self.r[i], self.s2[i], self.terminal[i] = s, a, r, s2, float(terminal)
+        self.next = (i + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def clear(self) -> None:
+        self.size = self.next = 0
+
+    def sample(self, batch: int, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+        """Returns ``batch`` transitions drawn uniformly with replacement: (s, a, r, s', terminal)."""
+        i = rng.integers(0, self.size, size=batch)
+        return self.s[i], self.a[i], self.r[i], self.s2[i], self.terminal[i]
+
+    def state_dict(self) -> dict[str, Any]:
+        n = self.size
+        order = (np.arange(n) + (self.next if n == self.capacity else 0)) % self.capacity  # oldest first
+        return {"capacity": self.capacity, "s": self.s[order], "a": self.a[order], "r": self.r[order],
+                "s2": self.s2[order], "terminal": self.terminal[order]}
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        n = len(d["r"])
+        self.clear()
+        for name in ("s", "a", "r", "s2", "terminal"):
+            getattr(self, name)[:n] = d[name]
+        self.size, self.next = n, n % self.capacity
+
+
+def linear_sigma(episode: int, sigma_max: float, sigma_min: float, decay_episodes: int) -> float:
+    """The OU sigma of ``episode`` (0-based, counted from the last restart): sigma_max at episode 0, falling
+    linearly to sigma_min at episode decay_episodes - 1, sigma_min after."""
+    if decay_episodes <= 1:
+        return sigma_min
+    frac = min(episode / (decay_episodes - 1), 1.0)
+    return sigma_max + frac * (sigma_min - sigma_max)
+
+
+@dataclass
+class UpdateLog:
+    critic_loss: float
+    actor_loss: float
+
+
+class DDPG:
+    """Actor, critic, their targets and optimisers; ``update`` is one minibatch step of both."""
+
+    def __init__(self, state_dim: int, hidden: Sequence[int], v_max: float, w_max: float, gamma: float,
+                 rho: float, lr_critic: float, lr_actor: float, device: torch.device | str = "cpu"):
+        self.gamma, self.rho, self.device = gamma, rho, torch.device(device)
+        self.actor = Actor(state_dim, hidden, v_max, w_max).to(self.device)
+        self.critic = Critic(state_dim, hidden).to(self.device)
+        self.actor_target = Actor(state_dim, hidden, v_max, w_max).to(self.device)
+        self.critic_target = Critic(state_dim, hidden).to(self.device)
+        self.actor_target.load_state_dict(self.actor.state_dict())
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        for p in (*self.actor_target.parameters(), *self.critic_target.parameters()):
+            p.requires_grad_(False)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=lr_critic, fused=True)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor, fused=True)
+        self.low = np.array([0.0, -w_max], np.float32)
+        self.high = np.array([v_max, w_max], np.float32)
+
+    @torch.no_grad()
+    def act(self, s: np.ndarray, noise: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Returns (clip(pi(s) + noise, limits), Q(s, pi(s))) for one state."""
+        st = torch.as_tensor(s, dtype=torch.float32, device=self.device).unsqueeze(0)
+        a = self.actor(st)
+        q = self.critic(st, a)
+        action = a[0].cpu().numpy()
+        if noise is not None:
+            action = action + noise.astype(np.float32)
+        return np.clip(action, self.low, self.high), float(q[0])
+
+    def critic_targets(self, r: Tensor, s2: Tensor, terminal: Tensor) -> Tensor:
+        """Eq. 4.2's target y = r + gamma * (1 - d) * Q'(s', pi'(s')); d = 1 only for a terminal s'."""
+        with torch.no_grad():
+            return r + self.gamma * (1.0 - terminal) * self.critic_target(s2, self.actor_target(s2))
+
+    def update(self, batch: tuple[np.ndarray, ...]) -> UpdateLog:
+        """One minibatch step: critic on eq. 4.2, then actor on -Q(s, pi(s)), then both targets."""
+        s, a, r, s2, terminal = (torch.as_tensor(x, device=self.device) for x in batch)
+        y = self.critic_targets(r, s2, terminal)
+        critic_loss = torch.mean((y - self.critic(s, a)) ** 2)
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+
+        actor_loss = -self.critic(s, self.actor(s)).mean()
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward(inputs=list(self.actor.parameters()))  # the critic's weights get no gradient
+        self.actor_opt.step()
+
+        self.soft_update()
+        return UpdateLog(critic_loss.item(), actor_loss.item())
+
+    @torch.no_grad()
+    def soft_update(self) -> None:
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks."""
+        for target, source in ((self.actor_target, self.actor), (self.critic_target, self.critic)):
+            t, p = list(target.parameters()), list(source.parameters())
+            torch._foreach_lerp_(t, p, 1.0 - self.rho)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {name: getattr(self, name).state_dict() for name in
+                ("actor", "critic", "actor_target", "critic_target", "critic_opt", "actor_opt")}
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        for name, value in d.items():
+            getattr(self, name).load_state_dict(value)

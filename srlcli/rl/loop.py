@@ -1,0 +1,168 @@
+"""The train-rl episode loop (algorithm 5 with DDPG): act with OU noise, store, update at episode end.
+
+Everything the loop changes lives on ``RlLoop`` and goes into ``state_dict``, so a run restored from a
+checkpoint continues exactly as the uninterrupted run would have.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
+from srlcli.rl.online import SrlMemory, retrain_encoder
+from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
+from srlcli.sim.env import NavigationEnv
+
+TRAJECTORY_FIELDS = ("episode", "step", "pose", "q", "action", "reward")
+
+
+@dataclass
+class EpisodeLog:
+    episode: int  # 1-based
+    steps: int
+    reward: float  # cumulative
+    terminal_reward: float  # the last step's reward: +r_t at the target, -r_t on a collision
+    outcome: str  # collision | target | timeout
+    sigma: float
+    critic_loss: float  # mean over the episode's updates (NaN before the replay holds a batch)
+    actor_loss: float
+    seconds: float
+    srl_retrained: bool  # online SRL retrained the encoder after this episode
+
+    def row(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class OnlineSrl:
+    """Algorithm 5's parts: the encoder being retrained, its memory, and the priors to train it with."""
+
+    config: OnlineSrlConfig
+    encoder: nn.Module
+    memory: SrlMemory
+    priors: PriorSetConfig
+
+
+class RlLoop:
+    """DDPG in one room on one state source; ``run_episode`` plays and learns one episode."""
+
+    def __init__(self, env: NavigationEnv, state: Callable[[dict, dict], np.ndarray], state_dim: int,
+                 rl: DdpgConfig, seed: int, device: torch.device, online: OnlineSrl | None = None):
+        self.env, self.state, self.rl, self.seed, self.device, self.online = env, state, rl, seed, device, online
+        act = env.room.action
+        self.agent = DDPG(state_dim, rl.hidden, act.v_max_mps, act.w_max_radps, rl.gamma, rl.rho,
+                          rl.lr_critic, rl.lr_actor, device)
+        self.replay = ReplayMemory(rl.replay_size, state_dim)
+        self.rng = np.random.default_rng(seed)
+        n = rl.noise
+        self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
+        self.episode = 0  # episodes done
+        self.schedule_start = 0  # episode at which the noise schedule last (re)started
+        self.logs: list[EpisodeLog] = []
+        self.trajectories: dict[str, list[np.ndarray]] = {k: [] for k in TRAJECTORY_FIELDS}
+        env.reset(seed=seed)
+
+    def sigma(self) -> float:
+        n = self.rl.noise
+        return linear_sigma(self.episode - self.schedule_start, n.sigma_max, n.sigma_min, n.decay_episodes)
+
+    def run_episode(self) -> EpisodeLog:
+        start = time.perf_counter()
+        env, agent, rl = self.env, self.agent, self.rl
+        obs, info = env.reset()
+        self.noise.reset()
+        self.noise.sigma = sigma = self.sigma()
+        s = self.state(obs, info)
+        poses, qs, actions, rewards = [], [], [], []
+        while True:
+            action, q = agent.act(s, self.noise())
+            poses.append(info["pose"])
+            qs.append(q)
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            s2 = self.state(next_obs, info)
+            self.replay.add(s, action, reward, s2, terminated)  # a time-out is not terminal: it bootstraps
+            if self.online is not None:
+                self.online.memory.add(obs, action, reward, terminated or truncated)
+            actions.append(action)
+            rewards.append(reward)
+            s, obs = s2, next_obs
+            if terminated or truncated:
+                break
+        steps = len(rewards)
+        critic_losses, actor_losses = [], []
+        if len(self.replay) >= rl.batch_size:
+            for _ in range(steps * rl.updates_per_step):
+                log = agent.update(self.replay.sample(rl.batch_size, self.rng))
+                critic_losses.append(log.critic_loss)
+                actor_losses.append(log.actor_loss)
+        self.episode += 1
+        retrained = self._maybe_retrain()
+        ep = self.episode
+        self.trajectories["episode"].append(np.full(steps, ep, np.int32))
+        self.trajectories["step"].append(np.arange(steps, dtype=np.int32))
+        self.trajectories["pose"].append(np.asarray(poses, np.float32))
+        self.trajectories["q"].append(np.asarray(qs, np.float32))
+        self.trajectories["action"].append(np.asarray(actions, np.float32))
+        self.trajectories["reward"].append(np.asarray(rewards, np.float32))
+        mean = lambda xs: float(np.mean(xs)) if xs else float("nan")  # noqa: E731
+        log = EpisodeLog(ep, steps, float(np.sum(rewards)), float(rewards[-1]), info["outcome"], sigma,
+                         mean(critic_losses), mean(actor_losses), time.perf_counter() - start, retrained)
+        self.logs.append(log)
+        return log
+
+    def _maybe_retrain(self) -> bool:
+        """Algorithm 5: every ``every`` episodes (not after the last), retrain the encoder from the SRL
+        memory, then clear the now stale replay memory and restart the noise schedule (4.2.1)."""
+        online = self.online
+        if online is None or self.episode % online.config.every or self.episode >= self.rl.episodes:
+            return False
+        retrain_encoder(online.encoder, online.memory, online.priors, online.config.epochs,
+                        self.seed + self.episode, self.device)
+        self.replay.clear()
+        self.schedule_start = self.episode
+        return True
+
+    def trajectory_arrays(self) -> dict[str, np.ndarray]:
+        out = {}
+        for k, parts in self.trajectories.items():
+            out[k] = np.concatenate(parts) if parts else np.zeros((0, 3) if k == "pose" else 0, np.float32)
+        return out
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to continue: networks, optimisers, replay, noise, RNG states, logs."""
+        d: dict[str, Any] = {
+            "episode": self.episode, "schedule_start": self.schedule_start, "agent": self.agent.state_dict(),
+            "replay": {k: torch.from_numpy(np.ascontiguousarray(v)) if isinstance(v, np.ndarray) else v
+                       for k, v in self.replay.state_dict().items()},
+            "noise_x": torch.from_numpy(self.noise.x.copy()),
+            "rng": self.rng.bit_generator.state, "env_rng": self.env.np_random.bit_generator.state,
+            "torch_rng": torch.get_rng_state(), "logs": [log.row() for log in self.logs],
+            "trajectories": {k: torch.from_numpy(v) for k, v in self.trajectory_arrays().items()},
+        }
+        if self.online is not None:
+            d["online"] = {"encoder": self.online.encoder.state_dict(), "memory": self.online.memory.state_dict()}
+        return d
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        self.episode, self.schedule_start = int(d["episode"]), int(d["schedule_start"])
+        self.agent.load_state_dict(d["agent"])
+        self.replay.load_state_dict({k: v.numpy() if isinstance(v, torch.Tensor) else v for k, v in d["replay"].items()})
+        self.noise.x = d["noise_x"].numpy().copy()
+        self.rng.bit_generator.state = d["rng"]
+        self.env.np_random.bit_generator.state = d["env_rng"]
+        torch.set_rng_state(d["torch_rng"])
+        self.logs = [EpisodeLog(**row) for row in d["logs"]]
+        traj = {k: v.numpy() for k, v in d["trajectories"].items()}
+        self.trajectories = {k: [traj[k]] if len(traj[k]) else [] for k in TRAJECTORY_FIELDS}
+        if self.online is not None:
+            self.online.encoder.load_state_dict(d["online"]["encoder"])
+            self.online.encoder.eval()
+            self.online.memory.load_state_dict(d["online"]["memory"])

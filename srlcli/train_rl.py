@@ -1,0 +1,205 @@
+"""srl train-rl: DDPG on the ground-truth state or on a learned state (thesis 4.2.1, algorithm 5)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+
+from srlcli import __version__
+from srlcli.data.dataset import file_sha256
+from srlcli.errors import ArtefactError
+from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
+from srlcli.progress import progress_bar
+from srlcli.provenance import config_diff, config_identity, git_commit
+from srlcli.rl.loop import OnlineSrl, RlLoop
+from srlcli.rl.online import SrlMemory
+from srlcli.rl.state import EncoderState, GroundTruthState
+from srlcli.runtime import resolve_device, seed_everything
+from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
+from srlcli.sim.env import NavigationEnv
+from srlcli.srl.checkpoint import load_encoder, save_encoder
+from srlcli.srl.encoders import ObservationSpec, build_encoder
+from srlcli.torchio import load_payload, save_payload
+
+FORMAT_VERSION = 1
+# Keys that say where or how to run, not what is learned.
+_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every")
+
+
+def _encoder_file(c: TrainRlConfig) -> Path:
+    """The encoder.pt that state=srl reads; raises ArtefactError saying which train-srl to run if missing."""
+    if c.state.encoder_path:
+        path = Path(c.state.encoder_path)
+        if not path.exists():
+            raise ArtefactError(f"no encoder checkpoint at {path}; check state.encoder_path")
+        return path
+    path = srl_run_dir(c.out_root, c.env.name, c.state.encoder_run) / SRL_FILES["encoder"]
+    if not path.exists():
+        default = f"{c.priors.name}-{c.encoder.name}-seed{c.seed}"
+        run = "" if c.state.encoder_run == default else f" run={c.state.encoder_run}"
+        raise ArtefactError(f"no encoder for state=srl at {path}; run `srl train-srl env={c.env.name} "
+                            f"priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}{run}` first")
+    return path
+
+
+def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
+    """Refuses an encoder trained in another room or for other sensor shapes."""
+    if meta.get("env") != c.env.name:
+        raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{c.env.name}'; "
+                            f"train one with `srl train-srl env={c.env.name}`")
+    spec = meta["observation_spec"]
+    want = [c.robot.camera.height_px, c.robot.camera.width_px, 3]
+    got = list(spec["camera_shape"]) if spec["camera_shape"] is not None else None
+    if got is not None and got != want or spec["lidar_beams"] not in (None, c.robot.lidar.num_beams):
+        raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
+                            f"this robot gives camera {want} and {c.robot.lidar.num_beams} beams; train it again "
+                            f"with this robot")
+    if meta.get("recurrent"):
+        raise ArtefactError(f"the encoder at {path} is recurrent; train-rl takes a non-recurrent encoder here")
+
+
+def _existing_run(c: TrainRlConfig, files: dict[str, Path], identity: dict[str, Any], run_dir: Path) -> str | dict:
+    """Decides what to do with what is already in ``run_dir``: "fresh", "done", or the checkpoint to resume.
+    Raises ArtefactError, before anything is written, when the folder holds something else."""
+    if c.overwrite:
+        return "fresh"
+    fix = "pass overwrite=true to replace it, or run=<other name>"
+    if files["actor"].exists():
+        old = load_payload(files["actor"], "actor", fix)
+        if old.get("config") == identity:
+            return "done"
+        raise ArtefactError(f"{run_dir} holds a finished run with a different config "
+                            f"({config_diff(old.get('config', {}), identity)}); {fix}")
+    if files["checkpoint"].exists():
+        ck = load_payload(files["checkpoint"], "train-rl checkpoint", fix)
+        if ck.get("format_version") != FORMAT_VERSION:
+            raise ArtefactError(f"{files['checkpoint']} has format {ck.get('format_version')}, this srl reads "
+                                f"{FORMAT_VERSION}; {fix}")
+        if ck.get("config") != identity:
+            raise ArtefactError(f"{run_dir} holds an unfinished run with a different config "
+                                f"({config_diff(ck.get('config', {}), identity)}); resume needs the same config; {fix}")
+        if not c.resume:
+            raise ArtefactError(f"{run_dir} holds an unfinished run (episode {ck['loop']['episode']}/{c.rl.episodes}); "
+                                "pass resume=true to continue it, or overwrite=true to start over")
+        return ck
+    return "fresh"
+
+
+def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    with atomic_write(path) as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
+
+
+def _network_payload(net, kind: str, loop: RlLoop, identity: dict[str, Any], extra: dict[str, Any]) -> dict:
+    return {"format_version": FORMAT_VERSION, "kind": kind, "state_dict": net.state_dict(),
+            "state_dim": loop.replay.s.shape[1], "hidden": list(loop.rl.hidden),
+            "action_low": loop.agent.low.tolist(), "action_high": loop.agent.high.tolist(),
+            "config": identity, "episodes": loop.episode, **extra}
+
+
+def main(cfg: DictConfig) -> Path:
+    """Runs the stage for a composed ``train_rl`` config; returns the run folder."""
+    c: TrainRlConfig = to_object(cfg, TrainRlConfig)
+    validate_train_rl(c)
+    console = Console(stderr=True)
+    run_dir = rl_run_dir(c.out_root, c.env.name, c.run)
+    files = {k: run_dir / v for k, v in RL_FILES.items()}
+    identity = config_identity(cfg, _NOT_IDENTITY)
+    srl = c.state.source == StateSource.srl
+    online_cfg = c.state.online
+    if not srl:  # the prior set and encoder groups play no part in a ground-truth run
+        identity.pop("priors", None)
+        identity.pop("encoder", None)
+
+    device = resolve_device(c.device)
+    seed_everything(c.seed)
+    encoder, encoder_info, encoder_config = None, {}, {}
+    if srl and not (online_cfg.enabled and online_cfg.init == "random"):
+        path = _encoder_file(c)
+        encoder, meta = load_encoder(path, device)
+        _check_encoder(path, meta, c)
+        encoder_info = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
+        encoder_config = meta["encoder_config"]
+        identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
+    elif srl:
+        spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,
+                               c.robot.lidar.max_range_m)
+        options = {k: v for k, v in OmegaConf.to_container(cfg.encoder, resolve=True).items()
+                   if k not in ("name", "arch")}
+        encoder = build_encoder(c.encoder.arch, spec, **options).to(device).eval()
+        encoder_config = {"arch": c.encoder.arch, **options}
+
+    found = _existing_run(c, files, identity, run_dir)
+    if found == "done":
+        console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
+        return run_dir
+    ensure_writable_dir(run_dir)
+    if found == "fresh":
+        for f in files.values():
+            f.unlink(missing_ok=True)
+    elif c.resume:
+        console.print(f"resuming {run_dir} after episode {found['loop']['episode']}")
+
+    state = EncoderState(encoder, device) if srl else GroundTruthState()
+    online = None
+    if srl and online_cfg.enabled:
+        memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
+        online = OnlineSrl(online_cfg, encoder, memory, c.priors)
+    env = NavigationEnv(c.env, c.robot, camera=state.needs_camera)
+    try:
+        loop = RlLoop(env, state, state.dim, c.rl, c.seed, device, online)
+        if isinstance(found, dict):
+            loop.load_state_dict(found["loop"])
+        with atomic_write(files["config"]) as tmp:
+            tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        seconds = _train(c, loop, files, identity)
+    finally:
+        env.close()
+
+    steps = sum(log.steps for log in loop.logs)
+    extra = {"state_source": c.state.source.value, "encoder": encoder_info, "srl_version": __version__,
+             "git_commit": git_commit()}
+    traj = loop.trajectory_arrays()
+    with atomic_write(files["trajectories"]) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **traj)
+    _write_csv(files["episodes"], [log.row() for log in loop.logs])
+    save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
+    if online is not None:
+        save_encoder(run_dir / SRL_FILES["encoder"], encoder, encoder_config,
+                     {"env": c.env.name, "priors": c.priors.name, "online_retrained_from": encoder_info.get("path")})
+    save_payload(files["actor"], _network_payload(loop.agent.actor, "actor", loop, identity, extra))  # marks done
+    files["checkpoint"].unlink(missing_ok=True)
+
+    last = loop.logs[-100:]
+    hits = sum(log.outcome == "target" for log in last)
+    outcomes = pd.Series([log.outcome for log in loop.logs]).value_counts().to_dict()
+    console.print(f"wrote [bold]{run_dir}[/]: {loop.episode} episodes, {steps} steps in {seconds:.1f} s "
+                  f"({steps / max(seconds, 1e-9):.0f} steps/s this session); target hits in the last {len(last)}: "
+                  f"{hits}; outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
+    return run_dir
+
+
+def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dict[str, Any]) -> float:
+    """Plays episodes until ``rl.episodes``, checkpointing every ``checkpoint_every``; returns seconds spent."""
+    start = time.perf_counter()
+    label = f"train-rl {c.env.name} {c.state.tag}"
+    with progress_bar(label, c.rl.episodes, unit="episodes") as bar:
+        bar.update(0, completed=loop.episode)
+        while loop.episode < c.rl.episodes:
+            log = loop.run_episode()
+            recent = loop.logs[-10:]
+            hits = sum(x.outcome == "target" for x in recent)
+            bar.update(0, completed=loop.episode,
+                       status=f"hits {hits}/{len(recent)} sigma {log.sigma:.3f} reward {log.reward:.1f} "
+                              f"({log.outcome}, {log.steps} steps)")
+            if loop.episode % c.checkpoint_every == 0 and loop.episode < c.rl.episodes:
+                save_payload(files["checkpoint"], {"format_version": FORMAT_VERSION, "config": identity,
+                                                   "loop": loop.state_dict()})
+                _write_csv(files["episodes"], [x.row() for x in loop.logs])
+    return time.perf_counter() - start

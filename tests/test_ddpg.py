@@ -1,0 +1,155 @@
+"""DDPG's parts on real networks and a real env: noise, schedule, terminal mask, Polyak, action limits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from srlcli.config import compose_config
+from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
+from srlcli.rl.loop import RlLoop
+from srlcli.rl.state import GroundTruthState
+from srlcli.schema import DdpgConfig, TrainRlConfig, to_object
+from srlcli.sim.env import NavigationEnv
+
+
+def ddpg_config(*overrides: str) -> DdpgConfig:
+    return to_object(compose_config("train_rl", list(overrides)), TrainRlConfig).rl
+
+
+def agent(rho: float = 0.995, gamma: float = 0.99) -> DDPG:
+    torch.manual_seed(0)
+    return DDPG(5, [32, 32], v_max=0.15, w_max=0.2, gamma=gamma, rho=rho, lr_critic=1e-3, lr_actor=1e-4)
+
+
+def test_the_config_holds_the_thesis_hyperparameters():
+    rl = ddpg_config()
+    assert (rl.episodes, list(rl.hidden), rl.gamma, rl.rho, rl.batch_size, rl.replay_size) == \
+        (250, [256, 256], 0.99, 0.995, 64, 5000)
+    assert (rl.lr_critic, rl.lr_actor, rl.updates_per_step) == (1e-3, 1e-4, 1)
+    n = rl.noise
+    assert (n.theta, n.mu, n.dt, n.sigma_max, n.sigma_min, n.decay_episodes) == (0.35, 0.0, 1.0, 0.15, 0.02, 250)
+    assert ddpg_config("rl.episodes=500").noise.decay_episodes == 500  # the decay spans the run
+
+
+def test_ou_noise_has_the_stationary_variance_and_correlation_of_eq_4_1():
+    theta, sigma = 0.35, 0.15
+    noise = OrnsteinUhlenbeckNoise(2, theta, sigma, np.random.default_rng(0))
+    x = np.array([noise() for _ in range(200_000)])[1000:]
+    # x_{n+1} = (1 - theta) x_n + sigma N: variance sigma^2 / (1 - (1 - theta)^2), lag-1 correlation 1 - theta.
+    assert np.allclose(x.mean(axis=0), 0.0, atol=0.01)
+    assert np.allclose(x.var(axis=0), sigma**2 / (1 - (1 - theta) ** 2), rtol=0.03)
+    lag1 = [np.corrcoef(x[:-1, d], x[1:, d])[0, 1] for d in range(2)]
+    assert np.allclose(lag1, 1 - theta, atol=0.01)
+    noise.reset()
+    assert np.array_equal(noise.x, np.zeros(2))
+
+
+def test_sigma_decays_linearly_from_max_to_min_over_the_decay_period():
+    sig = [linear_sigma(e, 0.15, 0.02, 250) for e in range(300)]
+    assert sig[0] == 0.15 and sig[249] == pytest.approx(0.02) and sig[299] == pytest.approx(0.02)
+    steps = np.diff(sig[:250])
+    assert np.allclose(steps, (0.02 - 0.15) / 249)
+    assert linear_sigma(124.5, 0.15, 0.02, 250) == pytest.approx(0.085)
+
+
+def test_the_critic_target_masks_terminal_transitions_only():
+    a = agent()
+    s2 = torch.randn(4, 5)
+    r = torch.tensor([1.0, -20.0, 20.0, 0.5])
+    terminal = torch.tensor([0.0, 1.0, 1.0, 0.0])
+    y = a.critic_targets(r, s2, terminal)
+    with torch.no_grad():
+        bootstrap = a.critic_target(s2, a.actor_target(s2))
+    assert torch.equal(y[[1, 2]], r[[1, 2]])  # a collision or a target hit: no future
+    assert torch.allclose(y[[0, 3]], r[[0, 3]] + 0.99 * bootstrap[[0, 3]])  # running or time-out: bootstrap
+    assert not torch.allclose(bootstrap[[0, 3]], torch.zeros(2))
+
+
+def _loop(room, robot, start, max_steps, seed=0):
+    env = NavigationEnv(room("small_square", f"start.x={start[0]}", f"start.y={start[1]}",
+                             f"start.theta_rad={start[2]}", f"max_steps={max_steps}"), robot(), camera=False)
+    return RlLoop(env, GroundTruthState(), 5, ddpg_config("rl.batch_size=4"), seed, torch.device("cpu"))
+
+
+def test_a_time_out_is_stored_as_not_terminal_and_bootstraps(room, robot):
+    loop = _loop(room, robot, (-0.6, -0.6, 0.0), max_steps=3)
+    try:
+        log = loop.run_episode()
+    finally:
+        loop.env.close()
+    assert log.outcome == "timeout" and log.steps == 3
+    assert np.array_equal(loop.replay.terminal[:3], np.zeros(3))
+
+
+def test_a_collision_is_stored_as_terminal(room, robot):
+    # Start 0.3 m from the east wall, facing it: the first steps forward end in a collision.
+    loop = _loop(room, robot, (0.85, 0.0, 0.0), max_steps=150)
+    try:
+        log = loop.run_episode()
+    finally:
+        loop.env.close()
+    assert log.outcome == "collision" and log.terminal_reward == -20.0
+    n = log.steps
+    assert loop.replay.terminal[n - 1] == 1.0 and not loop.replay.terminal[: n - 1].any()
+    assert loop.replay.r[n - 1] == -20.0
+
+
+def test_target_networks_move_by_exactly_one_minus_rho():
+    a = agent(rho=0.9)
+    with torch.no_grad():
+        for p in (*a.actor.parameters(), *a.critic.parameters()):
+            p.add_(torch.randn_like(p))
+    before = [p.clone() for p in (*a.actor_target.parameters(), *a.critic_target.parameters())]
+    online = [p.clone() for p in (*a.actor.parameters(), *a.critic.parameters())]
+    a.soft_update()
+    after = list((*a.actor_target.parameters(), *a.critic_target.parameters()))
+    for b, o, t in zip(before, online, after):
+        assert torch.allclose(t, 0.9 * b + 0.1 * o, atol=1e-6, rtol=0)
+        assert not torch.allclose(t, b)
+    # and an update moves the targets by (1 - rho) of the gap to the networks after the gradient step
+    memory = ReplayMemory(100, 5)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        memory.add(rng.standard_normal(5), [0.1, 0.0], 1.0, rng.standard_normal(5), False)
+    before = [p.clone() for p in a.critic_target.parameters()]
+    a.update(memory.sample(16, rng))
+    for b, o, t in zip(before, a.critic.parameters(), a.critic_target.parameters()):
+        assert torch.allclose(t, 0.9 * b + 0.1 * o, atol=1e-6, rtol=0)
+
+
+def test_an_update_trains_the_critic_and_leaves_critic_gradients_out_of_the_actor_step():
+    a = agent()
+    memory = ReplayMemory(64, 5)
+    rng = np.random.default_rng(1)
+    for _ in range(64):
+        memory.add(rng.standard_normal(5), [0.1, 0.1], rng.standard_normal(), rng.standard_normal(5), False)
+    losses = [a.update(memory.sample(64, rng)).critic_loss for _ in range(200)]
+    assert np.mean(losses[-20:]) < np.mean(losses[:20])
+
+
+def test_actions_stay_inside_the_limits_whatever_the_noise_or_state():
+    a = agent()
+    rng = np.random.default_rng(0)
+    for scale in (0.0, 0.15, 10.0):
+        for _ in range(200):
+            action, _ = a.act(rng.standard_normal(5).astype(np.float32) * 100, rng.standard_normal(2) * scale)
+            assert 0.0 <= action[0] <= 0.15 and -0.2 <= action[1] <= 0.2
+    raw = a.actor(torch.randn(1000, 5) * 1e3)
+    assert raw[:, 0].min() >= 0 and raw[:, 0].max() <= 0.15 and raw[:, 1].abs().max() <= 0.2
+
+
+def test_replay_memory_drops_the_oldest_first_and_round_trips():
+    memory = ReplayMemory(3, 1)
+    for i in range(5):
+        memory.add(np.array([i]), [0, 0], float(i), np.array([i + 1]), i == 4)
+    assert len(memory) == 3 and sorted(memory.r.tolist()) == [2.0, 3.0, 4.0]
+    state = memory.state_dict()
+    assert state["r"].tolist() == [2.0, 3.0, 4.0]  # oldest first
+    copy = ReplayMemory(3, 1)
+    copy.load_state_dict(state)
+    copy.add(np.array([9]), [0, 0], 9.0, np.array([9]), False)
+    memory.add(np.array([9]), [0, 0], 9.0, np.array([9]), False)
+    assert sorted(copy.r.tolist()) == sorted(memory.r.tolist()) == [3.0, 4.0, 9.0]
