@@ -106,7 +106,7 @@ def test_target_networks_move_by_exactly_one_minus_rho():
     online = [p.clone() for p in (*a.actor.parameters(), *a.critic.parameters())]
     a.soft_update()
     after = list((*a.actor_target.parameters(), *a.critic_target.parameters()))
-    for b, o, t in zip(before, online, after):
+    for b, o, t in zip(before, online, after, strict=True):
         assert torch.allclose(t, 0.9 * b + 0.1 * o, atol=1e-6, rtol=0)
         assert not torch.allclose(t, b)
     # and an update moves the targets by (1 - rho) of the gap to the networks after the gradient step
@@ -116,7 +116,7 @@ def test_target_networks_move_by_exactly_one_minus_rho():
         memory.add(rng.standard_normal(5), [0.1, 0.0], 1.0, rng.standard_normal(5), False)
     before = [p.clone() for p in a.critic_target.parameters()]
     a.update(memory.sample(16, rng))
-    for b, o, t in zip(before, a.critic.parameters(), a.critic_target.parameters()):
+    for b, o, t in zip(before, a.critic.parameters(), a.critic_target.parameters(), strict=True):
         assert torch.allclose(t, 0.9 * b + 0.1 * o, atol=1e-6, rtol=0)
 
 

@@ -12,9 +12,9 @@ walls:
   - {start: [3.65, 2.05], end: [3.65, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
   - {start: [3.65, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
 shading: true
-start: {x: 1.0, y: 3.0, theta_rad: -1.5707963267948966}
+start: {x: 0.6, y: 3.0, theta_rad: -1.5707963267948966}
 targets:
-  - [3.0, 1.0]
+  - [3.0, 0.6]
 target: 0
 target_radius_m: 0.4
 reward: {terminal: 20.0, a: 0.2}

@@ -154,7 +154,8 @@ class RlLoop:
     def load_state_dict(self, d: dict[str, Any]) -> None:
         self.episode, self.schedule_start = int(d["episode"]), int(d["schedule_start"])
         self.agent.load_state_dict(d["agent"])
-        self.replay.load_state_dict({k: v.numpy() if isinstance(v, torch.Tensor) else v for k, v in d["replay"].items()})
+        self.replay.load_state_dict({k: v.numpy() if isinstance(v, torch.Tensor) else v
+                                     for k, v in d["replay"].items()})
         self.noise.x = d["noise_x"].numpy().copy()
         self.rng.bit_generator.state = d["rng"]
         self.env.np_random.bit_generator.state = d["env_rng"]

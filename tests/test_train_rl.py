@@ -1,0 +1,182 @@
+"""`srl train-rl` as a user runs it: artefacts, resume after a kill, state=srl, online SRL and bad input."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+SRL = str(Path(sys.executable).parent / "srl")
+# Tiny but real: short episodes, a small batch so updates start in the first episode.
+TINY = ("rl.episodes=6", "env.max_steps=25", "rl.batch_size=16", "checkpoint_every=2")
+RUN = "outputs/small_square/rl/gt-target0-seed0"
+COLUMNS = ["episode", "steps", "reward", "terminal_reward", "outcome", "sigma", "critic_loss", "actor_loss",
+           "seconds", "srl_retrained"]
+
+
+def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def load(path: Path) -> dict:
+    return torch.load(path, map_location="cpu", weights_only=True)
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    """A folder with a real small-square dataset and a set-3 encoder trained on it for one epoch."""
+    cwd = tmp_path_factory.mktemp("train_rl")
+    ok(srl("collect", "samples=600", "preview_frames=2", cwd=cwd))
+    ok(srl("train-srl", "priors.epochs=1", "priors.batch_size=64", cwd=cwd))
+    return cwd
+
+
+def test_a_ground_truth_run_writes_every_artefact(tmp_path):
+    proc = ok(srl("train-rl", *TINY, cwd=tmp_path))
+    run = tmp_path / RUN
+    assert {p.name for p in run.iterdir()} == {"episodes.csv", "trajectories.npz", "actor.pt", "critic.pt",
+                                               "config.yaml"}  # the checkpoint goes once the run is done
+    episodes = pd.read_csv(run / "episodes.csv")
+    assert list(episodes.columns) == COLUMNS and episodes["episode"].tolist() == list(range(1, 7))
+    assert set(episodes["outcome"]) <= {"collision", "target", "timeout"}
+    assert episodes["steps"].between(1, 25).all()
+    # sigma falls linearly from 0.15 to 0.02 over the run's 6 episodes
+    assert np.allclose(episodes["sigma"], np.linspace(0.15, 0.02, 6))
+    assert episodes["critic_loss"].notna().all()  # batch 16 fills within the first episode
+    traj = np.load(run / "trajectories.npz")
+    n = int(episodes["steps"].sum())
+    assert traj["pose"].shape == (n, 3) and traj["q"].shape == (n,) and traj["action"].shape == (n, 2)
+    assert np.array_equal(np.bincount(traj["episode"])[1:], episodes["steps"].to_numpy())
+    assert np.allclose(traj["reward"][np.cumsum(episodes["steps"]) - 1], episodes["terminal_reward"], atol=1e-5)
+    assert (traj["action"][:, 0] >= 0).all() and (traj["action"][:, 0] <= 0.15 + 1e-7).all()
+    assert (np.abs(traj["action"][:, 1]) <= 0.2 + 1e-7).all()
+    actor = load(run / "actor.pt")
+    assert actor["kind"] == "actor" and actor["episodes"] == 6 and actor["state_source"] == "gt"
+    assert "target hits in the last 6" in proc.stderr
+    again = ok(srl("train-rl", *TINY, cwd=tmp_path))
+    assert "nothing to do" in again.stderr
+
+
+def test_the_same_seed_gives_the_same_episodes(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for cwd in (a, b):
+        cwd.mkdir()
+        ok(srl("train-rl", *TINY, cwd=cwd))
+    ea, eb = (pd.read_csv(c / RUN / "episodes.csv").drop(columns="seconds") for c in (a, b))
+    pd.testing.assert_frame_equal(ea, eb)
+    other = tmp_path / "c"
+    other.mkdir()
+    ok(srl("train-rl", *TINY, "seed=1", cwd=other))
+    ec = pd.read_csv(other / "outputs/small_square/rl/gt-target0-seed1/episodes.csv").drop(columns="seconds")
+    assert not ec.equals(ea)
+
+
+def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_path):
+    args = ("rl.episodes=12", "env.max_steps=30", "rl.batch_size=16", "checkpoint_every=3")
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    whole.mkdir(), killed.mkdir()
+    ok(srl("train-rl", *args, cwd=whole))
+
+    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=killed, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = killed / RUN / "checkpoint.pt"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert checkpoint.exists() and not (killed / RUN / "actor.pt").exists(), "the kill came too late"
+    refused = srl("train-rl", *args, cwd=killed)
+    assert refused.returncode == 2 and "pass resume=true to continue it" in refused.stderr
+
+    resumed = ok(srl("train-rl", *args, "resume=true", cwd=killed))
+    assert "resuming" in resumed.stderr and not checkpoint.exists()
+    ew, ek = (pd.read_csv(c / RUN / "episodes.csv").drop(columns="seconds") for c in (whole, killed))
+    pd.testing.assert_frame_equal(ew, ek)
+    tw, tk = (np.load(c / RUN / "trajectories.npz") for c in (whole, killed))
+    for key in tw.files:
+        assert np.array_equal(tw[key], tk[key]), key
+    aw, ak = (load(c / RUN / "actor.pt")["state_dict"] for c in (whole, killed))
+    assert all(torch.equal(aw[k], ak[k]) for k in aw)
+
+
+def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(tmp_path):
+    args = ("rl.episodes=8", "env.max_steps=10", "rl.batch_size=16", "checkpoint_every=2")
+    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = tmp_path / RUN / "checkpoint.pt"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert checkpoint.exists()
+    before = checkpoint.read_bytes()
+    refused = srl("train-rl", *args, "resume=true", "rl.gamma=0.9", cwd=tmp_path)
+    assert refused.returncode == 2
+    line = refused.stderr.strip()
+    assert "\n" not in line and "unfinished run with a different config (rl.gamma: 0.99 -> 0.9)" in line
+    assert checkpoint.read_bytes() == before and not (tmp_path / RUN / "actor.pt").exists()
+
+
+def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(workspace):
+    proc = ok(srl("train-rl", "state=srl", *TINY, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0"
+    actor = load(run / "actor.pt")
+    assert actor["state_source"] == "srl" and actor["state_dim"] == 5
+    assert actor["encoder"]["path"].endswith("srl/set3-early_fusion-seed0/encoder.pt")
+    assert "wrote" in proc.stderr
+    # a ground-truth run ignores the priors and encoder groups: same config identity whatever they say
+    ok(srl("train-rl", *TINY, "priors=set1", cwd=workspace))
+    assert "nothing to do" in ok(srl("train-rl", *TINY, "priors=set2", cwd=workspace)).stderr
+
+
+def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(workspace):
+    args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
+            "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
+    ok(srl("train-rl", *args, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3-early_fusion-online-target0-seed0"
+    episodes = pd.read_csv(run / "episodes.csv")
+    assert episodes["srl_retrained"].tolist() == [False, True, False, False]  # not after the last episode
+    # decay over 4 episodes, restarted after episode 2
+    assert np.allclose(episodes["sigma"], [0.15, 0.15 - 0.13 / 3, 0.15, 0.15 - 0.13 / 3])
+    retrained = load(run / "encoder.pt")["state_dict"]
+    original = load(workspace / "outputs/small_square/srl/set3-early_fusion-seed0/encoder.pt")["state_dict"]
+    assert any(not torch.equal(retrained[k], original[k]) for k in original if original[k].is_floating_point())
+
+
+@pytest.mark.parametrize("args, needle", [
+    (("state=srl", "priors=set2"),
+     "no encoder for state=srl at outputs/small_square/srl/set2-early_fusion-seed0/encoder.pt; "
+     "run `srl train-srl env=small_square priors=set2 encoder=early_fusion seed=0` first"),
+    (("state=srl", "env=large_square",
+      "state.encoder_path=outputs/small_square/srl/set3-early_fusion-seed0/encoder.pt"),
+     "was trained in room 'small_square', not 'large_square'"),
+    (("state=srl", "robot.camera.width_px=16"), "expects camera [24, 32, 3] and 40 lidar beams, but this robot gives "
+                                                "camera [24, 16, 3]"),
+    (("env.target=3",), "env.target=3 is out of range: room 'small_square' has targets 0..0"),
+    (("env=large_square", "env.target=2"), "room 'large_square' has targets 0..1"),
+    (("state=gt", "state.online.enabled=true"), "state.online.enabled=True is out of range: needs state=srl"),
+    (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
+    (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
+])
+def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(workspace, args, needle):
+    proc = srl("train-rl", *args, "rl.episodes=2", cwd=workspace)
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and needle in line, line
+    assert not list((workspace / "outputs").glob("*/rl/*nope*"))
+    assert not (workspace / "outputs/large_square").exists()
