@@ -97,7 +97,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads for both (train-rl's default: 1)")
     args = parser.parse_args()
+    torch.set_num_threads(args.threads)
     c = config()
     best = {"srl train-rl": 0.0, "Stable-Baselines3 DDPG": 0.0}
     for r in range(args.repeats):  # interleaved, best of each

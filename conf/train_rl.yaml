@@ -1,5 +1,5 @@
 # srl train-rl: DDPG on the ground-truth state or on a learned state (thesis 4.2.1, algorithm 5).
-# Writes outputs/<env>/rl/<run>/: episodes.csv, trajectories.npz, actor.pt, critic.pt, config.yaml,
+# Writes outputs/<env>/rl/<run>/: episodes.csv, episodes.png, trajectories.npz, actor.pt, critic.pt, config.yaml,
 # and checkpoint.pt while it runs (removed when the run completes).
 defaults:
   - train_rl_schema
@@ -19,6 +19,7 @@ run: ${state.tag}-target${env.target}-seed${seed}
 overwrite: false
 resume: false                 # continue an interrupted run from its checkpoint.pt
 checkpoint_every: 10          # episodes between checkpoints
+threads: 1                    # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
 out_root: outputs
 
 hydra:

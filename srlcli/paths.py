@@ -74,9 +74,10 @@ SRL_FILES = {"encoder": "encoder.pt", "losses": "losses.csv", "states": "states.
 
 
 def rl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
-    """outputs/<env>/rl/<run>/ : episodes.csv, trajectories.npz, actor.pt, critic.pt, config.yaml"""
+    """outputs/<env>/rl/<run>/ : episodes.csv, episodes.png, trajectories.npz, actor.pt, critic.pt, config.yaml"""
     return env_dir(out_root, env_name) / "rl" / run
 
 
 RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "actor": "actor.pt",
-            "critic": "critic.pt", "config": "config.yaml", "checkpoint": "checkpoint.pt"}
+            "critic": "critic.pt", "config": "config.yaml", "checkpoint": "checkpoint.pt",
+            "episodes_plot": "episodes.png"}

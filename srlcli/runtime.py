@@ -25,3 +25,12 @@ def resolve_device(name: str) -> torch.device:
     if name.startswith("cuda") and not torch.cuda.is_available():
         raise ConfigError(f"device={name} but no CUDA device is available here; use device=auto or device=cpu")
     return torch.device(name)
+
+
+def set_threads(threads: int) -> None:
+    """Sets torch's CPU threads (0 leaves torch's default, one per core). Small networks gain little
+    from more threads, and parallel jobs each taking every core oversubscribe the machine."""
+    if threads < 0:
+        raise ConfigError(f"threads={threads} is out of range: must be >= 0 (0: torch's default)")
+    if threads:
+        torch.set_num_threads(threads)

@@ -262,6 +262,7 @@ class TrainRlConfig:
     overwrite: bool = False
     resume: bool = False  # continue an interrupted run from its checkpoint
     checkpoint_every: int = 10  # episodes between checkpoints
+    threads: int = 1  # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
     out_root: str = "outputs"
 
 
@@ -430,5 +431,6 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
         _check(online.init in ("run", "random"), "state.online.init", online.init, "use run or random")
     _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     _check(cfg.checkpoint_every >= 1, "checkpoint_every", cfg.checkpoint_every, "must be >= 1")
+    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     _check_run_name(cfg.run)
     _check_device(cfg.device)

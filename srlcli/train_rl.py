@@ -15,12 +15,13 @@ from srlcli import __version__
 from srlcli.data.dataset import file_sha256
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
+from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState
-from srlcli.runtime import resolve_device, seed_everything
+from srlcli.runtime import resolve_device, seed_everything, set_threads
 from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.checkpoint import load_encoder, save_encoder
@@ -29,7 +30,7 @@ from srlcli.torchio import load_payload, save_payload
 
 FORMAT_VERSION = 1
 # Keys that say where or how to run, not what is learned.
-_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every")
+_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every", "threads")
 
 
 def _encoder_file(c: TrainRlConfig) -> Path:
@@ -118,6 +119,7 @@ def main(cfg: DictConfig) -> Path:
         identity.pop("encoder", None)
 
     device = resolve_device(c.device)
+    set_threads(c.threads)
     seed_everything(c.seed)
     encoder, encoder_info, encoder_config = None, {}, {}
     if srl and not (online_cfg.enabled and online_cfg.init == "random"):
@@ -169,6 +171,10 @@ def main(cfg: DictConfig) -> Path:
     with atomic_write(files["trajectories"]) as tmp, open(tmp, "wb") as f:
         np.savez(f, **traj)
     _write_csv(files["episodes"], [log.row() for log in loop.logs])
+    target = c.env.targets[c.env.target]
+    episode_rewards(pd.DataFrame([log.row() for log in loop.logs]),
+                    f"{c.env.name}, target {c.env.target} ({target[0]:g}, {target[1]:g}): state {c.state.tag}, "
+                    f"seed {c.seed}", files["episodes_plot"])
     save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
     if online is not None:
         save_encoder(run_dir / SRL_FILES["encoder"], encoder, encoder_config,

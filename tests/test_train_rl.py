@@ -47,8 +47,9 @@ def workspace(tmp_path_factory) -> Path:
 def test_a_ground_truth_run_writes_every_artefact(tmp_path):
     proc = ok(srl("train-rl", *TINY, cwd=tmp_path))
     run = tmp_path / RUN
-    assert {p.name for p in run.iterdir()} == {"episodes.csv", "trajectories.npz", "actor.pt", "critic.pt",
-                                               "config.yaml"}  # the checkpoint goes once the run is done
+    # the checkpoint goes once the run is done
+    assert {p.name for p in run.iterdir()} == {"episodes.csv", "episodes.png", "trajectories.npz", "actor.pt",
+                                               "critic.pt", "config.yaml"}
     episodes = pd.read_csv(run / "episodes.csv")
     assert list(episodes.columns) == COLUMNS and episodes["episode"].tolist() == list(range(1, 7))
     assert set(episodes["outcome"]) <= {"collision", "target", "timeout"}
@@ -63,6 +64,7 @@ def test_a_ground_truth_run_writes_every_artefact(tmp_path):
     assert np.allclose(traj["reward"][np.cumsum(episodes["steps"]) - 1], episodes["terminal_reward"], atol=1e-5)
     assert (traj["action"][:, 0] >= 0).all() and (traj["action"][:, 0] <= 0.15 + 1e-7).all()
     assert (np.abs(traj["action"][:, 1]) <= 0.2 + 1e-7).all()
+    assert (run / "episodes.png").read_bytes().startswith(b"\x89PNG")
     actor = load(run / "actor.pt")
     assert actor["kind"] == "actor" and actor["episodes"] == 6 and actor["state_source"] == "gt"
     assert "target hits in the last 6" in proc.stderr

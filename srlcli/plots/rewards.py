@@ -1,0 +1,35 @@
+"""Training curves of an RL run: episode reward with its 10-episode moving average, terminal reward (5.1)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from srlcli.plots import save_figure
+
+OUTCOME_COLORS = {"target": "tab:green", "collision": "tab:red", "timeout": "tab:gray"}
+
+
+def episode_rewards(episodes: pd.DataFrame, title: str, path: Path, window: int = 10) -> None:
+    """Writes a PNG: cumulative reward per episode with its moving average (fig. 5.1a) and the terminal
+    reward per episode coloured by outcome (fig. 5.1b)."""
+    fig = Figure(figsize=(10, 4))
+    ax_reward, ax_terminal = fig.subplots(1, 2)
+    ax_reward.plot(episodes["episode"], episodes["reward"], lw=0.8, alpha=0.6, label="episode")
+    ax_reward.plot(episodes["episode"], episodes["reward"].rolling(window, min_periods=1).mean(), lw=2,
+                   label=f"{window}-episode moving average")
+    ax_reward.set_ylabel("cumulative reward")
+    ax_reward.legend(fontsize=8)
+    for outcome, color in OUTCOME_COLORS.items():
+        rows = episodes[episodes["outcome"] == outcome]
+        ax_terminal.scatter(rows["episode"], rows["terminal_reward"], s=8, color=color,
+                            label=f"{outcome} ({len(rows)})")
+    ax_terminal.set_ylabel("terminal reward")
+    ax_terminal.legend(fontsize=8)
+    for ax in (ax_reward, ax_terminal):
+        ax.set_xlabel("episode")
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    save_figure(fig, path)
