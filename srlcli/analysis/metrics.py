@@ -1,0 +1,104 @@
+"""Metrics of RL runs and learned representations (thesis 3.3.1, 5, appendix E; KNN-MSE as in SRL Zoo).
+
+Pure functions on arrays and tables: the evaluate stage reads the artefacts and writes what these return.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from sklearn.neighbors import NearestNeighbors
+
+from srlcli.analysis.representation import pearson_matrix, principal_components
+
+GROUND_TRUTH = ("x", "y", "theta")
+OUTCOMES = ("collision", "target", "timeout")
+
+
+def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: float = 0.9) -> dict[str, Any]:
+    """Target hits and mean rewards over the ``last`` episodes, outcome counts, and ``solved_after``: the
+    first episode after which the ``window``-episode hit rate stays at or above ``rate`` to the end
+    (None if it never does)."""
+    tail = episodes.tail(last)
+    hit = (episodes["outcome"] == "target").to_numpy(float)
+    solved_after = None
+    if len(hit) >= window:
+        rates = np.convolve(hit, np.ones(window) / window, mode="valid")  # rates[i]: episodes i+1..i+window
+        below = np.flatnonzero(rates < rate - 1e-12)
+        first_good = 0 if len(below) == 0 else int(below[-1]) + 1
+        if first_good < len(rates):
+            solved_after = int(episodes["episode"].iloc[first_good + window - 1])
+    counts = episodes["outcome"].value_counts()
+    return {"episodes": int(len(episodes)), "last": int(len(tail)),
+            "hits_last": int((tail["outcome"] == "target").sum()),
+            "mean_reward_last": float(tail["reward"].mean()),
+            "mean_terminal_reward_last": float(tail["terminal_reward"].mean()),
+            "solved_after_episode": solved_after,
+            "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES}}
+
+
+def pc_correlation(states: np.ndarray, pose: np.ndarray, n_pcs: int = 4) -> pd.DataFrame:
+    """Tables E.1-E.4: Pearson r of the ground truth (rows x, y, theta) with principal components 1..n."""
+    pcs, _ = principal_components(states.astype(np.float64), n_pcs)
+    r = pearson_matrix(pose[:, :3].astype(np.float64), pcs)
+    return pd.DataFrame(r, index=list(GROUND_TRUTH), columns=[f"PC{i + 1}" for i in range(pcs.shape[1])])
+
+
+def explained_variance(states: np.ndarray) -> np.ndarray:
+    """The explained variance ratio of each principal component of the states."""
+    return principal_components(states.astype(np.float64))[1]
+
+
+def gtc(states: np.ndarray, pose: np.ndarray) -> dict[str, float]:
+    """Ground-truth correlation: for each of x, y, theta the max |Pearson r| over the state dimensions
+    (the state-versus-ground-truth block only), and their mean."""
+    r = np.abs(pearson_matrix(pose[:, :3].astype(np.float64), states.astype(np.float64)))
+    per_dim = {name: float(r[i].max()) for i, name in enumerate(GROUND_TRUTH)}
+    return {**per_dim, "mean": float(np.mean(list(per_dim.values())))}
+
+
+def _neighbours(states: np.ndarray, k: int, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(query indices [m], their k nearest neighbours in state space [m, k], self excluded)."""
+    n = len(states)
+    if n <= k:
+        raise ValueError(f"need more than k={k} samples for neighbours, got {n}")
+    rng = np.random.default_rng(seed)
+    query = rng.choice(n, size=min(samples, n), replace=False)
+    nn = NearestNeighbors(n_neighbors=k + 1).fit(states)
+    _, index = nn.kneighbors(states[query])
+    # drop each query itself (the first neighbour at distance 0; with duplicates it may not be first)
+    out = np.array([[j for j in row if j != q][:k] for q, row in zip(query, index, strict=True)])
+    return query, out
+
+
+def knn_mse(states: np.ndarray, ground_truth: np.ndarray, k: int = 5, samples: int = 2000, seed: int = 0) -> float:
+    """KNN-MSE (SRL Zoo): for ``samples`` random samples, the mean squared ground-truth distance to their k
+    nearest neighbours in state space. 0 when state-space neighbours are ground-truth neighbours."""
+    query, nbrs = _neighbours(states.astype(np.float64), k, samples, seed)
+    gt = ground_truth.astype(np.float64)
+    return float(np.mean(np.sum((gt[nbrs] - gt[query][:, None, :]) ** 2, axis=-1)))
+
+
+def reward_smoothness(states: np.ndarray, reward: np.ndarray, k: int = 5, samples: int = 2000,
+                      seed: int = 0) -> np.ndarray:
+    """|r_i - r_j| for each query sample i and each of its k state-space neighbours j, [samples * k]: small
+    everywhere for a representation on which reward varies smoothly."""
+    query, nbrs = _neighbours(states.astype(np.float64), k, samples, seed)
+    return np.abs(reward[nbrs] - reward[query][:, None]).ravel()
+
+
+def near_wall(lidar: np.ndarray, within_m: float) -> np.ndarray:
+    """Mask of the samples whose closest lidar reading is below ``within_m`` (the near-wall subset, 5.20)."""
+    return lidar.min(axis=1) < within_m
+
+
+def representation_metrics(states: np.ndarray, pose: np.ndarray, reward: np.ndarray, k: int = 5,
+                           samples: int = 2000, seed: int = 0) -> dict[str, Any]:
+    """Every representation number of one state set: explained variance, PC correlations, GTC, KNN-MSE
+    on (x, y) and the mean reward difference between state-space neighbours."""
+    return {"samples": int(len(states)), "explained_variance": explained_variance(states).tolist(),
+            "pc_correlation": pc_correlation(states, pose).to_dict(orient="index"),
+            "gtc": gtc(states, pose), "knn_mse_xy": knn_mse(states, pose[:, :2], k, samples, seed),
+            "neighbour_reward_difference": float(reward_smoothness(states, reward, k, samples, seed).mean())}

@@ -1,0 +1,106 @@
+"""Each metric on constructed data with a known answer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from srlcli.analysis.metrics import (
+    explained_variance,
+    gtc,
+    knn_mse,
+    near_wall,
+    pc_correlation,
+    representation_metrics,
+    reward_smoothness,
+    rl_metrics,
+)
+
+
+@pytest.fixture(scope="module")
+def pose() -> np.ndarray:
+    rng = np.random.default_rng(0)
+    return np.column_stack([rng.uniform(-1, 1, 3000), rng.uniform(-1, 1, 3000), rng.uniform(-np.pi, np.pi, 3000)])
+
+
+def episodes(outcomes: str) -> pd.DataFrame:
+    names = {"t": "target", "c": "collision", "o": "timeout"}
+    rows = [{"episode": i + 1, "outcome": names[o], "reward": 10.0 if o == "t" else -30.0,
+             "terminal_reward": {"t": 20.0, "c": -20.0, "o": -0.5}[o]} for i, o in enumerate(outcomes)]
+    return pd.DataFrame(rows)
+
+
+def test_rl_metrics_count_hits_rewards_and_outcomes_over_the_last_episodes():
+    m = rl_metrics(episodes("c" * 50 + "t" * 40 + "o" * 10), last=20)
+    assert m["hits_last"] == 10 and m["last"] == 20 and m["episodes"] == 100
+    assert m["mean_reward_last"] == pytest.approx((10 * 10 - 30 * 10) / 20)
+    assert m["mean_terminal_reward_last"] == pytest.approx((20 * 10 - 0.5 * 10) / 20)
+    assert m["outcomes"] == {"collision": 50, "target": 40, "timeout": 10}
+
+
+def test_solved_after_is_where_the_10_episode_hit_rate_stays_at_or_above_0_9():
+    # hits from episode 31 on, with one miss at episode 45 (a 10-window holding it still has rate 0.9)
+    outcomes = list("c" * 30 + "t" * 70)
+    outcomes[44] = "c"
+    m = rl_metrics(episodes("".join(outcomes)))
+    assert m["solved_after_episode"] == 39  # episodes 30..39 hold 9 hits; every later window holds >= 9
+    assert rl_metrics(episodes("t" * 20))["solved_after_episode"] == 10
+    assert rl_metrics(episodes("t" * 50 + "c" * 5))["solved_after_episode"] is None  # lost at the end
+    assert rl_metrics(episodes("t" * 5))["solved_after_episode"] is None  # shorter than the window
+
+
+def test_a_state_equal_to_the_ground_truth_gives_gtc_1_and_knn_mse_near_0(pose):
+    states = np.column_stack([pose, np.zeros((len(pose), 2))])  # two dead dimensions
+    g = gtc(states, pose)
+    assert g["x"] == pytest.approx(1) and g["y"] == pytest.approx(1) and g["theta"] == pytest.approx(1)
+    assert g["mean"] == pytest.approx(1)
+    # only the spacing of the samples: 3000 points on [-1, 1]^2 put the 5th neighbour about 0.05 m away,
+    # against 4/3 for random neighbours (next test)
+    assert knn_mse(pose[:, :2], pose[:, :2]) < 0.005
+
+
+def test_a_random_state_gives_gtc_near_0_and_a_large_knn_mse(pose):
+    states = np.random.default_rng(1).standard_normal((len(pose), 5))
+    g = gtc(states, pose)
+    assert g["mean"] < 0.06
+    # random neighbours: E||p_i - p_j||^2 for uniform [-1, 1]^2 is 4/3
+    assert knn_mse(states, pose[:, :2]) == pytest.approx(4 / 3, rel=0.1)
+
+
+def test_pc_correlation_has_the_layout_of_tables_e1_to_e4(pose):
+    states = np.column_stack([3 * pose[:, 0], pose[:, 1], 0.1 * pose[:, 2], np.zeros((len(pose), 2))])
+    table = pc_correlation(states, pose)
+    assert list(table.index) == ["x", "y", "theta"] and list(table.columns) == ["PC1", "PC2", "PC3", "PC4"]
+    # PCs ordered by variance: PC1 is x (scale 3), PC2 y, PC3 theta (0.1 * pi-wide has variance 0.033 < 1/3)
+    assert abs(table.loc["x", "PC1"]) > 0.99 and abs(table.loc["y", "PC2"]) > 0.99
+    assert abs(table.loc["theta", "PC3"]) > 0.99 and abs(table.loc["x", "PC2"]) < 0.05
+
+
+def test_explained_variance_ratios_sum_to_one_and_fall():
+    rng = np.random.default_rng(2)
+    states = rng.standard_normal((2000, 4)) * np.array([4.0, 2.0, 1.0, 0.5])
+    ratios = explained_variance(states)
+    assert ratios.sum() == pytest.approx(1.0) and np.all(np.diff(ratios) < 0)
+    assert ratios[0] == pytest.approx(16 / 21.25, abs=0.03)
+
+
+def test_reward_smoothness_is_small_when_reward_follows_the_state(pose):
+    reward = -np.hypot(pose[:, 0] - 0.5, pose[:, 1] - 0.5)
+    smooth = reward_smoothness(pose[:, :2], reward).mean()
+    scrambled = reward_smoothness(np.random.default_rng(3).standard_normal((len(pose), 2)), reward).mean()
+    assert smooth < 0.05 < scrambled
+
+
+def test_near_wall_selects_samples_by_their_closest_lidar_reading():
+    lidar = np.array([[1.0, 0.4, 2.0], [1.0, 1.2, 0.9], [3.5, 3.5, 0.5]])
+    assert near_wall(lidar, 0.6).tolist() == [True, False, True]
+
+
+def test_representation_metrics_gathers_every_number(pose):
+    reward = -np.hypot(pose[:, 0], pose[:, 1])
+    m = representation_metrics(np.column_stack([pose, pose[:, :2] ** 2]), pose, reward)
+    assert set(m) == {"samples", "explained_variance", "pc_correlation", "gtc", "knn_mse_xy",
+                      "neighbour_reward_difference"}
+    assert len(m["explained_variance"]) == 5 and m["gtc"]["mean"] == pytest.approx(1)
+    assert set(m["pc_correlation"]) == {"x", "y", "theta"}
