@@ -30,6 +30,11 @@ COMMANDS: dict[str, Command] = {
                          "train a state encoder on a dataset with robotic priors (prior sets 1-4, appendix D)"),
     "train-rl": Command("srlcli.train_rl", "train_rl",
                         "train DDPG to reach the target on the ground-truth or a learned state (algorithm 5)"),
+    "evaluate": Command("srlcli.evaluate", "evaluate",
+                        "metrics of an SRL run (GTC, KNN-MSE, PCs) and an RL run (hits, rewards)"),
+    "plot": Command("srlcli.plot", "plot", "figures of an SRL run and an RL run, like the thesis's"),
+    "sweep": Command("srlcli.sweep", "sweep",
+                     "the whole pipeline as one job; with -m the experiment matrix and its summary table"),
 }
 
 
@@ -69,6 +74,18 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(parts)
 
 
+def _failed_sweep_jobs(command: Command) -> list:
+    """Failures a multirun's summary callback counted (jobs run in other processes, under joblib), beyond
+    those raised here."""
+    module = sys.modules.get(command.module)
+    counts = getattr(module, "FAILED", [])
+    from srlcli.errors import SrlError
+
+    found = [SrlError(f"{n} sweep job(s) failed; see the summary") for n in counts if n]
+    counts.clear()
+    return found
+
+
 def run_command(name: str, args: Sequence[str]) -> int:
     """Runs one command as a Hydra app with ``args`` as its command line; returns the exit code."""
     import hydra
@@ -101,6 +118,8 @@ def run_command(name: str, args: Sequence[str]) -> int:
     sys.argv = ["srl", *args]  # Hydra names the app after argv[0]; `-sc install=bash` completes `srl`
     try:
         app()
+        counted = _failed_sweep_jobs(command)
+        failures = failures or counted  # jobs in this process raised their own; under joblib only counts come
         if failures:  # in a multirun every failed job is reported
             for exc in failures:
                 _err(f"srl {name}: error: {exc}")

@@ -81,3 +81,20 @@ def rl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
 RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "actor": "actor.pt",
             "critic": "critic.pt", "config": "config.yaml", "checkpoint": "checkpoint.pt",
             "episodes_plot": "episodes.png"}
+
+
+@contextmanager
+def file_lock(artefact: Path) -> Iterator[None]:
+    """Holds an exclusive lock on ``.<name>.lock`` beside ``artefact`` for the block, so parallel jobs that
+    would make the same artefact (a shared dataset, say) run one after another: the first makes it, the
+    others then find it and skip. A POSIX advisory lock: released when the holder exits, even if killed."""
+    import fcntl
+
+    artefact.parent.mkdir(parents=True, exist_ok=True)
+    lock = artefact.with_name(f".{artefact.name}.lock")
+    with open(lock, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

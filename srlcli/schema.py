@@ -266,6 +266,57 @@ class TrainRlConfig:
     out_root: str = "outputs"
 
 
+@dataclass
+class KnnConfig:
+    k: int = 5  # neighbours in state space
+    samples: int = 2000  # random query samples (SRL Zoo's KNN-MSE)
+
+
+@dataclass
+class EvaluateConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    state: StateConfig = MISSING
+    what: str = "all"  # srl | rl | all
+    seed: int = 0
+    srl_run: str = MISSING  # outputs/<env>/srl/<srl_run>/
+    rl_run: str = MISSING  # outputs/<env>/rl/<rl_run>/
+    test_dataset: str = ""  # outputs/<env>/data/<name>.npz to test the encoder on (generalisation, E.1)
+    near_wall_m: float = 0.5  # near-wall subset: closest lidar reading below this (5.20)
+    last_episodes: int = 100
+    knn: KnnConfig = field(default_factory=KnnConfig)
+    out_root: str = "outputs"
+
+
+@dataclass
+class PlotConfig(EvaluateConfig):
+    tsne_samples: int = 3000  # samples in the t-SNE figure
+
+
+@dataclass
+class SweepConfig:
+    """One pipeline job: the choices of every stage, and per-stage extra keys (``collect.samples=...``)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    rl: DdpgConfig = MISSING
+    state: StateConfig = MISSING
+    seed: int = 0
+    dataset: str = "train"
+    threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
+    out_root: str = "outputs"
+    stages: list[str] = field(default_factory=lambda: ["collect", "train_srl", "train_rl", "evaluate", "plot"])
+    collect: dict[str, Any] = field(default_factory=dict)
+    train_srl: dict[str, Any] = field(default_factory=dict)
+    train_rl: dict[str, Any] = field(default_factory=dict)
+    evaluate: dict[str, Any] = field(default_factory=dict)
+    plot: dict[str, Any] = field(default_factory=dict)
+
+
 def register_schemas() -> None:
     """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
     cs = ConfigStore.instance()
@@ -273,6 +324,9 @@ def register_schemas() -> None:
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="train_srl_schema", node=TrainSrlConfig)
     cs.store(name="train_rl_schema", node=TrainRlConfig)
+    cs.store(name="evaluate_schema", node=EvaluateConfig)
+    cs.store(name="sweep_schema", node=SweepConfig)
+    cs.store(name="plot_schema", node=PlotConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -434,3 +488,33 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     _check_run_name(cfg.run)
     _check_device(cfg.device)
+
+
+def validate_evaluate(cfg: EvaluateConfig) -> None:
+    """Raises ConfigError naming the first evaluate key outside its range."""
+    _check(cfg.what in ("srl", "rl", "all"), "what", cfg.what, "use srl, rl or all")
+    _check(cfg.knn.k >= 1, "knn.k", cfg.knn.k, "must be >= 1")
+    _check(cfg.knn.samples >= 1, "knn.samples", cfg.knn.samples, "must be >= 1")
+    _check(cfg.near_wall_m > 0, "near_wall_m", cfg.near_wall_m, "must be > 0")
+    _check(cfg.last_episodes >= 1, "last_episodes", cfg.last_episodes, "must be >= 1")
+    for key in ("srl_run", "rl_run"):
+        value = getattr(cfg, key)
+        _check(bool(value) and "/" not in value and not value.startswith("."), key, value, "need a plain folder name")
+
+
+SWEEP_STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot")
+
+
+def validate_sweep(cfg: SweepConfig) -> None:
+    """Raises ConfigError naming the first sweep key outside its range (each stage checks its own keys)."""
+    for stage in cfg.stages:
+        _check(stage in SWEEP_STAGES, "stages", list(cfg.stages), f"each must be one of {', '.join(SWEEP_STAGES)}")
+    _check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
+    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
+    _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+
+
+def validate_plot(cfg: PlotConfig) -> None:
+    """Raises ConfigError naming the first plot key outside its range."""
+    validate_evaluate(cfg)
+    _check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")

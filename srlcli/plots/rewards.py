@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -31,5 +32,22 @@ def episode_rewards(episodes: pd.DataFrame, title: str, path: Path, window: int 
     for ax in (ax_reward, ax_terminal):
         ax.set_xlabel("episode")
         ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    save_figure(fig, path)
+
+
+def neighbour_reward_difference(differences: dict[str, np.ndarray], title: str, path: Path) -> None:
+    """Writes a PNG histogram of |r_i - r_j| between state-space neighbours, one curve per sample set (all,
+    near wall): a smooth representation keeps neighbours' rewards close (thesis 5.20)."""
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
+    top = max(float(np.quantile(d, 0.99)) for d in differences.values() if len(d)) or 1.0
+    bins = np.linspace(0, top, 40)
+    for name, d in differences.items():
+        ax.hist(d, bins=bins, histtype="step", density=True, lw=1.5, label=f"{name} (mean {d.mean():.3f})")
+    ax.set_xlabel("|reward difference| to a state-space neighbour (k = 5)")
+    ax.set_ylabel("density")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
     fig.suptitle(title)
     save_figure(fig, path)

@@ -1,0 +1,51 @@
+# srl sweep: the whole pipeline (collect -> train-srl -> train-rl -> evaluate -> plot) as one Hydra job.
+# Every stage is skipped when its artefact exists with the same config. With -m, each job records itself
+# in <sweep dir>/<n>/job.json and the multirun ends with summary.csv / summary.md / summary.png there.
+#   srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape,large_square seed=0,1,2
+#   srl sweep -m ... hydra/launcher=joblib            (parallel jobs on this machine)
+#   srl sweep -m ... hydra/launcher=submitit_slurm    (a cluster; see the README)
+defaults:
+  - sweep_schema
+  - env: small_square
+  - robot: waffle_pi
+  - priors: set3
+  - encoder: early_fusion
+  - rl: ddpg
+  - state: srl
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+seed: 0
+dataset: train                # outputs/<env>/data/<dataset>.npz
+threads: 1                    # torch CPU threads per job
+out_root: outputs
+stages: [collect, train_srl, train_rl, evaluate, plot]
+# Extra keys for one stage, as that command takes them: e.g. collect.samples=5000, train_rl.checkpoint_every=25
+collect: {}
+train_srl: {}
+train_rl: {}
+evaluate: {}
+plot: {}
+
+hydra:
+  help:
+    app_name: srl sweep
+    header: |
+      srl sweep: the whole pipeline as one Hydra job; with -m, the thesis's experiment matrix and its summary.
+      Usage: srl sweep [-m] [env=..] [priors=..] [state=..] [seed=..] [collect.samples=..] [hydra/launcher=joblib]
+  job:
+    name: sweep
+    chdir: false
+    env_set:                  # one thread per job for the libraries that read these
+      OMP_NUM_THREADS: "1"
+      MKL_NUM_THREADS: "1"
+  run:
+    dir: .
+  sweep:
+    dir: ${out_root}/multirun/sweep
+    subdir: ${hydra.job.num}
+  output_subdir: null
+  callbacks:
+    summary:
+      _target_: srlcli.sweep.SweepSummary

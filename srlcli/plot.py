@@ -1,0 +1,96 @@
+"""srl plot: the thesis's figures for an SRL run and an RL run, as PNGs in each run's ``figures/`` folder.
+
+SRL run: dataset positions coloured by reward (5.6), PCA in 2 and 3 components (5.7), t-SNE (5.7, B.x),
+explained variance (5.15a), the near-wall PCA (5.21), the neighbours' reward difference (5.20). RL run:
+episode and terminal reward (5.1), visited positions coloured by time (5.2), Q-value against position (E.3).
+Figures newer than their inputs are kept (the stage then does nothing).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+from rich.console import Console
+
+from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
+from srlcli.evaluate import rl_run_files, srl_run_files, training_representation
+from srlcli.plots import figures
+from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
+from srlcli.schema import PlotConfig, to_object, validate_plot
+
+SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
+               "neighbour_reward_difference.png")
+RL_FIGURES = ("rewards.png", "visited_positions.png", "q_values.png")
+
+
+def _up_to_date(folder: Path, names: tuple[str, ...], inputs: list[Path]) -> bool:
+    newest_input = max(p.stat().st_mtime for p in inputs)
+    return all((folder / n).exists() and (folder / n).stat().st_mtime >= newest_input for n in names)
+
+
+def plot_srl(c: PlotConfig) -> list[Path]:
+    files = srl_run_files(c)
+    out = files["encoder"].parent / "figures"
+    if _up_to_date(out, SRL_FIGURES, [files["encoder"], files["states"]]):
+        return []
+    rep = training_representation(c, files)
+    out.mkdir(exist_ok=True)
+    title = f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}"
+    wall = near_wall(rep.lidar, c.near_wall_m)
+    figures.positions_by_reward(rep.pose, rep.reward, c.env, f"{c.env.name}: dataset positions by reward",
+                                out / "positions_reward.png")
+    figures.state_projection(rep.states, rep.reward, f"{title}: principal components", out / "pca.png")
+    figures.state_tsne(rep.states, rep.reward, f"{title}: t-SNE", out / "tsne.png", samples=c.tsne_samples,
+                       seed=c.seed)
+    figures.explained_variance(explained_variance(rep.states), f"{title}: explained variance",
+                               out / "explained_variance.png")
+    differences = {"all samples": reward_smoothness(rep.states, rep.reward, seed=c.seed)}
+    if wall.sum() > 5:
+        figures.near_wall_projection(rep.states, rep.reward, wall,
+                                     f"{title}: near the walls (lidar < {c.near_wall_m} m)", out / "near_wall_pca.png")
+        differences["near the walls"] = reward_smoothness(rep.states[wall], rep.reward[wall], seed=c.seed)
+    neighbour_reward_difference(differences, f"{title}: reward difference between neighbours",
+                                out / "neighbour_reward_difference.png")
+    return sorted(out.glob("*.png"))
+
+
+def plot_rl(c: PlotConfig) -> list[Path]:
+    files = rl_run_files(c)
+    out = files["actor"].parent / "figures"
+    if _up_to_date(out, RL_FIGURES, [files["episodes"], files["trajectories"]]):
+        return []
+    out.mkdir(exist_ok=True)
+    episodes = pd.read_csv(files["episodes"])
+    with np.load(files["trajectories"]) as npz:
+        traj = {k: npz[k] for k in npz.files}
+    title = f"{c.env.name}, target {c.env.target}: state {c.state.tag}, seed {c.seed}"
+    episode_rewards(episodes, title, out / "rewards.png")
+    figures.visited_positions(traj["pose"], traj["episode"], c.env, f"{title}: visited positions",
+                              out / "visited_positions.png")
+    figures.q_value_map(traj["pose"], traj["q"], c.env, f"{title}: Q(s, pi(s))", out / "q_values.png")
+    return sorted(out.glob("*.png"))
+
+
+def main(cfg: DictConfig) -> list[Path]:
+    """Runs the stage for a composed ``plot`` config; returns the figures written."""
+    c: PlotConfig = to_object(cfg, PlotConfig)
+    validate_plot(c)
+    console = Console(stderr=True)
+    if c.what in ("srl", "all"):
+        srl_run_files(c)  # every input checked before any figure is drawn
+    if c.what in ("rl", "all"):
+        rl_run_files(c)
+    written: list[Path] = []
+    for what, draw in (("srl", plot_srl), ("rl", plot_rl)):
+        if c.what in (what, "all"):
+            paths = draw(c)
+            written += paths
+            if not paths:
+                console.print(f"{what.upper()} figures are up to date; nothing to do")
+    if written:
+        folders = sorted({str(p.parent) for p in written})
+        console.print(f"wrote {len(written)} figures in " + ", ".join(f"[bold]{f}[/]" for f in folders))
+    return written

@@ -1,0 +1,250 @@
+"""srl sweep: the whole pipeline (collect, train-srl, train-rl, evaluate, plot) as one Hydra job.
+
+Each stage gets the config its own command would compose with the same choices, so a stage whose artefact
+already exists with that config does nothing, and artefacts are shared with direct `srl <stage>` runs.
+Jobs that would make the same artefact (several prior sets on one dataset) take a file lock on it and run
+that stage one after another. Under ``-m`` every job writes ``job.json`` in its sweep folder, a failing job
+is recorded with its reason while the others go on, and the end of the multirun gathers every record into
+``summary.csv``, ``summary.md`` and ``summary.png`` (the thesis's results table, regenerated).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from hydra.core.hydra_config import HydraConfig
+from hydra.experimental.callback import Callback
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+
+from srlcli.config import compose_config
+from srlcli.errors import SrlError
+from srlcli.paths import (
+    RL_FILES,
+    SRL_FILES,
+    atomic_write,
+    dataset_path,
+    file_lock,
+    rl_run_dir,
+    srl_run_dir,
+)
+from srlcli.runtime import set_threads
+from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
+
+JOB_FILE = "job.json"
+STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_rl": "srlcli.train_rl",
+          "evaluate": "srlcli.evaluate", "plot": "srlcli.plot"}
+# Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
+# must not be unioned with another's).
+_SHARED = {"collect": ("env", "robot", "seed", "out_root"),
+           "train_srl": ("env", "robot", "priors", "encoder", "seed", "out_root"),
+           "train_rl": ("env", "robot", "priors", "encoder", "rl", "state", "seed", "out_root", "threads"),
+           "evaluate": ("env", "robot", "priors", "encoder", "state", "seed", "out_root"),
+           "plot": ("env", "robot", "priors", "encoder", "state", "seed", "out_root")}
+# The thesis's RQ1 findings (5.2): which rooms each state source solved.
+THESIS_SOLVED = {"gt": {"small_square", "l_shape", "large_square"}, "set1": {"small_square"},
+                 "set2": {"small_square", "l_shape"}, "set3": {"small_square", "l_shape", "large_square"},
+                 "set4": {"small_square", "l_shape", "large_square"}}
+
+
+class SweepJobFailed(SrlError):
+    """One sweep job failed; its record holds the reason."""
+
+
+def stages_for(c: SweepConfig) -> list[str]:
+    """The stages this job runs: all five, or without collect/train-srl for a ground-truth state."""
+    if c.state.source == StateSource.gt:
+        return [s for s in c.stages if s in ("train_rl", "evaluate", "plot")]
+    return list(c.stages)
+
+
+def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
+    """The config `srl <stage>` would compose with this job's choices and the sweep's ``<stage>.*`` keys."""
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    out = compose_config(stage)
+    for key in _SHARED[stage]:
+        OmegaConf.update(out, key, resolved[key], merge=False)
+    if stage == "collect":
+        OmegaConf.update(out, "name", resolved["dataset"], merge=False)
+    if stage == "train_srl":
+        OmegaConf.update(out, "dataset", resolved["dataset"], merge=False)
+    if stage in ("evaluate", "plot") and cfg.state.source == "gt":
+        OmegaConf.update(out, "what", "rl", merge=False)
+    extra = resolved.get(stage) or {}
+    return OmegaConf.merge(out, extra) if extra else out
+
+
+def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:
+    """The artefact a stage makes, whose lock serialises jobs that would make the same one."""
+    env = stage_cfg.env.name
+    if stage == "collect":
+        return dataset_path(stage_cfg.out_root, env, stage_cfg.name)
+    if stage == "train_srl":
+        return srl_run_dir(stage_cfg.out_root, env, stage_cfg.run) / SRL_FILES["encoder"]
+    if stage == "train_rl":
+        return rl_run_dir(stage_cfg.out_root, env, stage_cfg.run) / RL_FILES["actor"]
+    return rl_run_dir(stage_cfg.out_root, env, stage_cfg.rl_run) / f"{stage}.pending"
+
+
+def _job_dir() -> Path | None:
+    """This job's folder in a multirun (``hydra.sweep.dir/<n>``); None for a single run."""
+    hc = HydraConfig.get()
+    return Path(hc.runtime.output_dir) if hc.mode == RunMode.MULTIRUN else None
+
+
+def _describe(c: SweepConfig) -> dict[str, Any]:
+    state = "gt" if c.state.source == StateSource.gt else c.priors.name
+    return {"env": c.env.name, "target": c.env.target, "state": state,
+            "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
+            "seed": c.seed}
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if isinstance(exc, SrlError) else f"{type(exc).__name__}: {text}"
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    """Runs one pipeline job; returns its record (status, timings, metrics)."""
+    c: SweepConfig = to_object(cfg, SweepConfig)
+    validate_sweep(c)
+    set_threads(c.threads)
+    console = Console(stderr=True)
+    job_dir = _job_dir()
+    record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}}
+    if job_dir is not None:
+        record["overrides"] = list(HydraConfig.get().overrides.task)
+    start = time.perf_counter()
+    try:
+        for stage in stages_for(c):
+            stage_cfg = stage_config(stage, cfg)
+            t0 = time.perf_counter()
+            with file_lock(_lock_target(stage, stage_cfg)):
+                result = importlib.import_module(STAGES[stage]).main(stage_cfg)
+            record["stages"][stage] = round(time.perf_counter() - t0, 2)
+            if stage == "evaluate":
+                record["metrics"] = _headline(result)
+        record["status"] = "ok"
+    except Exception as exc:  # the record says why; the multirun goes on with the next job
+        record.update(status="failed", reason=_reason(exc))
+        if not isinstance(exc, SrlError):
+            record["traceback"] = traceback.format_exc()
+        raise SweepJobFailed(f"job {_label(record)} failed: {record['reason']}") from None
+    finally:
+        record["seconds"] = round(time.perf_counter() - start, 2)
+        if job_dir is not None:
+            job_dir.mkdir(parents=True, exist_ok=True)
+            with atomic_write(job_dir / JOB_FILE) as tmp:
+                tmp.write_text(json.dumps(record, indent=2) + "\n")
+    console.print(f"sweep job {_label(record)} done in {record['seconds']:.0f} s: "
+                  + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()))
+    return record
+
+
+def _label(record: dict[str, Any]) -> str:
+    return f"{record['env']}/{record['state']}/target{record['target']}/seed{record['seed']}"
+
+
+def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
+    """The numbers of the results table from evaluate's output."""
+    out: dict[str, Any] = {}
+    if "rl" in metrics:
+        rl = metrics["rl"]
+        out.update(hits_last100=rl["hits_last"], mean_reward_last100=rl["mean_reward_last"],
+                   solved_after=rl["solved_after_episode"])
+    if "srl" in metrics:
+        train = metrics["srl"]["train"]
+        out.update({f"gtc_{k}": v for k, v in train["gtc"].items()}, knn_mse=train["knn_mse_xy"])
+    return out
+
+
+def _flat_metrics(record: dict[str, Any]) -> dict[str, Any]:
+    return {k: (f"{v:.2f}" if isinstance(v, float) else v) for k, v in record.get("metrics", {}).items()}
+
+
+# ---- the summary of a multirun ----
+
+def read_records(sweep_dir: Path) -> list[dict[str, Any]]:
+    return [json.loads(p.read_text()) for p in sorted(sweep_dir.glob(f"*/{JOB_FILE}"),
+                                                       key=lambda p: int(p.parent.name) if p.parent.name.isdigit()
+                                                       else 0)]
+
+
+def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
+    """Gathers every job.json under ``sweep_dir`` into summary.csv, summary.md and summary.png."""
+    from srlcli.plots.summary import summary_figure
+
+    records = read_records(sweep_dir)
+    if not records:
+        return None
+    rows = []
+    for r in records:
+        row = {k: r.get(k) for k in ("env", "target", "state", "encoder", "online", "seed", "status")}
+        row.update(r.get("metrics", {}))
+        row["thesis_solved"] = (r["env"] in THESIS_SOLVED[r["state"]]) if r["state"] in THESIS_SOLVED else None
+        row["seconds"] = r.get("seconds")
+        row["reason"] = r.get("reason", "")
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    with atomic_write(sweep_dir / "summary.csv") as tmp:
+        frame.to_csv(tmp, index=False, float_format="%.4g")
+    with atomic_write(sweep_dir / "summary.md") as tmp:
+        tmp.write_text(summary_markdown(frame))
+    ok = frame[frame["status"] == "ok"]
+    if len(ok) and "hits_last100" in ok:
+        summary_figure(ok, sweep_dir / "summary.png")
+    return frame
+
+
+def summary_markdown(frame: pd.DataFrame) -> str:
+    """The results table: per room and state source, hits in the last 100 (mean over seeds, each seed),
+    GTC, and what the thesis found; failed jobs listed with their reasons."""
+    lines = ["| env | target | state | seeds | hits in last 100 (mean; each seed) | GTC x / y / theta | "
+             "KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|"]
+    ok = frame[frame["status"] == "ok"]
+    for (env, target, state), g in ok.groupby(["env", "target", "state"], sort=False):
+        hits = g["hits_last100"].dropna().astype(int).tolist() if "hits_last100" in g else []
+        gtc = ("{:.2f} / {:.2f} / {:.2f}".format(*(g[f"gtc_{k}"].mean() for k in ("x", "y", "theta")))
+               if "gtc_x" in g and g["gtc_x"].notna().any() else "-")
+        knn = f"{g['knn_mse'].mean():.3f}" if "knn_mse" in g and g["knn_mse"].notna().any() else "-"
+        solved = g["thesis_solved"].iloc[0]
+        thesis = "-" if solved is None or pd.isna(solved) else ("yes" if solved else "no")
+        mean = f"{sum(hits) / len(hits):.0f}; {', '.join(map(str, hits))}" if hits else "-"
+        lines.append(f"| {env} | {target} | {state} | {len(g)} | {mean} | {gtc} | {knn} | {thesis} |")
+    failed = frame[frame["status"] != "ok"]
+    if len(failed):
+        lines += ["", "Failed jobs:", ""]
+        lines += [f"- {r.env}/{r.state}/target{r.target}/seed{r.seed}: {r.reason}" for r in failed.itertuples()]
+    return "\n".join(lines) + "\n"
+
+
+class SweepSummary(Callback):
+    """Hydra callback: clears old job records when a multirun starts, writes the summary when it ends."""
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(str(config.hydra.sweep.dir))
+        for old in sweep_dir.glob(f"*/{JOB_FILE}"):
+            old.unlink()
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        sweep_dir = Path(str(config.hydra.sweep.dir))
+        frame = write_summary(sweep_dir)
+        console = Console(stderr=True)
+        if frame is None:
+            console.print(f"sweep: no job records under {sweep_dir}")
+            return
+        failed = int((frame["status"] != "ok").sum())
+        FAILED.append(failed)
+        console.print((sweep_dir / "summary.md").read_text())
+        console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
+                      f"({len(frame) - failed} ok, {failed} failed)")
+
+
+FAILED: list[int] = []  # failed-job counts of the multiruns that ended in this process (for the exit code)
