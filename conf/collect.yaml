@@ -23,6 +23,10 @@ noise:
   mu: 0.0
   dt: 1.0
 preview_frames: 8     # camera frames (with their lidar scans) shown in the preview figure
+# A test set gathered by a trained policy (appendix E.1): policy=actor actor_run=<run under outputs/<env>/rl/>
+# acts with that actor (on its own state source) plus its OU noise schedule; the noise above is then unused.
+policy: random        # random | actor
+actor_run: ""
 
 hydra:
   help:

@@ -21,12 +21,13 @@ dataset: train                # outputs/<env>/data/<dataset>.npz
 threads: 1                    # torch CPU threads per job
 out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]
-# Extra keys for one stage, as that command takes them: e.g. collect.samples=5000, train_rl.checkpoint_every=25
-collect: {}
-train_srl: {}
-train_rl: {}
-evaluate: {}
-plot: {}
+# Keys for one stage, as that command takes them (the same defaults): collect.samples=5000,
+# train_rl.checkpoint_every=25; a key not listed here is added with +, e.g. +collect.noise.sigma=0.5.
+collect: {samples: 30000, preview_frames: 8}
+train_srl: {max_samples: 0}
+train_rl: {checkpoint_every: 10}
+evaluate: {near_wall_m: 0.5, test_dataset: ""}
+plot: {tsne_samples: 3000}
 
 hydra:
   help:

@@ -15,7 +15,15 @@ from srlcli.data.dataset import read_meta, save_dataset
 from srlcli.data.exploration import explore
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.paths import atomic_write, dataset_config_path, dataset_path, dataset_preview_path, ensure_writable_dir
+from srlcli.paths import (
+    RL_FILES,
+    atomic_write,
+    dataset_config_path,
+    dataset_path,
+    dataset_preview_path,
+    ensure_writable_dir,
+    rl_run_dir,
+)
 from srlcli.plots.preview import dataset_preview
 from srlcli.progress import progress_bar
 from srlcli.provenance import config_diff, config_identity, git_commit
@@ -33,6 +41,15 @@ def main(cfg: DictConfig) -> Path:
     console = Console(stderr=True)
     path = dataset_path(c.out_root, c.env.name, c.name)
     identity = config_identity(cfg, _NOT_IDENTITY)
+    policy = None
+    if c.policy == "random":  # so that datasets gathered before the policy keys existed keep their identity
+        identity.pop("policy", None)
+        identity.pop("actor_run", None)
+    else:
+        from srlcli.rl.policy import ActorPolicy
+
+        actor_file = rl_run_dir(c.out_root, c.env.name, c.actor_run) / RL_FILES["actor"]
+        policy = ActorPolicy(actor_file, c.env.name, np.random.default_rng(c.seed))
     if path.exists() and not c.overwrite:
         old = read_meta(path).get("config", {})
         if old == identity:
@@ -46,14 +63,15 @@ def main(cfg: DictConfig) -> Path:
     env = NavigationEnv(c.env, c.robot)
     start = time.perf_counter()
     try:
-        noise = OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(c.seed),
-                                       mu=c.noise.mu, dt=c.noise.dt)
+        noise = (OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(c.seed),
+                                        mu=c.noise.mu, dt=c.noise.dt) if policy is None else policy.noise)
         with progress_bar(f"collect {c.env.name}", c.samples, unit="samples") as bar:
             def on_step(done: int, episodes: int) -> None:
                 if done % 100 == 0 or done == c.samples:
                     bar.update(0, completed=done, status=f"{episodes} episodes")
 
-            arrays = explore(env, c.samples, noise, c.seed, on_step)
+            arrays = explore(env, c.samples, noise, c.seed, on_step, policy,
+                             None if policy is None else policy.on_episode)
     finally:
         env.close()
     seconds = time.perf_counter() - start

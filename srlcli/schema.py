@@ -142,6 +142,8 @@ class CollectConfig:
     out_root: str = "outputs"
     noise: OUNoiseConfig = field(default_factory=OUNoiseConfig)
     preview_frames: int = 8
+    policy: str = "random"  # random: OU exploration; actor: a train-rl actor plus its noise schedule (E.1)
+    actor_run: str = ""  # policy=actor: outputs/<env>/rl/<actor_run>/actor.pt
 
 
 @dataclass
@@ -415,6 +417,9 @@ def validate_collect(cfg: CollectConfig) -> None:
     _check(cfg.noise.sigma >= 0, "noise.sigma", cfg.noise.sigma, "must be >= 0")
     _check(cfg.noise.dt > 0, "noise.dt", cfg.noise.dt, "must be > 0")
     _check(cfg.preview_frames >= 1, "preview_frames", cfg.preview_frames, "must be >= 1")
+    _check(cfg.policy in ("random", "actor"), "policy", cfg.policy, "use random or actor")
+    _check(cfg.policy == "random" or bool(cfg.actor_run), "actor_run", cfg.actor_run,
+           "policy=actor needs actor_run=<an RL run under outputs/<env>/rl/>")
 
 
 def validate_train_srl(cfg: TrainSrlConfig) -> None:

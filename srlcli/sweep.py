@@ -68,17 +68,16 @@ def stages_for(c: SweepConfig) -> list[str]:
 def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
     """The config `srl <stage>` would compose with this job's choices and the sweep's ``<stage>.*`` keys."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    out = compose_config(stage)
+    out = OmegaConf.to_container(compose_config(stage), resolve=False, enum_to_str=True)  # keeps ${...}
     for key in _SHARED[stage]:
-        OmegaConf.update(out, key, resolved[key], merge=False)
+        out[key] = resolved[key]
     if stage == "collect":
-        OmegaConf.update(out, "name", resolved["dataset"], merge=False)
+        out["name"] = resolved["dataset"]
     if stage == "train_srl":
-        OmegaConf.update(out, "dataset", resolved["dataset"], merge=False)
-    if stage in ("evaluate", "plot") and cfg.state.source == "gt":
-        OmegaConf.update(out, "what", "rl", merge=False)
-    extra = resolved.get(stage) or {}
-    return OmegaConf.merge(out, extra) if extra else out
+        out["dataset"] = resolved["dataset"]
+    if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
+        out["what"] = "rl"
+    return OmegaConf.merge(OmegaConf.create(out), resolved.get(stage) or {})
 
 
 def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:
@@ -106,9 +105,10 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
             "seed": c.seed}
 
 
-def _reason(exc: BaseException) -> str:
+def _reason(exc: BaseException, limit: int = 300) -> str:
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-    return text if isinstance(exc, SrlError) else f"{type(exc).__name__}: {text}"
+    text = text if isinstance(exc, SrlError) else f"{type(exc).__name__}: {text}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:

@@ -16,13 +16,19 @@ def ou_action(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return low + 0.5 * (np.clip(x, -1.0, 1.0) + 1.0) * (high - low)
 
 
+# A policy: (observation, info, noise sample) -> action; and a hook called at each episode's start.
+Policy = Callable[[dict, dict, np.ndarray], np.ndarray]
+
+
 def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, seed: int,
-            on_step: Callable[[int, int], None] | None = None) -> dict[str, np.ndarray]:
+            on_step: Callable[[int, int], None] | None = None, policy: Policy | None = None,
+            on_episode: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
     """Returns ``samples`` transitions gathered by OU random exploration, as the arrays of ``FIELDS``.
 
     Sample t holds o_t, a_t, r_{t+1} and d (the last sample of an episode). The noise restarts with every
     episode. If the memory fills up mid-episode, that episode's last stored sample gets d = 1 and
-    outcome "running".
+    outcome "running". With a ``policy`` the action is ``policy(o_t, info_t, noise sample)`` instead of the
+    noise mapped onto the limits; ``on_episode(i)`` runs before episode i (to set a noise schedule, say).
     """
     obs_space = env.observation_space
     out = {name: np.zeros((samples, *shape), dtype=FIELDS[name][0]) for name, shape in {
@@ -33,8 +39,10 @@ def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, see
     obs, info = env.reset(seed=seed)
     noise.reset()
     episode = 0
+    if on_episode is not None:
+        on_episode(episode)
     for t in range(samples):
-        action = ou_action(noise(), low, high)
+        action = ou_action(noise(), low, high) if policy is None else policy(obs, info, noise())
         next_obs, reward, terminated, truncated, next_info = env.step(action)
         out["camera"][t] = obs["camera"]
         out["lidar"][t] = obs["lidar"]
@@ -51,6 +59,8 @@ def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, see
             episode += 1
             obs, info = env.reset()
             noise.reset()
+            if on_episode is not None:
+                on_episode(episode)
         else:
             obs, info = next_obs, next_info
         if on_step is not None:

@@ -1,0 +1,51 @@
+"""A trained actor as a policy outside train-rl: gathering a test set with it (appendix E.1)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from srlcli.errors import ArtefactError
+from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.rl.ddpg import Actor, linear_sigma
+from srlcli.rl.state import EncoderState, GroundTruthState
+from srlcli.srl.checkpoint import load_encoder
+from srlcli.torchio import load_payload
+
+
+class ActorPolicy:
+    """pi(s) + OU noise, clipped to the limits, with the actor's own state source and noise schedule."""
+
+    def __init__(self, path: Path, env_name: str, rng: np.random.Generator):
+        payload = load_payload(path, "actor", "run its `srl train-rl` first (or finish it with resume=true)")
+        if payload.get("kind") != "actor":
+            raise ArtefactError(f"{path} is not an actor checkpoint; name an RL run's actor.pt")
+        config = payload["config"]
+        if config["env"]["name"] != env_name:
+            raise ArtefactError(f"the actor at {path} was trained in room '{config['env']['name']}', "
+                                f"not '{env_name}'")
+        low, high = payload["action_low"], payload["action_high"]
+        self.actor = Actor(payload["state_dim"], payload["hidden"], high[0], high[1])
+        self.actor.load_state_dict(payload["state_dict"])
+        self.actor.eval()
+        self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)
+        if payload["state_source"] == "gt":
+            self.state: Any = GroundTruthState()
+        else:
+            encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
+            self.state = EncoderState(encoder)
+        n = config["rl"]["noise"]
+        self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
+        self.noise = OrnsteinUhlenbeckNoise(2, n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])
+
+    @torch.no_grad()
+    def __call__(self, obs: dict, info: dict, noise: np.ndarray) -> np.ndarray:
+        s = torch.as_tensor(self.state(obs, info)).unsqueeze(0)
+        return np.clip(self.actor(s)[0].numpy() + noise, self.low, self.high)
+
+    def on_episode(self, episode: int) -> None:
+        """The actor's training schedule: sigma decays linearly over its decay period, episode by episode."""
+        self.noise.sigma = linear_sigma(episode, *self.schedule)
