@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
 
 from srlcli import __version__
 from srlcli.data.dataset import read_meta, save_dataset
@@ -25,7 +24,7 @@ from srlcli.paths import (
     rl_run_dir,
 )
 from srlcli.plots.preview import dataset_preview
-from srlcli.progress import progress_bar
+from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.schema import CollectConfig, to_object, validate_collect
 from srlcli.sim.env import NavigationEnv
@@ -38,7 +37,7 @@ def main(cfg: DictConfig) -> Path:
     """Runs the stage for a composed ``collect`` config; returns the dataset path."""
     c: CollectConfig = to_object(cfg, CollectConfig)
     validate_collect(c)
-    console = Console(stderr=True)
+    console = stderr_console()
     path = dataset_path(c.out_root, c.env.name, c.name)
     identity = config_identity(cfg, _NOT_IDENTITY)
     policy = None

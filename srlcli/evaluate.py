@@ -16,12 +16,12 @@ import numpy as np
 import pandas as pd
 import torch
 from omegaconf import DictConfig
-from rich.console import Console
 
 from srlcli.analysis.metrics import near_wall, representation_metrics, rl_metrics
 from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, dataset_path, rl_run_dir, srl_run_dir
+from srlcli.progress import stderr_console
 from srlcli.schema import EvaluateConfig, to_object, validate_evaluate
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.trainer import SrlData, encode_dataset
@@ -144,7 +144,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     """Runs the stage for a composed ``evaluate`` config; returns {"srl": ..., "rl": ...} metrics."""
     c: EvaluateConfig = to_object(cfg, EvaluateConfig)
     validate_evaluate(c)
-    console = Console(stderr=True)
+    console = stderr_console()
     # Check every input before writing anything.
     if c.what in ("srl", "all"):
         srl_run_files(c)

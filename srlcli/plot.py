@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
-from rich.console import Console
 
 from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
 from srlcli.evaluate import rl_run_files, srl_run_files, training_representation
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
+from srlcli.progress import stderr_console
 from srlcli.schema import PlotConfig, to_object, validate_plot
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
@@ -78,7 +78,7 @@ def main(cfg: DictConfig) -> list[Path]:
     """Runs the stage for a composed ``plot`` config; returns the figures written."""
     c: PlotConfig = to_object(cfg, PlotConfig)
     validate_plot(c)
-    console = Console(stderr=True)
+    console = stderr_console()
     if c.what in ("srl", "all"):
         srl_run_files(c)  # every input checked before any figure is drawn
     if c.what in ("rl", "all"):

@@ -41,3 +41,8 @@ def progress_bar(description: str, total: int, unit: str = "it") -> Iterator[Pro
         except BaseException:
             bar.live.transient = True  # on failure the bar clears, leaving the error message alone
             raise
+
+
+def stderr_console() -> Console:
+    """The console for a stage's messages: stderr, lines never wrapped (logs and pipes read them whole)."""
+    return Console(stderr=True, soft_wrap=True)

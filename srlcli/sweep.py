@@ -22,7 +22,6 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
 
 from srlcli.config import compose_config
 from srlcli.errors import SrlError
@@ -35,6 +34,7 @@ from srlcli.paths import (
     rl_run_dir,
     srl_run_dir,
 )
+from srlcli.progress import stderr_console
 from srlcli.runtime import set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 
@@ -116,7 +116,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     c: SweepConfig = to_object(cfg, SweepConfig)
     validate_sweep(c)
     set_threads(c.threads)
-    console = Console(stderr=True)
+    console = stderr_console()
     job_dir = _job_dir()
     record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}}
     if job_dir is not None:
@@ -236,7 +236,7 @@ class SweepSummary(Callback):
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(str(config.hydra.sweep.dir))
         frame = write_summary(sweep_dir)
-        console = Console(stderr=True)
+        console = stderr_console()
         if frame is None:
             console.print(f"sweep: no job records under {sweep_dir}")
             return

@@ -9,14 +9,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
 
 from srlcli import __version__
 from srlcli.data.dataset import file_sha256
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
 from srlcli.plots.rewards import episode_rewards
-from srlcli.progress import progress_bar
+from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlLoop
 from srlcli.rl.online import SrlMemory
@@ -108,7 +107,7 @@ def main(cfg: DictConfig) -> Path:
     """Runs the stage for a composed ``train_rl`` config; returns the run folder."""
     c: TrainRlConfig = to_object(cfg, TrainRlConfig)
     validate_train_rl(c)
-    console = Console(stderr=True)
+    console = stderr_console()
     run_dir = rl_run_dir(c.out_root, c.env.name, c.run)
     files = {k: run_dir / v for k, v in RL_FILES.items()}
     identity = config_identity(cfg, _NOT_IDENTITY)

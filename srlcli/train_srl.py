@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
 
 from srlcli import __version__
 from srlcli.analysis.representation import ground_truth_correlation
@@ -16,7 +15,7 @@ from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, srl_run_dir
 from srlcli.plots.losses import loss_curves
-from srlcli.progress import progress_bar
+from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.runtime import resolve_device, seed_everything
 from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
@@ -39,7 +38,7 @@ def main(cfg: DictConfig) -> Path:
     """Runs the stage for a composed ``train_srl`` config; returns the run folder."""
     c: TrainSrlConfig = to_object(cfg, TrainSrlConfig)
     validate_train_srl(c)
-    console = Console(stderr=True)
+    console = stderr_console()
     data_file = dataset_path(c.out_root, c.env.name, c.dataset)
     if not data_file.exists():
         name = "" if c.dataset == "train" else f" name={c.dataset}"

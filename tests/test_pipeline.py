@@ -1,0 +1,156 @@
+"""`srl evaluate`, `srl plot`, `srl collect policy=actor` and `srl sweep` on tiny real runs, as a user runs them."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+SRL = str(Path(sys.executable).parent / "srl")
+SRL_TINY = ("priors.epochs=1", "priors.batch_size=64")
+RL_TINY = ("rl.episodes=4", "env.max_steps=20", "rl.batch_size=16")
+SRL_RUN = "outputs/small_square/srl/set3-early_fusion-seed0"
+RL_RUN = "outputs/small_square/rl/set3-early_fusion-target0-seed0"
+# A sweep job small enough for a test: every stage runs for real on a few hundred samples.
+SWEEP_TINY = ("collect.samples=400", "collect.preview_frames=2", *SRL_TINY, *RL_TINY, "plot.tsne_samples=100")
+
+
+def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def refused(proc: subprocess.CompletedProcess, needle: str) -> None:
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and needle in line, line
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    """A dataset, a set-3 encoder and an RL run on it, and a ground-truth RL run, all tiny and real."""
+    cwd = tmp_path_factory.mktemp("pipeline")
+    ok(srl("collect", "samples=600", "preview_frames=2", cwd=cwd))
+    ok(srl("train-srl", *SRL_TINY, cwd=cwd))
+    ok(srl("train-rl", "state=srl", *RL_TINY, cwd=cwd))
+    ok(srl("train-rl", "state=gt", *RL_TINY, cwd=cwd))
+    return cwd
+
+
+def test_evaluate_writes_the_representation_and_rl_metrics(workspace):
+    proc = ok(srl("evaluate", cwd=workspace))
+    srl_metrics = json.loads((workspace / SRL_RUN / "metrics.json").read_text())
+    assert {"train", "train_near_wall"} <= set(srl_metrics)
+    train = srl_metrics["train"]
+    assert train["samples"] == 600 and len(train["explained_variance"]) == 5
+    assert 0 <= train["gtc"]["mean"] <= 1 and train["knn_mse_xy"] > 0
+    table = pd.read_csv(workspace / SRL_RUN / "pc_correlation.csv")
+    assert list(table.columns) == ["set", "ground_truth", "PC1", "PC2", "PC3", "PC4"]
+    assert table[table["set"] == "train"]["ground_truth"].tolist() == ["x", "y", "theta"]
+    rl_metrics = json.loads((workspace / RL_RUN / "metrics.json").read_text())
+    episodes = pd.read_csv(workspace / RL_RUN / "episodes.csv")
+    assert rl_metrics["hits_last"] == int((episodes["outcome"] == "target").sum())
+    assert sum(rl_metrics["outcomes"].values()) == 4
+    assert "GTC" in proc.stderr and "target hits in the last 4" in proc.stderr
+    gt = ok(srl("evaluate", "state=gt", "what=rl", cwd=workspace))
+    assert "gt-target0-seed0" in gt.stderr
+
+
+def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(workspace, tmp_path):
+    refused(srl("evaluate", "priors=set1", "what=srl", cwd=workspace),
+            "no SRL run at outputs/small_square/srl/set1-early_fusion-seed0; run `srl train-srl env=small_square "
+            "priors=set1 encoder=early_fusion seed=0` first")
+    refused(srl("evaluate", "state=gt", "seed=7", "what=rl", cwd=workspace), "no RL run at outputs/small_square/rl/gt-")
+    refused(srl("plot", cwd=tmp_path), "no SRL run at outputs/small_square/srl/set3-early_fusion-seed0")
+    # an RL run killed after its first checkpoint is unfinished
+    unfinished = workspace / "outputs/small_square/rl/unfinished"
+    unfinished.mkdir(parents=True)
+    (unfinished / "checkpoint.pt").write_bytes(b"")
+    (unfinished / "episodes.csv").write_text("episode\n1\n2\n")
+    refused(srl("evaluate", "what=rl", "rl_run=unfinished", cwd=workspace),
+            "is incomplete (checkpointed after 2 episodes); continue it with its `srl train-rl ... resume=true`")
+    assert not (unfinished / "metrics.json").exists()
+
+
+def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(workspace):
+    ok(srl("plot", "tsne_samples=100", cwd=workspace))
+    srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}
+    assert srl_figs == {"positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
+                        "neighbour_reward_difference.png"}
+    rl_figs = {p.name for p in (workspace / RL_RUN / "figures").glob("*.png")}
+    assert rl_figs == {"rewards.png", "visited_positions.png", "q_values.png"}
+    for png in (workspace / SRL_RUN / "figures").glob("*.png"):
+        assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 5000, png
+    again = ok(srl("plot", "tsne_samples=100", cwd=workspace))
+    assert again.stderr.count("up to date; nothing to do") == 2
+
+
+def test_a_test_set_gathered_by_the_actor_generalisation(workspace):
+    proc = ok(srl("collect", "name=test", "samples=300", "preview_frames=2", "policy=actor",
+                  "actor_run=set3-early_fusion-target0-seed0", cwd=workspace))
+    assert "300 samples" in proc.stderr
+    meta_cfg = (workspace / "outputs/small_square/data/test.yaml").read_text()
+    assert "policy: actor" in meta_cfg
+    ok(srl("evaluate", "what=srl", "test_dataset=test", cwd=workspace))
+    metrics = json.loads((workspace / SRL_RUN / "metrics.json").read_text())
+    assert metrics["test"]["samples"] == 300
+    refused(srl("collect", "name=test2", "policy=actor", "actor_run=nope", cwd=workspace),
+            "no actor at outputs/small_square/rl/nope/actor.pt")
+    refused(srl("collect", "name=test2", "policy=actor", cwd=workspace), "policy=actor needs actor_run=")
+
+
+def _summary(sweep_dir: Path) -> pd.DataFrame:
+    assert (sweep_dir / "summary.md").exists() and (sweep_dir / "summary.png").read_bytes()[:4] == b"\x89PNG"
+    return pd.read_csv(sweep_dir / "summary.csv")
+
+
+@pytest.mark.parametrize("launcher", ["basic", "joblib"])
+def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, launcher):
+    proc = ok(srl("sweep", "-m", "priors=set3,set4", *SWEEP_TINY, f"hydra/launcher={launcher}", cwd=tmp_path))
+    summary = _summary(tmp_path / "outputs/multirun/sweep")
+    assert summary["state"].tolist() == ["set3", "set4"] and (summary["status"] == "ok").all()
+    assert summary["gtc_mean"].between(0, 1).all() and summary["hits_last100"].between(0, 4).all()
+    assert summary["thesis_solved"].tolist() == [True, True]
+    for run in ("srl/set3-early_fusion-seed0", "srl/set4-early_fusion-seed0", "rl/set3-early_fusion-target0-seed0"):
+        assert (tmp_path / "outputs/small_square" / run / "metrics.json").exists()
+        assert any((tmp_path / "outputs/small_square" / run / "figures").glob("*.png"))
+    assert "summary" in proc.stderr
+    # both jobs shared one dataset; a direct command with the same choices finds every artefact made
+    assert len(list((tmp_path / "outputs/small_square/data").glob("*.npz"))) == 1
+    again = ok(srl("train-srl", "priors=set4", *SRL_TINY, "env.max_steps=20", cwd=tmp_path))
+    assert "nothing to do" in again.stderr
+
+
+def test_the_basic_and_joblib_launchers_give_the_same_metrics(tmp_path):
+    frames = []
+    for launcher in ("basic", "joblib"):
+        cwd = tmp_path / launcher
+        cwd.mkdir()
+        ok(srl("sweep", "-m", "priors=set3,set4", *SWEEP_TINY, f"hydra/launcher={launcher}", cwd=cwd))
+        frames.append(_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds"))
+    pd.testing.assert_frame_equal(*frames)
+
+
+def test_a_failing_job_is_reported_and_the_others_finish(tmp_path):
+    proc = srl("sweep", "-m", "env.target=0,3", *SWEEP_TINY, cwd=tmp_path)
+    assert proc.returncode == 2
+    summary = _summary(tmp_path / "outputs/multirun/sweep")
+    assert summary["status"].tolist() == ["ok", "failed"]
+    assert "env.target=3 is out of range" in summary["reason"].iloc[1]
+    assert "Failed jobs" in (tmp_path / "outputs/multirun/sweep/summary.md").read_text()
+    assert "env.target=3 is out of range" in proc.stderr
+
+
+def test_submitit_local_runs_a_sweep_job(tmp_path):
+    ok(srl("sweep", "-m", "seed=0", *SWEEP_TINY, "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
+           cwd=tmp_path))
+    summary = _summary(tmp_path / "outputs/multirun/sweep")
+    assert summary["status"].tolist() == ["ok"]
