@@ -15,10 +15,10 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-# The main job: the whole pipeline on the small square (grows with each stage).
+# The main job: the whole pipeline (collect, train-srl, train-rl, evaluate, plot) on the small square at
+# reduced sizes, under outputs/quick/; it ends with its metrics table and the folders of its figures.
 run: $(STAMP)
-	$(VENV)/bin/srl collect env=small_square
-	$(VENV)/bin/srl train-srl env=small_square priors=set3
+	$(VENV)/bin/srl sweep +experiment=quick
 
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
 test: $(STAMP)
@@ -29,6 +29,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_env.py
 	$(PY) bench/bench_srl.py
 	$(PY) bench/bench_rl.py
+	$(PY) bench/bench_sweep.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check srlcli tests bench

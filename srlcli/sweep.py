@@ -22,6 +22,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
+from threadpoolctl import threadpool_limits
 
 from srlcli.config import compose_config
 from srlcli.errors import SrlError
@@ -92,6 +93,15 @@ def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:
     return rl_run_dir(stage_cfg.out_root, env, stage_cfg.rl_run) / f"{stage}.pending"
 
 
+def _figure_folders(plot_cfg: DictConfig) -> list[str]:
+    folders = []
+    if plot_cfg.what in ("srl", "all"):
+        folders.append(srl_run_dir(plot_cfg.out_root, plot_cfg.env.name, plot_cfg.srl_run) / "figures")
+    if plot_cfg.what in ("rl", "all"):
+        folders.append(rl_run_dir(plot_cfg.out_root, plot_cfg.env.name, plot_cfg.rl_run) / "figures")
+    return [str(f) for f in folders]
+
+
 def _job_dir() -> Path | None:
     """This job's folder in a multirun (``hydra.sweep.dir/<n>``); None for a single run."""
     hc = HydraConfig.get()
@@ -116,6 +126,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     c: SweepConfig = to_object(cfg, SweepConfig)
     validate_sweep(c)
     set_threads(c.threads)
+    if c.threads:  # OpenMP/BLAS pools too (t-SNE, PCA): parallel jobs must not each take every core
+        threadpool_limits(limits=c.threads)
     console = stderr_console()
     job_dir = _job_dir()
     record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}}
@@ -131,6 +143,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             record["stages"][stage] = round(time.perf_counter() - t0, 2)
             if stage == "evaluate":
                 record["metrics"] = _headline(result)
+            if stage == "plot":
+                record["figures"] = _figure_folders(stage_cfg)
         record["status"] = "ok"
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=_reason(exc))
@@ -143,9 +157,31 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             job_dir.mkdir(parents=True, exist_ok=True)
             with atomic_write(job_dir / JOB_FILE) as tmp:
                 tmp.write_text(json.dumps(record, indent=2) + "\n")
-    console.print(f"sweep job {_label(record)} done in {record['seconds']:.0f} s: "
-                  + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()))
+    if job_dir is None:  # a single run: the table and the figures, for the person at the terminal
+        _report(record, console)
+    else:
+        console.print(f"sweep job {_label(record)} done in {record['seconds']:.0f} s: "
+                      + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()))
     return record
+
+
+def _report(record: dict[str, Any], console) -> None:
+    from rich.table import Table
+
+    table = Table(title=f"srl sweep {_label(record)}: {record['seconds']:.0f} s "
+                        f"({', '.join(f'{k} {v:.0f} s' for k, v in record['stages'].items())})")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    names = {"hits_last100": "target hits in the last 100 episodes",
+             "mean_reward_last100": "mean episode reward, last 100",
+             "solved_after": "solved after episode (10-episode hit rate >= 0.9 to the end)",
+             "gtc_x": "GTC x", "gtc_y": "GTC y", "gtc_theta": "GTC theta", "gtc_mean": "GTC mean",
+             "knn_mse": "KNN-MSE (x, y) [m^2]"}
+    for key, value in _flat_metrics(record).items():
+        table.add_row(names.get(key, key), str(value))
+    console.print(table)
+    for folder in record.get("figures", []):
+        console.print(f"figures: [bold]{folder}[/]/*.png")
 
 
 def _label(record: dict[str, Any]) -> str:
