@@ -202,7 +202,7 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
 
 
 def _flat_metrics(record: dict[str, Any]) -> dict[str, Any]:
-    return {k: (f"{v:.2f}" if isinstance(v, float) else v) for k, v in record.get("metrics", {}).items()}
+    return {k: (f"{v:.3g}" if isinstance(v, float) else v) for k, v in record.get("metrics", {}).items()}
 
 
 # ---- the summary of a multirun ----
