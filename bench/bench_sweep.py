@@ -1,11 +1,14 @@
 """Speed-up of a 2-job `srl sweep -m` under the joblib launcher over the same jobs one after another.
 
-Both runs are the real command (`srl sweep -m seed=0,1 ...`, every stage of the pipeline, one torch thread
-per job) on fresh output folders, so nothing is skipped; the two jobs have their own datasets, so no lock
-serialises them. The basic launcher runs the jobs in turn; joblib runs them in two processes. The bar on
-this 2-core machine: at least 1.6x.
+Both runs are the real command (`srl sweep -m out_root=a,b ...`, every stage of the pipeline, one torch
+thread per job) in fresh folders, so nothing is skipped. The two jobs are the same pipeline written to two
+output folders: equal work, so the speed-up measures the launcher, not the luck of which seed's episodes
+run longer (two seeds of one room would also share the dataset and wait on its lock while it is collected).
+The basic launcher runs the jobs in turn; joblib runs them in two processes. The bar on this 2-core machine:
+at least 1.6x.
 
-Run: ``.venv/bin/python bench/bench_sweep.py [--samples 3000] [--episodes 60]``. Exits 0 unless a sweep fails.
+Run: ``.venv/bin/python bench/bench_sweep.py [--samples 3000] [--epochs 5] [--episodes 100]``. Exits 0
+unless a sweep fails.
 """
 
 from __future__ import annotations
@@ -28,8 +31,8 @@ def sweep(launcher: str, args: list[str]) -> float:
     """Wall seconds of one 2-job sweep in a fresh folder."""
     with tempfile.TemporaryDirectory(prefix=f"bench-sweep-{launcher}-") as cwd:
         start = time.perf_counter()
-        proc = subprocess.run([SRL, "sweep", "-m", "seed=0,1", *args, f"hydra/launcher={launcher}"], cwd=cwd,
-                              capture_output=True, text=True)
+        proc = subprocess.run([SRL, "sweep", "-m", "out_root=a,b", "hydra.sweep.dir=sweep", *args,
+                               f"hydra/launcher={launcher}"], cwd=cwd, capture_output=True, text=True)
         seconds = time.perf_counter() - start
         if proc.returncode != 0:
             sys.exit(f"the {launcher} sweep failed:\n{proc.stderr[-2000:]}")
@@ -39,15 +42,15 @@ def sweep(launcher: str, args: list[str]) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=3000)
-    parser.add_argument("--epochs", type=int, default=3)
-    parser.add_argument("--episodes", type=int, default=60)
+    parser.add_argument("--epochs", type=int, default=5)
+    parser.add_argument("--episodes", type=int, default=100)
     args = parser.parse_args()
     job = [f"collect.samples={args.samples}", "collect.preview_frames=2", f"priors.epochs={args.epochs}",
            f"rl.episodes={args.episodes}", "plot.tsne_samples=500", "hydra.launcher.n_jobs=2"]
     basic = sweep("basic", [a for a in job if not a.startswith("hydra.launcher")])
     joblib = sweep("joblib", job)
-    table = Table(title=f"srl sweep -m seed=0,1: 2 pipeline jobs ({args.samples} samples, {args.epochs} SRL epochs, "
-                        f"{args.episodes} RL episodes each)")
+    table = Table(title=f"srl sweep -m out_root=a,b: 2 pipeline jobs ({args.samples} samples, "
+                        f"{args.epochs} SRL epochs, {args.episodes} RL episodes each)")
     for col in ("launcher", "wall s", "speed-up"):
         table.add_column(col)
     table.add_row("basic (one after another)", f"{basic:.1f}", "1.00x")

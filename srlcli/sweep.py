@@ -44,7 +44,7 @@ STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_r
           "evaluate": "srlcli.evaluate", "plot": "srlcli.plot"}
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
 # must not be unioned with another's).
-_SHARED = {"collect": ("env", "robot", "seed", "out_root"),
+_SHARED = {"collect": ("env", "robot", "out_root"),  # the dataset's seed is collect.seed: one dataset per room
            "train_srl": ("env", "robot", "priors", "encoder", "seed", "out_root"),
            "train_rl": ("env", "robot", "priors", "encoder", "rl", "state", "seed", "out_root", "threads"),
            "evaluate": ("env", "robot", "priors", "encoder", "state", "seed", "out_root"),
