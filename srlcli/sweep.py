@@ -145,6 +145,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                 record["metrics"] = _headline(result)
             if stage == "plot":
                 record["figures"] = _figure_folders(stage_cfg)
+            if stage == "train_rl":
+                record["rl_run_dir"] = str(result)
         record["status"] = "ok"
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=_reason(exc))
@@ -236,7 +238,24 @@ def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     ok = frame[frame["status"] == "ok"]
     if len(ok) and "hits_last100" in ok:
         summary_figure(ok, sweep_dir / "summary.png")
+    _reward_bands(records, sweep_dir)
     return frame
+
+
+def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
+    """rewards_<env>.png: per room, each state source's episode reward (10-episode average), mean and band
+    across seeds (fig. 5.1a over seeds)."""
+    from srlcli.plots.figures import runs_band
+
+    by_env: dict[str, dict[str, list]] = {}
+    for r in records:
+        episodes = Path(r.get("rl_run_dir", "")) / RL_FILES["episodes"]
+        if r.get("status") == "ok" and r.get("rl_run_dir") and episodes.exists():
+            label = f"{r['state']}, target {r['target']}"
+            by_env.setdefault(r["env"], {}).setdefault(label, []).append(pd.read_csv(episodes)["reward"].to_numpy())
+    for env, groups in by_env.items():
+        runs_band(groups, "episode reward (10-episode moving average)", f"{env}: reward over seeds (mean, +-1 sd)",
+                  sweep_dir / f"rewards_{env}.png")
 
 
 def summary_markdown(frame: pd.DataFrame) -> str:

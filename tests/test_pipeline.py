@@ -123,6 +123,7 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, laun
         assert (tmp_path / "outputs/small_square" / run / "metrics.json").exists()
         assert any((tmp_path / "outputs/small_square" / run / "figures").glob("*.png"))
     assert "summary" in proc.stderr
+    assert (tmp_path / "outputs/multirun/sweep/rewards_small_square.png").read_bytes()[:4] == b"\x89PNG"
     # both jobs shared one dataset; a direct command with the same choices finds every artefact made
     assert len(list((tmp_path / "outputs/small_square/data").glob("*.npz"))) == 1
     again = ok(srl("train-srl", "priors=set4", *SRL_TINY, "env.max_steps=20", cwd=tmp_path))
