@@ -125,7 +125,8 @@ def run_command(name: str, args: Sequence[str]) -> int:
                 _err(f"srl {name}: error: {exc}")
             return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        _err(f"srl {name}: interrupted; nothing was written (partial files removed)")
+        kept = "; its last checkpoint is kept: continue with resume=true" if name == "train-rl" else ""
+        _err(f"srl {name}: interrupted; partial files removed{kept}")
         return EXIT_BAD_INPUT
     except (HydraException, OmegaConfBaseException) as exc:
         if user_wants_full_error:
