@@ -155,3 +155,17 @@ def test_submitit_local_runs_a_sweep_job(tmp_path):
            cwd=tmp_path))
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["status"].tolist() == ["ok"]
+
+
+def test_the_shipped_cluster_launcher_configs_compose(tmp_path):
+    slurm = ok(srl("sweep", "hydra/launcher=slurm", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "SlurmLauncher" in slurm and "cpus_per_task: 2" in slurm and "timeout_min: 180" in slurm
+    local = ok(srl("sweep", "hydra/launcher=local", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "LocalLauncher" in local
+
+
+def test_experiment_configs_set_the_thesis_matrices(tmp_path):
+    rq1 = ok(srl("sweep", "+experiment=rq1", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1
+    gt = ok(srl("sweep", "+experiment=ground_truth", "--cfg", "job", cwd=tmp_path)).stdout
+    assert "source: gt" in gt
