@@ -47,6 +47,9 @@ def usage() -> str:
               "  srl train-srl env=small_square priors=set3 encoder=late_fusion seed=0",
               "  srl train-rl env=small_square state=gt seed=0",
               "  srl train-rl env=large_square env.target=1 state=srl priors=set3",
+              "  srl evaluate && srl plot",
+              "  srl sweep +experiment=quick          (the whole pipeline, small sizes: make run)",
+              "  srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape hydra/launcher=joblib",
               "  srl collect --help          (the command's config groups and keys)",
               "  srl collect --cfg job       (the composed config, without running)"]
     return "\n".join(lines)
