@@ -254,7 +254,7 @@ def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
             label = f"{r['state']}, target {r['target']}"
             by_env.setdefault(r["env"], {}).setdefault(label, []).append(pd.read_csv(episodes)["reward"].to_numpy())
     for env, groups in by_env.items():
-        runs_band(groups, "episode reward (10-episode moving average)", f"{env}: reward over seeds (mean, +-1 sd)",
+        runs_band(groups, "episode reward", f"{env}: reward over seeds (mean, +-1 sd)",
                   sweep_dir / f"rewards_{env}.png")
 
 
