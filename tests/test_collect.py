@@ -186,8 +186,10 @@ def test_unwritable_output_folder_is_reported_before_collecting(tmp_path: Path):
 
 
 def test_ctrl_c_leaves_no_partial_dataset(tmp_path: Path):
+    # A child started from a background job may inherit SIGINT as ignored; a user's Ctrl-C never is.
     proc = subprocess.Popen([SRL, "collect", "samples=30000"], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     folder = data_dir(tmp_path)
     deadline = time.monotonic() + 60
     while not folder.exists() and time.monotonic() < deadline:
