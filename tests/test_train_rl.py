@@ -35,6 +35,19 @@ def load(path: Path) -> dict:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
+def kill_after_first_checkpoint(args: tuple[str, ...], cwd: Path) -> Path:
+    """Starts `srl train-rl` and SIGKILLs it as soon as its checkpoint appears; returns the checkpoint path."""
+    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=cwd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = cwd / RUN / "checkpoint.pt"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    return checkpoint
+
+
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory) -> Path:
     """A folder with a real small-square dataset and a set-3 encoder trained on it for one epoch."""
@@ -92,14 +105,7 @@ def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_pa
     whole.mkdir(), killed.mkdir()
     ok(srl("train-rl", *args, cwd=whole))
 
-    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=killed, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    checkpoint = killed / RUN / "checkpoint.pt"
-    deadline = time.monotonic() + 120
-    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    checkpoint = kill_after_first_checkpoint(args, killed)
     assert checkpoint.exists() and not (killed / RUN / "actor.pt").exists(), "the kill came too late"
     refused = srl("train-rl", *args, cwd=killed)
     assert refused.returncode == 2 and "pass resume=true to continue it" in refused.stderr
@@ -117,14 +123,7 @@ def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_pa
 
 def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(tmp_path):
     args = ("rl.episodes=8", "env.max_steps=10", "rl.batch_size=16", "checkpoint_every=2")
-    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    checkpoint = tmp_path / RUN / "checkpoint.pt"
-    deadline = time.monotonic() + 120
-    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    checkpoint = kill_after_first_checkpoint(args, tmp_path)
     assert checkpoint.exists()
     before = checkpoint.read_bytes()
     refused = srl("train-rl", *args, "resume=true", "rl.gamma=0.9", cwd=tmp_path)

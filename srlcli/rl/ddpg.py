@@ -126,6 +126,7 @@ class DDPG:
             p.requires_grad_(False)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=lr_critic, fused=True)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor, fused=True)
+        self._actor_params = list(self.actor.parameters())  # the actor step's only gradient targets
         self.low = np.array([0.0, -w_max], np.float32)
         self.high = np.array([v_max, w_max], np.float32)
 
@@ -156,7 +157,7 @@ class DDPG:
 
         actor_loss = -self.critic(s, self.actor(s)).mean()
         self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward(inputs=list(self.actor.parameters()))  # the critic's weights get no gradient
+        actor_loss.backward(inputs=self._actor_params)  # the critic's weights get no gradient
         self.actor_opt.step()
 
         self.soft_update()
