@@ -24,6 +24,7 @@ from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, dataset_path, rl_run
 from srlcli.progress import stderr_console
 from srlcli.schema import EvaluateConfig, to_object, validate_evaluate
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
+from srlcli.srl.encoders import ARCHITECTURES
 from srlcli.srl.trainer import SrlData, encode_dataset
 
 METRICS_FILE = "metrics.json"
@@ -91,7 +92,8 @@ def test_representation(c: EvaluateConfig, files: dict[str, Path]) -> Representa
         raise ArtefactError(f"no test dataset at {data_file}; gather it with `srl collect env={c.env.name} "
                             f"name={c.test_dataset} policy=actor`")
     dataset = load_dataset(data_file)
-    encoder, _ = load_encoder(files["encoder"])
+    encoder, _ = load_encoder(files["encoder"], recurrent=ARCHITECTURES[c.encoder.arch].recurrent,
+                              encoder_name=c.encoder.name)
     data = SrlData.from_arrays(dataset.arrays, torch.device("cpu"))
     states = encode_dataset(encoder, data)
     a = dataset.arrays

@@ -13,7 +13,13 @@ def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
     """Returns the resolved config without Hydra's node and the ``ignore`` keys (where or how to write or
     run, not what is made): two runs with equal identities produce the same artefact."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    return {k: v for k, v in resolved.items() if k not in ignore and k != "hydra"}
+    return _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
+
+
+def _without_unset(d: dict[str, Any]) -> dict[str, Any]:
+    """Drops None-valued keys at every depth: an optional key left unset (the recurrent encoder's LSTM
+    sizes on a late-fusion encoder) must not change the identity of artefacts made before it existed."""
+    return {k: _without_unset(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
 
 
 def git_commit() -> str:

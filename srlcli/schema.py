@@ -119,6 +119,9 @@ class EnvConfig:
     action: ActionLimits = field(default_factory=ActionLimits)
     max_steps: int = 150
     control_dt_s: float = 1.0
+    # Training length L of a recurrent encoder in this room (4.2.3); unset: 8. Unset keys (None) are left
+    # out of artefact identities, so rooms without one keep the identity they had.
+    sequence_length: int | None = None
 
 
 @dataclass
@@ -158,6 +161,12 @@ class EncoderConfig:
     stream_width: int = 64  # early fusion: width of each stream before fusing
     hidden: list[int] = field(default_factory=list)  # layers after fusion (early fusion, rgb_pooled)
     output_noise_std: float = 1e-6
+    # The recurrent encoder (fig. 4.8) only; None elsewhere (and then left out of artefact identities).
+    base: str | None = None  # whose conv streams feed the LSTM: late_fusion | early_fusion
+    lstm_hidden: int | None = None  # units per LSTM layer (256)
+    lstm_layers: int | None = None  # 2
+    dropout: float | None = None  # between and after the LSTM layers
+    sequence_length: int | None = None  # training length L; None: the room's env.sequence_length
 
 
 @dataclass
@@ -422,9 +431,32 @@ def validate_collect(cfg: CollectConfig) -> None:
            "policy=actor needs actor_run=<an RL run under outputs/<env>/rl/>")
 
 
+def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
+    """Raises ConfigError naming the first encoder key (or the room's sequence length) outside its range."""
+    from srlcli.srl.encoders import ARCHITECTURES
+
+    if e.arch not in ARCHITECTURES:
+        raise ConfigError(f"encoder.arch={e.arch!r} is unknown; known: {', '.join(ARCHITECTURES)}")
+    _check(e.state_dim >= 1, "encoder.state_dim", e.state_dim, "must be >= 1")
+    for key in ("camera_channels", "lidar_channels", "hidden"):
+        _check(all(c >= 1 for c in getattr(e, key)), f"encoder.{key}", list(getattr(e, key)), "each must be >= 1")
+    _check(e.output_noise_std >= 0, "encoder.output_noise_std", e.output_noise_std, "must be >= 0")
+    if env.sequence_length is not None:
+        _check(env.sequence_length >= 1, "env.sequence_length", env.sequence_length, "must be >= 1")
+    if e.arch != "recurrent":
+        return
+    _check(e.base in ("late_fusion", "early_fusion"), "encoder.base", e.base, "use late_fusion or early_fusion")
+    for key in ("lstm_hidden", "lstm_layers"):
+        _check(getattr(e, key) is not None and getattr(e, key) >= 1, f"encoder.{key}", getattr(e, key),
+               "must be >= 1")
+    _check(e.dropout is not None and 0 <= e.dropout < 1, "encoder.dropout", e.dropout, "must be in [0, 1)")
+    if e.sequence_length is not None:
+        _check(e.sequence_length >= 1, "encoder.sequence_length", e.sequence_length,
+               "must be >= 1 (or null: the room's env.sequence_length)")
+
+
 def validate_train_srl(cfg: TrainSrlConfig) -> None:
     """Raises ConfigError naming the first train-srl key outside its range or an unknown prior."""
-    from srlcli.srl.encoders import ARCHITECTURES
     from srlcli.srl.priors import PRIORS
 
     validate_robot(cfg.robot)
@@ -441,12 +473,7 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
     _check(p.batch_size >= 2, "priors.batch_size", p.batch_size, "must be >= 2")
     _check(p.epochs >= 1, "priors.epochs", p.epochs, "must be >= 1")
     _check(p.split_size >= 1, "priors.split_size", p.split_size, "must be >= 1")
-    if e.arch not in ARCHITECTURES:
-        raise ConfigError(f"encoder.arch={e.arch!r} is unknown; known: {', '.join(ARCHITECTURES)}")
-    _check(e.state_dim >= 1, "encoder.state_dim", e.state_dim, "must be >= 1")
-    for key in ("camera_channels", "lidar_channels", "hidden"):
-        _check(all(c >= 1 for c in getattr(e, key)), f"encoder.{key}", list(getattr(e, key)), "each must be >= 1")
-    _check(e.output_noise_std >= 0, "encoder.output_noise_std", e.output_noise_std, "must be >= 0")
+    validate_encoder(e, cfg.env)
     _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     _check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")
     _check(bool(cfg.run) and "/" not in cfg.run and not cfg.run.startswith("."), "run", cfg.run,
@@ -467,6 +494,7 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     """Raises ConfigError naming the first train-rl key outside its range."""
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
+    validate_encoder(cfg.encoder, cfg.env)
     rl, noise, online = cfg.rl, cfg.rl.noise, cfg.state.online
     for key in ("episodes", "batch_size", "replay_size", "updates_per_step"):
         _check(getattr(rl, key) >= 1, f"rl.{key}", getattr(rl, key), "must be >= 1")

@@ -24,7 +24,8 @@ from srlcli.runtime import resolve_device, seed_everything, set_threads
 from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.checkpoint import load_encoder, save_encoder
-from srlcli.srl.encoders import ObservationSpec, build_encoder
+from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
+from srlcli.srl.memory import training_length
 from srlcli.torchio import load_payload, save_payload
 
 FORMAT_VERSION = 1
@@ -60,8 +61,6 @@ def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
         raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
                             f"this robot gives camera {want} and {c.robot.lidar.num_beams} beams; train it again "
                             f"with this robot")
-    if meta.get("recurrent"):
-        raise ArtefactError(f"the encoder at {path} is recurrent; train-rl takes a non-recurrent encoder here")
 
 
 def _existing_run(c: TrainRlConfig, files: dict[str, Path], identity: dict[str, Any], run_dir: Path) -> str | dict:
@@ -121,18 +120,22 @@ def main(cfg: DictConfig) -> Path:
     set_threads(c.threads)
     seed_everything(c.seed)
     encoder, encoder_info, encoder_config = None, {}, {}
+    recurrent, length = ARCHITECTURES[c.encoder.arch].recurrent, 0
     if srl and not (online_cfg.enabled and online_cfg.init == "random"):
         path = _encoder_file(c)
-        encoder, meta = load_encoder(path, device)
+        encoder, meta = load_encoder(path, device, recurrent=recurrent, encoder_name=c.encoder.name)
         _check_encoder(path, meta, c)
         encoder_info = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
         encoder_config = meta["encoder_config"]
+        length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
         identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
     elif srl:
         spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,
                                c.robot.lidar.max_range_m)
-        options = {k: v for k, v in OmegaConf.to_container(cfg.encoder, resolve=True).items()
-                   if k not in ("name", "arch")}
+        options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
+        length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
+        if recurrent:
+            options["sequence_length"] = length
         encoder = build_encoder(c.encoder.arch, spec, **options).to(device).eval()
         encoder_config = {"arch": c.encoder.arch, **options}
 
@@ -151,7 +154,7 @@ def main(cfg: DictConfig) -> Path:
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
-        online = OnlineSrl(online_cfg, encoder, memory, c.priors)
+        online = OnlineSrl(online_cfg, encoder, memory, c.priors, length)
     env = NavigationEnv(c.env, c.robot, camera=state.needs_camera)
     try:
         loop = RlLoop(env, state, state.dim, c.rl, c.seed, device, online)

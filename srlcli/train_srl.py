@@ -20,8 +20,9 @@ from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.runtime import resolve_device, seed_everything
 from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
-from srlcli.srl.encoders import ObservationSpec, build_encoder
-from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder
+from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
+from srlcli.srl.memory import check_sequences, training_length
+from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder, training_priors
 
 # Keys that say where or on what to run, not what is learned.
 _NOT_IDENTITY = ("overwrite", "out_root", "device")
@@ -65,6 +66,11 @@ def main(cfg: DictConfig) -> Path:
         arrays = {k: v[: c.max_samples] for k, v in arrays.items()}
         arrays["episode_end"] = arrays["episode_end"].copy()
         arrays["episode_end"][-1] = True  # the cut makes the last kept sample an episode's last
+    recurrent = ARCHITECTURES[c.encoder.arch].recurrent
+    length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
+    trained = training_priors(c.priors, length)  # the batch and lr used (smaller for sequences beyond 16)
+    if recurrent:  # enough sequences of length L with their context, before anything is written
+        check_sequences(arrays["episode_end"], length, trained.batch_size, source=str(data_file))
     ensure_writable_dir(run_dir)
 
     device = resolve_device(c.device)
@@ -72,10 +78,11 @@ def main(cfg: DictConfig) -> Path:
     robot = dataset.meta["config"]["robot"]
     spec = ObservationSpec(tuple(arrays["camera"].shape[1:]), int(arrays["lidar"].shape[1]),
                            float(robot["lidar"]["max_range_m"]))
-    encoder_cfg = OmegaConf.to_container(cfg.encoder, resolve=True)
-    options = {k: v for k, v in encoder_cfg.items() if k not in ("name", "arch")}
+    options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
+    if recurrent:
+        options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
     encoder = build_encoder(c.encoder.arch, spec, **options).to(device)
-    data = SrlData.from_arrays(arrays, device)
+    data = SrlData.from_arrays(arrays, device, length)
     meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
             "env": c.env.name, "priors": c.priors.name,
             "dataset": {"path": str(data_file), "sha256": file_sha256(data_file), "samples": len(arrays["reward"])},
@@ -84,7 +91,7 @@ def main(cfg: DictConfig) -> Path:
         tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
 
     rows: list[dict[str, float]] = []
-    steps = data.steps_per_epoch(c.priors.batch_size)
+    steps = data.steps_per_epoch(trained.batch_size)
 
     def on_epoch(log: EpochLog) -> None:
         rows.append(log.row())
@@ -115,8 +122,9 @@ def main(cfg: DictConfig) -> Path:
     corr = ground_truth_correlation(states, arrays["pose"])
     last = history[-1]
     yields = ", ".join(f"{k} {v:.0%}" for k, v in last.partner_yield.items() if k != "none") or "no conditions"
+    sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     console.print(
-        f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps in {seconds:.1f} s "
+        f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
         f"({c.priors.epochs * steps / seconds:.2f} steps/s), final loss {last.total:.4g}, partners found: {yields}; "
         "ground-truth |r| (evaluation only) max over state dims / PCs: "
         + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))

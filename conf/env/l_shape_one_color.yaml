@@ -14,3 +14,4 @@ walls:
   - {start: [3.65, 2.05], end: [3.65, -0.05], color: [0.55, 0.60, 0.75]}
   - {start: [3.65, -0.05], end: [-0.05, -0.05], color: [0.55, 0.60, 0.75]}
 shading: false
+sequence_length: 8           # recurrent encoder's training length L (4.2.3)

@@ -16,3 +16,4 @@ blocks:
   - {center: [1.8, -1.0], size_m: [0.3, 0.3, 0.5], color: [0.10, 0.70, 0.15]}
   - {center: [-1.8, 0.2], size_m: [0.3, 0.3, 0.5], color: [0.95, 0.60, 0.05]}
 shading: false
+sequence_length: 16           # recurrent encoder's training length L (4.2.3, 5.4: the cones needed 16)

@@ -7,7 +7,6 @@ checkpoint continues exactly as the uninterrupted run would have.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -18,6 +17,7 @@ from torch import nn
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
+from srlcli.rl.state import StateProvider
 from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
 
@@ -49,12 +49,13 @@ class OnlineSrl:
     encoder: nn.Module
     memory: SrlMemory
     priors: PriorSetConfig
+    sequence_length: int = 0  # L of a recurrent encoder's retraining
 
 
 class RlLoop:
     """DDPG in one room on one state source; ``run_episode`` plays and learns one episode."""
 
-    def __init__(self, env: NavigationEnv, state: Callable[[dict, dict], np.ndarray], state_dim: int,
+    def __init__(self, env: NavigationEnv, state: StateProvider, state_dim: int,
                  rl: DdpgConfig, seed: int, device: torch.device, online: OnlineSrl | None = None):
         self.env, self.state, self.rl, self.seed, self.device, self.online = env, state, rl, seed, device, online
         act = env.room.action
@@ -78,6 +79,7 @@ class RlLoop:
         start = time.perf_counter()
         env, agent, rl = self.env, self.agent, self.rl
         obs, info = env.reset()
+        self.state.reset()  # a recurrent encoder starts the episode from its zero hidden state
         self.noise.reset()
         self.noise.sigma = sigma = self.sigma()
         s = self.state(obs, info)
@@ -125,7 +127,7 @@ class RlLoop:
         if online is None or self.episode % online.config.every or self.episode >= self.rl.episodes:
             return False
         retrain_encoder(online.encoder, online.memory, online.priors, online.config.epochs,
-                        self.seed + self.episode, self.device)
+                        self.seed + self.episode, self.device, online.sequence_length)
         self.replay.clear()
         self.schedule_start = self.episode
         return True

@@ -47,5 +47,7 @@ class ActorPolicy:
         return np.clip(self.actor(s)[0].numpy() + noise, self.low, self.high)
 
     def on_episode(self, episode: int) -> None:
-        """The actor's training schedule: sigma decays linearly over its decay period, episode by episode."""
+        """The actor's training schedule: sigma decays linearly over its decay period, episode by episode; a
+        recurrent encoder starts the episode from its zero hidden state."""
         self.noise.sigma = linear_sigma(episode, *self.schedule)
+        self.state.reset()

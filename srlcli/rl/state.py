@@ -1,8 +1,12 @@
-"""What DDPG sees: the ground-truth state or the state an encoder computes from the observation."""
+"""What DDPG sees: the ground-truth state or the state an encoder computes from the observation.
+
+A state source is called once per step of an episode, in order, and ``reset`` at every episode start: a
+recurrent encoder carries its LSTM hidden state from step to step and starts each episode from zero.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -11,26 +15,48 @@ from torch import nn
 GT_STATE = ("x_r", "y_r", "theta_r", "x_t", "y_t")
 
 
+class StateProvider(Protocol):
+    """What the RL loop asks of a state source."""
+
+    dim: int
+    needs_camera: bool
+
+    def reset(self) -> None: ...
+
+    def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray: ...
+
+
 class GroundTruthState:
     """s = (x_r, y_r, theta_r, x_t, y_t) from the env's info: the thesis's baseline. Needs no camera."""
 
     dim = len(GT_STATE)
     needs_camera = False
 
+    def reset(self) -> None:
+        """Nothing to forget between episodes."""
+
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         return np.concatenate([info["pose"], info["target"]]).astype(np.float32)
 
 
 class EncoderState:
-    """s = phi(o) from a state encoder, in eval mode and without gradients, one observation at a time."""
+    """s = phi(o) from a state encoder, in eval mode and without gradients, one observation at a time; a
+    recurrent encoder's hidden state is carried through the episode and reset at its start."""
 
     def __init__(self, encoder: nn.Module, device: torch.device | str = "cpu"):
         self.encoder, self.device = encoder, torch.device(device)
         self.dim = int(encoder.state_dim)
         self.needs_camera = encoder.spec.camera_shape is not None
+        self.hidden = None  # the LSTM's (h, c) after the episode's steps so far; None at an episode start
+
+    def reset(self) -> None:
+        self.hidden = None
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         self.encoder.eval()
         batch = {k: torch.from_numpy(np.ascontiguousarray(v)).unsqueeze(0).to(self.device) for k, v in obs.items()}
-        return self.encoder(batch)[0].float().cpu().numpy()
+        if not self.encoder.recurrent:
+            return self.encoder(batch)[0].float().cpu().numpy()
+        states, self.hidden = self.encoder({k: v.unsqueeze(1) for k, v in batch.items()}, self.hidden)  # T = 1
+        return states[0, 0].float().cpu().numpy()

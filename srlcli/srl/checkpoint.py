@@ -33,9 +33,27 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     return payload
 
 
-def load_encoder(path: Path, device: torch.device | str = "cpu") -> tuple[nn.Module, dict[str, Any]]:
-    """Returns (encoder in eval mode on ``device``, checkpoint metadata) for the checkpoint at ``path``."""
+def check_recurrent(path: Path, payload: dict[str, Any], recurrent: bool, encoder_name: str) -> None:
+    """Raises ArtefactError if the checkpoint is recurrent and the config's encoder is not, or the reverse."""
+    stored = bool(payload.get("recurrent"))
+    if stored == recurrent:
+        return
+    arch = payload.get("encoder_config", {}).get("arch", "?")
+    if stored:
+        raise ArtefactError(f"the encoder at {path} is recurrent (an LSTM over sequences, arch {arch}) but "
+                            f"encoder={encoder_name} is not; pass encoder=recurrent (or the recurrent config it "
+                            "was trained with), or name a non-recurrent encoder.pt")
+    raise ArtefactError(f"the encoder at {path} is not recurrent (arch {arch}) but encoder={encoder_name} is; "
+                        f"pass encoder={arch}, or name a recurrent encoder.pt")
+
+
+def load_encoder(path: Path, device: torch.device | str = "cpu", recurrent: bool | None = None,
+                 encoder_name: str = "") -> tuple[nn.Module, dict[str, Any]]:
+    """Returns (encoder in eval mode on ``device``, checkpoint metadata) for the checkpoint at ``path``.
+    With ``recurrent`` given, refuses (ArtefactError) a checkpoint that is not what the config names."""
     payload = read_checkpoint(path)
+    if recurrent is not None:
+        check_recurrent(path, payload, recurrent, encoder_name)
     cfg = dict(payload["encoder_config"])
     spec = ObservationSpec(**{k: tuple(v) if isinstance(v, list) else v
                               for k, v in payload["observation_spec"].items()})

@@ -4,8 +4,9 @@ Every encoder takes the raw observation dict (camera uint8 [B, H, W, 3], lidar m
 scales it to [0, 1] itself (camera / 255, lidar / max range), and returns the state [B, state_dim].
 While training, Gaussian noise (sigma 1e-6) is added to the output (4.2.2).
 
-A recurrent encoder (a later stage) keeps this call and adds a time axis: ``recurrent = True`` tells
-the trainer to feed it sequences.
+The recurrent encoder (fig. 4.8) adds a time axis: it takes observations [B, T, ...] and an LSTM hidden
+state and returns (states [B, T, state_dim], hidden state); ``recurrent = True`` tells the trainer to feed
+it sequences and the RL state source to carry the hidden state through an episode.
 """
 
 from __future__ import annotations
@@ -65,7 +66,8 @@ class _Encoder(nn.Module):
         self.spec, self.state_dim, self.output_noise_std = spec, state_dim, output_noise_std
 
     def _camera(self, obs: dict[str, Tensor]) -> Tensor:
-        return obs["camera"].permute(0, 3, 1, 2).float() / 255.0
+        # Contiguous NCHW: the permuted (channels-last) strides make batch norm several times slower on a CPU.
+        return obs["camera"].permute(0, 3, 1, 2).float().contiguous() / 255.0
 
     def _lidar(self, obs: dict[str, Tensor]) -> Tensor:
         return (obs["lidar"].float() / self.spec.lidar_max_range_m).unsqueeze(1)
@@ -76,24 +78,47 @@ class _Encoder(nn.Module):
         return s
 
 
+def _late_heads(encoder: _Encoder, spec: ObservationSpec, camera_channels, lidar_channels) -> int:
+    """Fig. 4.5's streams on ``encoder``: each conv stream reduced to the state size (tanh); returns their
+    concatenated width."""
+    h, w, c = spec.camera_shape
+    encoder.camera_stream = _conv2d_stream(camera_channels, c)
+    encoder.camera_head = nn.Sequential(nn.Linear(_flat_size(encoder.camera_stream, (c, h, w)), encoder.state_dim),
+                                        nn.Tanh())
+    encoder.lidar_stream = _conv1d_stream(lidar_channels)
+    encoder.lidar_head = nn.Sequential(nn.Linear(_flat_size(encoder.lidar_stream, (1, spec.lidar_beams)),
+                                                 encoder.state_dim), nn.Tanh())
+    return 2 * encoder.state_dim
+
+
+def _early_heads(encoder: _Encoder, spec: ObservationSpec, camera_channels, lidar_channels, width: int) -> int:
+    """Fig. 4.7's streams on ``encoder``: each conv stream to ``width`` units (ReLU); returns their
+    concatenated width."""
+    h, w, c = spec.camera_shape
+    encoder.camera_stream = _conv2d_stream(camera_channels, c)
+    encoder.camera_head = nn.Sequential(nn.Linear(_flat_size(encoder.camera_stream, (c, h, w)), width), nn.ReLU())
+    encoder.lidar_stream = _conv1d_stream(lidar_channels)
+    encoder.lidar_head = nn.Sequential(nn.Linear(_flat_size(encoder.lidar_stream, (1, spec.lidar_beams)), width),
+                                       nn.ReLU())
+    return 2 * width
+
+
+def _streams(encoder: _Encoder, obs: dict[str, Tensor]) -> Tensor:
+    camera = encoder.camera_head(encoder.camera_stream(encoder._camera(obs)))
+    lidar = encoder.lidar_head(encoder.lidar_stream(encoder._lidar(obs)))
+    return torch.cat([camera, lidar], dim=1)
+
+
 class LateFusionEncoder(_Encoder):
     """Fig. 4.5: each stream is reduced to the state size, concatenated, then one linear layer."""
 
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, camera_channels: Sequence[int] = (8, 16),
                  lidar_channels: Sequence[int] = (8,), output_noise_std: float = 1e-6):
         super().__init__(spec, state_dim, output_noise_std)
-        h, w, c = spec.camera_shape
-        self.camera_stream = _conv2d_stream(camera_channels, c)
-        self.camera_head = nn.Sequential(nn.Linear(_flat_size(self.camera_stream, (c, h, w)), state_dim), nn.Tanh())
-        self.lidar_stream = _conv1d_stream(lidar_channels)
-        self.lidar_head = nn.Sequential(nn.Linear(_flat_size(self.lidar_stream, (1, spec.lidar_beams)), state_dim),
-                                        nn.Tanh())
-        self.fusion = nn.Linear(2 * state_dim, state_dim)
+        self.fusion = nn.Linear(_late_heads(self, spec, camera_channels, lidar_channels), state_dim)
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
-        camera = self.camera_head(self.camera_stream(self._camera(obs)))
-        lidar = self.lidar_head(self.lidar_stream(self._lidar(obs)))
-        return self._noisy(self.fusion(torch.cat([camera, lidar], dim=1)))
+        return self._noisy(self.fusion(_streams(self, obs)))
 
 
 class EarlyFusionEncoder(_Encoder):
@@ -103,24 +128,15 @@ class EarlyFusionEncoder(_Encoder):
                  lidar_channels: Sequence[int] = (32,), stream_width: int = 64, hidden: Sequence[int] = (64, 32),
                  output_noise_std: float = 1e-6):
         super().__init__(spec, state_dim, output_noise_std)
-        h, w, c = spec.camera_shape
-        self.camera_stream = _conv2d_stream(camera_channels, c)
-        self.camera_head = nn.Sequential(nn.Linear(_flat_size(self.camera_stream, (c, h, w)), stream_width),
-                                         nn.ReLU())
-        self.lidar_stream = _conv1d_stream(lidar_channels)
-        self.lidar_head = nn.Sequential(nn.Linear(_flat_size(self.lidar_stream, (1, spec.lidar_beams)),
-                                                  stream_width), nn.ReLU())
+        width = _early_heads(self, spec, camera_channels, lidar_channels, stream_width)
         layers: list[nn.Module] = []
-        width = 2 * stream_width
         for size in hidden:
             layers += [nn.Linear(width, size), nn.ReLU()]
             width = size
         self.fusion = nn.Sequential(*layers, nn.Linear(width, state_dim))
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
-        camera = self.camera_head(self.camera_stream(self._camera(obs)))
-        lidar = self.lidar_head(self.lidar_stream(self._lidar(obs)))
-        return self._noisy(self.fusion(torch.cat([camera, lidar], dim=1)))
+        return self._noisy(self.fusion(_streams(self, obs)))
 
 
 class RgbPooledEncoder(_Encoder):
@@ -142,8 +158,59 @@ class RgbPooledEncoder(_Encoder):
         return self._noisy(self.head(self.camera_stream(self._camera(obs))))
 
 
+Hidden = tuple[Tensor, Tensor]  # the LSTM's (h, c), each [layers, B, lstm_hidden]
+
+
+class RecurrentEncoder(_Encoder):
+    """Fig. 4.8: the conv streams of the late- or early-fusion encoder feed two LSTM layers (256 units) with
+    dropout between and after them, then a linear layer to the state (4.2.3).
+
+    ``forward(obs, hidden)`` takes observations [B, T, ...] and returns (states [B, T, state_dim], hidden);
+    ``hidden=None`` is the zero state of an episode's start.
+    """
+
+    recurrent = True
+
+    def __init__(self, spec: ObservationSpec, state_dim: int = 5, base: str = "early_fusion",
+                 camera_channels: Sequence[int] = (4, 8), lidar_channels: Sequence[int] = (32,),
+                 stream_width: int = 64, lstm_hidden: int = 256, lstm_layers: int = 2, dropout: float = 0.2,
+                 output_noise_std: float = 1e-6):
+        super().__init__(spec, state_dim, output_noise_std)
+        if base == "late_fusion":
+            width = _late_heads(self, spec, camera_channels, lidar_channels)
+        elif base == "early_fusion":
+            width = _early_heads(self, spec, camera_channels, lidar_channels, stream_width)
+        else:
+            raise ValueError(f"unknown recurrent encoder base '{base}'; known: late_fusion, early_fusion")
+        self.base = base
+        self.lstm = nn.LSTM(width, lstm_hidden, lstm_layers, batch_first=True,
+                            dropout=dropout if lstm_layers > 1 else 0.0)
+        self.dropout = nn.Dropout(dropout)
+        self.out = nn.Linear(lstm_hidden, state_dim)
+
+    def features(self, obs: dict[str, Tensor]) -> Tensor:
+        """The conv streams' output for observations without a time axis: [N, ...] -> [N, width]."""
+        return _streams(self, obs)
+
+    def recur(self, features: Tensor, hidden: Hidden | None = None) -> tuple[Tensor, Hidden]:
+        """The LSTM and output layer over features [B, T, width]: (states [B, T, state_dim], hidden)."""
+        out, hidden = self.lstm(features, hidden)
+        return self._noisy(self.out(self.dropout(out))), hidden
+
+    def forward(self, obs: dict[str, Tensor], hidden: Hidden | None = None) -> tuple[Tensor, Hidden]:
+        b, t = obs["lidar"].shape[:2]
+        flat = {k: v.reshape(b * t, *v.shape[2:]) for k, v in obs.items()}
+        return self.recur(self.features(flat).reshape(b, t, -1), hidden)
+
+
 ARCHITECTURES = {"late_fusion": LateFusionEncoder, "early_fusion": EarlyFusionEncoder,
-                 "rgb_pooled": RgbPooledEncoder}
+                 "rgb_pooled": RgbPooledEncoder, "recurrent": RecurrentEncoder}
+
+
+def encoder_options(config: dict) -> dict:
+    """An encoder config (conf/encoder/, as a dict) without its name, arch and unset (None) keys: the
+    options ``build_encoder`` takes and a checkpoint stores."""
+    return {k: v for k, v in config.items() if k not in ("name", "arch") and v is not None}
 
 
 def build_encoder(arch: str, spec: ObservationSpec, **options) -> nn.Module:

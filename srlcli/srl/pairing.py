@@ -5,7 +5,8 @@ For each sample of a batch one partner is searched in the SRL memory: the memory
 satisfy the condition, one of them is picked at random. Continuous priors have no condition: their
 partner is a random sample (the thesis's "2x batch split in two").
 
-Samples that end an episode have no o_{t+1}: they are never anchors nor partners.
+Samples that end an episode have no o_{t+1}: they are never anchors nor partners. For a recurrent encoder
+the first L-1 samples of every episode are left out as well: they are context only (4.2.3).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from srlcli.srl.memory import steps_in_episode
 
 # Condition name -> what a partner t2 of anchor t1 must satisfy.
 CONDITIONS = {
@@ -30,19 +33,22 @@ class PairMemory:
     action: np.ndarray  # [N, 2]
     reward: np.ndarray  # [N] r_{t+1}
     reward_variation: np.ndarray  # [N] Delta r of each sample, 0 where undefined (episode ends)
-    candidates: np.ndarray  # [M] indices with an o_{t+1}: the possible anchors and partners
+    candidates: np.ndarray  # [M] indices with an o_{t+1} (and the context): the possible anchors and partners
 
     @classmethod
-    def from_arrays(cls, action: np.ndarray, reward: np.ndarray, episode_end: np.ndarray) -> PairMemory:
+    def from_arrays(cls, action: np.ndarray, reward: np.ndarray, episode_end: np.ndarray,
+                    context: int = 0) -> PairMemory:
         """Builds the memory. As in algorithm 4, the reward variation of sample t is reward[t+1] - reward[t]
-        (stored rewards are r_{t+1}), defined wherever sample t does not end its episode."""
+        (stored rewards are r_{t+1}), defined wherever sample t does not end its episode. Candidates need
+        ``context`` earlier samples in their episode (L - 1 for sequences of length L)."""
         reward = reward.astype(np.float32)
         end = episode_end.astype(bool)  # a copy
         end[-1] = True  # whatever the flag says, the memory holds no o_{t+1} for its last sample
         variation = np.zeros_like(reward)
         variation[:-1] = reward[1:] - reward[:-1]
         variation[end] = 0.0
-        return cls(action.astype(np.float32), reward, variation, np.flatnonzero(~end))
+        usable = ~end & (steps_in_episode(end) >= context) if context else ~end
+        return cls(action.astype(np.float32), reward, variation, np.flatnonzero(usable))
 
 
 def _circular(values: np.ndarray, split: int) -> np.ndarray:

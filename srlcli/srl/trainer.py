@@ -6,11 +6,14 @@ for every pair condition the prior set uses, encodes all needed observations in 
 
     L = sum_k w_k L_k + w5 * sum ||W||^2       (L2 over the weight matrices and kernels)
 
-with Adam. Nothing here touches files: the caller gets a callback after every epoch.
+with Adam. A recurrent encoder (4.2.3) gets each anchor and partner as its sequence of training length L,
+o_{t-L+1} .. o_{t+1}, and is judged on the states after L and L + 1 steps. Nothing here touches files: the
+caller gets a callback after every epoch.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import time
 from collections.abc import Callable
@@ -22,6 +25,7 @@ from torch import Tensor, nn
 
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
+from srlcli.srl.memory import check_sequences, sequence_schedule, sequence_windows
 from srlcli.srl.pairing import CONDITIONS, PairMemory, find_action_partners, find_partners
 from srlcli.srl.priors import PRIORS
 
@@ -42,19 +46,29 @@ class SrlData:
     reward: Tensor  # [N] r_{t+1}
     reward_variation: Tensor  # [N]
     memory: PairMemory
+    episode_end: np.ndarray  # [N] bool, the last sample forced True
+    sequence_length: int = 0  # L for a recurrent encoder; 0: single observations
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device) -> SrlData:
-        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], arrays["episode_end"])
+    def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device, sequence_length: int = 0) -> SrlData:
+        """The dataset fields as tensors on ``device``; with ``sequence_length`` L, only samples with L-1
+        earlier steps in their episode are anchors or partners."""
+        end = np.asarray(arrays["episode_end"], bool).copy()
+        end[-1] = True
+        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, max(sequence_length - 1, 0))
         as_tensor = lambda a: torch.as_tensor(a).to(device)  # noqa: E731
         return cls(as_tensor(arrays["camera"]), as_tensor(arrays["lidar"].astype(np.float32)),
-                   as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory)
+                   as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory,
+                   end, sequence_length)
 
     def observations(self, index: Tensor) -> dict[str, Tensor]:
+        """Observations at ``index`` of any shape ([B] or [B, T]), keeping that shape in front."""
         return {"camera": self.camera[index], "lidar": self.lidar[index]}
 
     def batch_size(self, requested: int) -> int:
-        """The anchors per step: ``requested``, or fewer on a memory that small."""
+        """The anchors per step: ``requested``, or fewer on a memory that small (single observations)."""
+        if self.sequence_length:
+            return requested
         return min(requested, len(self.memory.candidates))
 
     def steps_per_epoch(self, requested_batch: int) -> int:
@@ -128,28 +142,22 @@ class PriorLoss:
     def __call__(self, encoder: nn.Module, anchors: np.ndarray,
                  partners: dict[str, np.ndarray]) -> tuple[Tensor, dict[str, Tensor]]:
         """Returns (weighted prior loss without L2, {prior: unweighted loss}) for anchors [B]."""
-        groups = [anchors, anchors + 1]
-        for c in self.conditions:
-            groups.append(partners[c])
-            if c in self.needs_next:
-                groups.append(partners[c] + 1)
+        heads = [anchors] + [partners[c] for c in self.conditions]
+        nexts = [True] + [c in self.needs_next for c in self.conditions]
+        encoded = iter(self.encode(encoder, heads, nexts))
         device = self.data.camera.device
-        # Each distinct observation is encoded once (coupled partners of set 1 often coincide).
-        unique, inverse = np.unique(np.concatenate(groups), return_inverse=True)
-        states = encoder(self.data.observations(torch.as_tensor(unique, device=device)))
-        states = states[torch.as_tensor(inverse, device=device)]
-        chunks = iter(torch.split(states, len(anchors)))
-        s1, s1_next = next(chunks), next(chunks)
+        s1, s1_next = next(encoded)
         a_index = torch.as_tensor(anchors, device=device)
         base = {"s1": s1, "s1_next": s1_next, "a1": self.data.action[a_index], "r1": self.data.reward[a_index],
                 "dr1": self.data.reward_variation[a_index]}
         per_condition = {}
         for c in self.conditions:
             p_index = torch.as_tensor(partners[c], device=device)
-            pair = {"s2": next(chunks), "a2": self.data.action[p_index], "r2": self.data.reward[p_index],
+            s2, s2_next = next(encoded)
+            pair = {"s2": s2, "a2": self.data.action[p_index], "r2": self.data.reward[p_index],
                     "dr2": self.data.reward_variation[p_index]}
-            if c in self.needs_next:
-                pair["s2_next"] = next(chunks)
+            if s2_next is not None:
+                pair["s2_next"] = s2_next
             per_condition[c] = pair
         values = {}
         for t in self.terms:
@@ -157,6 +165,32 @@ class PriorLoss:
             values[t.name] = t.fn(**{a: bound[a] for a in t.args})
         total = sum(t.weight * values[t.name] for t in self.terms)
         return total, values
+
+    def encode(self, encoder: nn.Module, heads: list[np.ndarray],
+               nexts: list[bool]) -> list[tuple[Tensor, Tensor | None]]:
+        """Returns (s_t, s_{t+1} or None) for every group of sample indices in ``heads``, in one forward pass.
+
+        Single observations: each distinct observation is encoded once (coupled partners of set 1 often
+        coincide). Recurrent: each head's sequence o_{t-L+1} .. o_{t+1} from the zero hidden state, s_t the
+        state after L steps and s_{t+1} after L + 1.
+        """
+        device = self.data.camera.device
+        if self.data.sequence_length:
+            length = self.data.sequence_length
+            windows = torch.as_tensor(sequence_windows(np.concatenate(heads), length), device=device)
+            self.last_windows = windows  # what the step trained on (inspected by tests)
+            states, _ = encoder(self.data.observations(windows))
+            out = []
+            for group, want_next in zip(torch.split(states, [len(h) for h in heads]), nexts, strict=True):
+                out.append((group[:, length - 1], group[:, length] if want_next else None))
+            return out
+        groups = []
+        for h, want_next in zip(heads, nexts, strict=True):
+            groups += [h, h + 1] if want_next else [h]
+        unique, inverse = np.unique(np.concatenate(groups), return_inverse=True)
+        states = encoder(self.data.observations(torch.as_tensor(unique, device=device)))
+        chunks = iter(torch.split(states[torch.as_tensor(inverse, device=device)], [len(g) for g in groups]))
+        return [(next(chunks), next(chunks) if want_next else None) for want_next in nexts]
 
 
 def check_partners(priors: PriorSetConfig, data: SrlData, seed: int, batches: int = 10) -> dict[str, float]:
@@ -177,15 +211,31 @@ def check_partners(priors: PriorSetConfig, data: SrlData, seed: int, batches: in
     return {c: n / (batches * batch) for c, n in found.items()}
 
 
+def training_priors(priors: PriorSetConfig, sequence_length: int) -> PriorSetConfig:
+    """The prior set with the batch size and lr actually trained with: for sequences longer than 16, both
+    halved per doubling of the length (4.2.3)."""
+    if not sequence_length:
+        return priors
+    batch, lr = sequence_schedule(sequence_length, priors.batch_size, priors.lr)
+    return dataclasses.replace(priors, batch_size=batch, lr=lr)
+
+
 def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, seed: int,
                   on_epoch: Callable[[EpochLog], None] | None = None,
                   on_step: Callable[[int, int, dict[str, float]], None] | None = None) -> list[EpochLog]:
     """Trains ``encoder`` in place for ``priors.epochs`` epochs; returns one EpochLog per epoch.
 
-    An epoch visits every sample with an o_{t+1} once as anchor (in random order, last partial batch
-    dropped). Raises SrlError before training if a pair condition finds no partner (``check_partners``),
+    An epoch visits every sample with an o_{t+1} (and, for a recurrent encoder, its L-1 steps of context)
+    once as anchor (in random order, last partial batch dropped). Sequences longer than 16 train with the
+    smaller batch and lr of ``training_priors``; SequenceError if the data holds too few sequences. Raises
+    SrlError before training if a pair condition finds no partner (``check_partners``),
     and DivergedError if the loss turns NaN or infinite (naming the prior that went first).
     """
+    if encoder.recurrent != bool(data.sequence_length):
+        raise ValueError("a recurrent encoder trains on SrlData with a sequence_length, any other without one")
+    priors = training_priors(priors, data.sequence_length)
+    if data.sequence_length:
+        check_sequences(data.episode_end, data.sequence_length, priors.batch_size)
     check_partners(priors, data, seed)
     rng = np.random.default_rng(seed)
     loss_fn = PriorLoss(priors, data, rng)
@@ -229,12 +279,35 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
 
 
 @torch.no_grad()
-def encode_dataset(encoder: nn.Module, data: SrlData, batch_size: int = 2048) -> np.ndarray:
-    """Returns the learned state of every sample, [N, state_dim] float32, in eval mode (no noise)."""
+def encode_dataset(encoder: nn.Module, data: SrlData, batch_size: int = 2048,
+                   episodes_per_batch: int = 256) -> np.ndarray:
+    """Returns the learned state of every sample, [N, state_dim] float32, in eval mode (no noise).
+
+    A recurrent encoder runs through every episode from its start with the hidden state carried from step to
+    step, as at rollout: each sample's state has seen its whole episode so far.
+    """
     encoder.eval()
     n = data.camera.shape[0]
-    out = []
-    for start in range(0, n, batch_size):
-        index = torch.arange(start, min(n, start + batch_size), device=data.camera.device)
-        out.append(encoder(data.observations(index)).float().cpu())
-    return torch.cat(out).numpy() if out else np.zeros((0, 0), np.float32)
+    if n == 0:
+        return np.zeros((0, 0), np.float32)
+    device = data.camera.device
+    if not encoder.recurrent:
+        out = []
+        for start in range(0, n, batch_size):
+            index = torch.arange(start, min(n, start + batch_size), device=device)
+            out.append(encoder(data.observations(index)).float().cpu())
+        return torch.cat(out).numpy()
+    features = torch.cat([encoder.features(data.observations(torch.arange(a, min(n, a + batch_size), device=device)))
+                          for a in range(0, n, batch_size)])
+    ends = np.flatnonzero(data.episode_end)
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    states = torch.zeros(n, encoder.state_dim, device=device)
+    for first in range(0, len(starts), episodes_per_batch):
+        begin, stop = starts[first:first + episodes_per_batch], ends[first:first + episodes_per_batch] + 1
+        lengths = stop - begin
+        steps = np.arange(lengths.max())
+        index = begin[:, None] + np.minimum(steps, lengths[:, None] - 1)  # past an episode's end: repeat (unused)
+        out, _ = encoder.recur(features[torch.as_tensor(index, device=device)])
+        valid = steps < lengths[:, None]
+        states[torch.as_tensor(index[valid], device=device)] = out[torch.as_tensor(valid, device=device)]
+    return states.float().cpu().numpy()

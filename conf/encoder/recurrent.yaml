@@ -1,0 +1,20 @@
+# Fig. 4.8 (4.2.3): the early-fusion encoder's conv streams (camera and lidar, each to 64 units) feed two
+# LSTM layers of 256 units with dropout between and after them, then a linear layer to the 5-D state.
+# Trained on sequences of length L (sequence_length; null: the room's env.sequence_length, else 8) with
+# the thesis's recurrent hyperparameters, priors=set3_recurrent (chosen here unless priors= is given).
+# The hidden state starts at zero at every episode start and is carried through the episode at rollout.
+defaults:
+  - override /priors@_global_.priors: set3_recurrent
+
+name: recurrent
+arch: recurrent
+base: early_fusion
+state_dim: 5
+camera_channels: [4, 8]
+lidar_channels: [32]
+stream_width: 64
+lstm_hidden: 256
+lstm_layers: 2
+dropout: 0.2                  # the thesis gives no value
+sequence_length: null
+output_noise_std: 1.0e-6

@@ -1,0 +1,259 @@
+"""The recurrent encoder (thesis 4.2.3, fig. 4.8): the sequence memory, training on sequences, the hidden
+state at rollout, the checkpoint, and the pipeline with `srl` as a user runs it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from srlcli.config import compose_config, load_robot, load_room
+from srlcli.data.dataset import load_dataset
+from srlcli.rl.loop import RlLoop
+from srlcli.rl.state import EncoderState
+from srlcli.schema import DdpgConfig, PriorSetConfig
+from srlcli.sim.env import NavigationEnv
+from srlcli.srl.checkpoint import load_encoder
+from srlcli.srl.encoders import ObservationSpec, build_encoder
+from srlcli.srl.memory import SequenceError, SrlMemory, sequence_schedule, steps_in_episode
+from srlcli.srl.trainer import SrlData, encode_dataset, train_encoder
+
+SRL = str(Path(sys.executable).parent / "srl")
+SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
+# A small but real recurrent encoder and training: L = 4, batch 16, one epoch.
+SMALL = ("encoder=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=32", "priors.epochs=1",
+         "priors.batch_size=16")
+REC_RUN = "outputs/small_square/srl/set3_recurrent-recurrent-seed0"
+
+
+def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def small_encoder(seed: int = 0, **options):
+    torch.manual_seed(seed)
+    return build_encoder("recurrent", SPEC, lstm_hidden=32, **options)
+
+
+def obs(lidar: np.ndarray) -> dict[str, np.ndarray]:
+    return {"camera": np.zeros((24, 32, 3), np.uint8), "lidar": lidar.astype(np.float32)}
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    """A real 800-sample small-square dataset, and a small recurrent and an early-fusion encoder trained on it."""
+    cwd = tmp_path_factory.mktemp("recurrent")
+    ok(srl("collect", "samples=800", "preview_frames=2", cwd=cwd))
+    ok(srl("train-srl", *SMALL, cwd=cwd))
+    ok(srl("train-srl", "priors.epochs=1", "priors.batch_size=64", cwd=cwd))
+    return cwd
+
+
+# ---- the sequence memory ----
+
+def test_the_memory_purges_the_oldest_whole_episode_when_full():
+    memory = SrlMemory(10, None, 2)
+    sample = 0
+    for length in (4, 3, 5):  # 12 samples into 10: the first episode (4) must go whole
+        for step in range(length):
+            memory.add(obs(np.array([sample, step])), np.zeros(2), 0.0, last=step == length - 1)
+            sample += 1
+    assert list(memory.lengths) == [3, 5] and len(memory) == 8
+    arrays = memory.arrays()
+    assert arrays["lidar"][:, 0].tolist() == list(range(4, 12))  # oldest first, nothing of episode 1 left
+    assert arrays["lidar"][:, 1].tolist() == [0, 1, 2, 0, 1, 2, 3, 4]  # every stored episode from its start
+    assert np.flatnonzero(arrays["episode_end"]).tolist() == [2, 7]
+    # an episode still being added is the newest; a fill purges the oldest complete one first
+    for step in range(3):
+        memory.add(obs(np.array([sample, step])), np.zeros(2), 0.0, last=False)
+        sample += 1
+    assert list(memory.lengths) == [5] and memory.open == 3 and len(memory) == 8
+    restored = SrlMemory(10, None, 2)
+    restored.load_state_dict(memory.state_dict())
+    assert all(np.array_equal(restored.arrays()[k], memory.arrays()[k]) for k in arrays)
+    assert list(restored.lengths) == [5] and restored.open == 3
+
+
+def test_an_episode_longer_than_the_memory_is_refused():
+    memory = SrlMemory(3, None, 2)
+    for _ in range(3):
+        memory.add(obs(np.zeros(2)), np.zeros(2), 0.0, last=False)
+    with pytest.raises(ValueError, match="longer than the SRL memory"):
+        memory.add(obs(np.zeros(2)), np.zeros(2), 0.0, last=False)
+
+
+def test_sequences_stay_in_one_episode_and_every_trained_sample_has_its_context():
+    """Every sequence the encoder is fed during an epoch: one episode, consecutive steps, the judged sample
+    (position L-1) with L-1 steps before it and its next step (position L) inside the episode."""
+    rng = np.random.default_rng(0)
+    lengths = rng.integers(1, 12, size=60)
+    episode = np.repeat(np.arange(len(lengths)), lengths)
+    end = np.zeros(len(episode), bool)
+    end[np.cumsum(lengths) - 1] = True
+    step = steps_in_episode(end)
+    n = len(episode)
+    lidar = np.ones((n, 40), np.float32)
+    lidar[:, 0], lidar[:, 1] = episode, step  # who each observation is
+    arrays = {"camera": rng.integers(0, 255, (n, 24, 32, 3), dtype=np.uint8), "lidar": lidar,
+              "action": rng.uniform(-0.2, 0.2, (n, 2)).astype(np.float32), "reward": rng.random(n).astype(np.float32),
+              "episode_end": end}
+    length = 5
+    data = SrlData.from_arrays(arrays, torch.device("cpu"), length)
+    seen = []
+    encoder = small_encoder()
+    encoder.register_forward_pre_hook(lambda module, args: seen.append(args[0]["lidar"][..., :2].clone()))
+    priors = PriorSetConfig(name="t", weights={"causality_continuous": 1.0, "proportionality_continuous": 1.0},
+                            batch_size=16, epochs=1)
+    history = train_encoder(encoder, data, priors, seed=0)
+    assert history[0].steps == len(data.memory.candidates) // 16 == len(seen) > 0
+    for batch in seen:
+        ep, st = batch[..., 0], batch[..., 1]
+        assert batch.shape[1] == length + 1
+        assert (ep == ep[:, :1]).all()  # never across an episode boundary
+        assert (st[:, 1:] - st[:, :-1] == 1).all()  # consecutive steps, no padding
+        assert (st[:, 0] >= 0).all() and (st[:, length - 1] >= length - 1).all()
+        ends = torch.as_tensor(lengths)[ep[:, length].long()] - 1
+        assert (st[:, length] <= ends).all()  # the next observation is in the episode too
+    # samples without L-1 steps of context are never judged
+    assert (step[data.memory.candidates] >= length - 1).all() and not end[data.memory.candidates].any()
+
+
+def test_batch_and_lr_halve_per_doubling_of_the_length_beyond_16():
+    assert sequence_schedule(8, 128, 3e-4) == (128, 3e-4)
+    assert sequence_schedule(16, 128, 3e-4) == (128, 3e-4)
+    assert sequence_schedule(32, 128, 3e-4) == (64, 1.5e-4)
+    assert sequence_schedule(64, 128, 3e-4) == (32, 7.5e-5)
+
+
+# ---- the hidden state at rollout ----
+
+def test_the_hidden_state_is_carried_through_an_episode_and_reset_at_its_start():
+    state = EncoderState(small_encoder())
+    a, b = obs(np.full(40, 0.5)), obs(np.full(40, 3.0))
+    first = state(a, {})
+    after_b = [state(b, {}) for _ in range(3)][-1]
+    assert not np.allclose(state(a, {}), first)  # the same observation, seen with memory: another state
+    state.reset()
+    assert np.array_equal(state(a, {}), first)  # an episode start: the zero hidden state again
+    state.reset()
+    assert not np.allclose(state(b, {}), after_b)
+
+
+def test_every_rl_episode_starts_from_the_zero_hidden_state():
+    """Every episode starts from the same pose; with the reset, every episode's first state is the same."""
+    env = NavigationEnv(load_room("small_square", ["max_steps=6"]), load_robot("waffle_pi"))
+    try:
+        rl = DdpgConfig(episodes=3, batch_size=4)
+        state = EncoderState(small_encoder())
+        loop = RlLoop(env, state, 5, rl, seed=0, device=torch.device("cpu"))
+        for _ in range(3):
+            loop.run_episode()
+    finally:
+        env.close()
+    starts = np.concatenate([[0], np.cumsum([log.steps for log in loop.logs])[:-1]])
+    firsts = loop.replay.s[starts]
+    assert np.array_equal(firsts[0], firsts[1]) and np.array_equal(firsts[0], firsts[2])
+    assert not np.allclose(loop.replay.s[1], firsts[0])  # and within the episode it moves on
+
+
+# ---- the checkpoint and the pipeline ----
+
+def test_encoder_recurrent_takes_the_thesis_recurrent_priors_unless_told_otherwise():
+    cfg = compose_config("train_srl", ["encoder=recurrent"])
+    assert cfg.priors.name == "set3_recurrent" and cfg.priors.weights.temporal_coherence_continuous == 0.0
+    assert (cfg.priors.lr, cfg.priors.batch_size, cfg.priors.epochs) == (3e-4, 128, 30)
+    assert compose_config("train_srl", ["encoder=recurrent", "priors=set2"]).priors.name == "set2"
+    assert compose_config("train_srl", []).priors.name == "set3"
+
+
+def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
+    run = workspace / REC_RUN
+    first, meta = load_encoder(run / "encoder.pt")
+    second, _ = load_encoder(run / "encoder.pt")
+    assert meta["recurrent"] and first.recurrent and meta["encoder_config"]["sequence_length"] == 4
+    arrays = load_dataset(workspace / "outputs/small_square/data/train.npz").arrays
+    seq = {"camera": torch.as_tensor(arrays["camera"][None, :30]), "lidar": torch.as_tensor(arrays["lidar"][None, :30])}
+    with torch.no_grad():
+        assert torch.equal(first(seq)[0], second(seq)[0])
+    # the states train-srl stored are the reloaded encoder's, episode by episode from the zero state ...
+    data = SrlData.from_arrays(arrays, torch.device("cpu"))
+    stored = np.load(run / "states.npz")["states"]
+    assert np.allclose(encode_dataset(first, data), stored, atol=1e-5)
+    # ... and what the RL state source computes one step at a time
+    state = EncoderState(first)
+    length = int(np.flatnonzero(arrays["episode_end"])[0]) + 1
+    stepped = np.stack([state({"camera": arrays["camera"][t], "lidar": arrays["lidar"][t]}, {})
+                        for t in range(length)])
+    assert np.allclose(stepped, stored[:length], atol=1e-5)
+
+
+def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
+    rl = ("state=srl", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
+    ok(srl("train-rl", *rl, cwd=workspace))
+    actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
+                       weights_only=True)
+    assert actor["encoder"]["path"].endswith("srl/set3_recurrent-recurrent-seed0/encoder.pt")
+    ok(srl("evaluate", "encoder=recurrent", "state=srl", cwd=workspace))
+    ok(srl("plot", "encoder=recurrent", "state=srl", "what=srl", "tsne_samples=200", cwd=workspace))
+    assert (workspace / REC_RUN / "figures/pca.png").exists()
+    assert (workspace / REC_RUN / "pc_correlation.csv").exists()
+
+
+def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
+    args = ("state=srl_online", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
+            "state.online.every=2", "state.online.epochs=1", "state.online.memory=2000", "priors.batch_size=4")
+    ok(srl("train-rl", *args, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3_recurrent-recurrent-online-target0-seed0"
+    retrained = torch.load(run / "encoder.pt", weights_only=True)
+    original = torch.load(workspace / REC_RUN / "encoder.pt", weights_only=True)
+    assert retrained["recurrent"]
+    assert any(not torch.equal(retrained["state_dict"][k], v) for k, v in original["state_dict"].items()
+               if v.is_floating_point())
+
+
+@pytest.mark.parametrize("args, needle, made", [
+    (("train-srl", *SMALL, "encoder.sequence_length=400", "run=too_long"),
+     "sequence length 400 is longer than every episode of outputs/small_square/data/train.npz (the longest has",
+     "outputs/small_square/srl/too_long"),
+    (("train-srl", *SMALL, "priors.batch_size=128", "max_samples=100", "run=too_few"),
+     "fewer than one batch of 128 sequences; collect more (collect.samples), or lower encoder.sequence_length or "
+     "priors.batch_size", "outputs/small_square/srl/too_few"),
+    (("train-rl", "state=srl", "encoder=early_fusion", f"state.encoder_path={REC_RUN}/encoder.pt"),
+     "is recurrent (an LSTM over sequences, arch recurrent) but encoder=early_fusion is not; pass encoder=recurrent",
+     "outputs/small_square/rl/set3-early_fusion-target0-seed0"),
+    (("train-rl", "state=srl", "encoder=recurrent", "priors=set3",
+      "state.encoder_path=outputs/small_square/srl/set3-early_fusion-seed0/encoder.pt"),
+     "is not recurrent (arch early_fusion) but encoder=recurrent is; pass encoder=early_fusion",
+     "outputs/small_square/rl/set3-recurrent-target0-seed0"),
+    (("train-srl", "encoder=recurrent", "encoder.dropout=1.0"), "encoder.dropout=1.0 is out of range: must be in "
+                                                                "[0, 1)", "outputs/small_square/srl/x"),
+    (("train-srl", "encoder=recurrent", "encoder.sequence_length=0"), "encoder.sequence_length=0 is out of range",
+     "outputs/small_square/srl/x"),
+])
+def test_bad_recurrent_input_is_one_line_with_exit_2_and_writes_nothing(workspace, args, needle, made):
+    proc = srl(*args, "rl.episodes=2", cwd=workspace) if args[0] == "train-rl" else srl(*args, cwd=workspace)
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and needle in line, line
+    assert not (workspace / made).exists()
+
+
+def test_sequence_error_names_the_longest_episode():
+    end = np.zeros(30, bool)
+    end[[9, 19, 29]] = True  # three episodes of 10
+    from srlcli.srl.memory import check_sequences
+
+    assert check_sequences(end, 4, 18) == 3 * 6  # steps 3..8 of each episode head a sequence of 4
+    with pytest.raises(SequenceError, match="the longest has 10 steps.*at most 9"):
+        check_sequences(end, 11, 1)
+    with pytest.raises(SequenceError, match="3 episodes with only 18 samples"):
+        check_sequences(end, 4, 19)
