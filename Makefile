@@ -28,6 +28,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/bench_env.py
 	$(PY) bench/bench_srl.py
+	$(PY) bench/bench_recurrent.py
 	$(PY) bench/bench_rl.py
 	$(PY) bench/bench_sweep.py
 

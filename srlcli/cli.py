@@ -33,6 +33,8 @@ COMMANDS: dict[str, Command] = {
     "evaluate": Command("srlcli.evaluate", "evaluate",
                         "metrics of an SRL run (GTC, KNN-MSE, PCs) and an RL run (hits, rewards)"),
     "plot": Command("srlcli.plot", "plot", "figures of an SRL run and an RL run, like the thesis's"),
+    "compare": Command("srlcli.compare", "compare",
+                       "SRL runs of one room side by side with their RL runs (recurrent vs not, tables E.1-E.4)"),
     "sweep": Command("srlcli.sweep", "sweep",
                      "the whole pipeline as one job; with -m the experiment matrix and its summary table"),
 }
@@ -48,6 +50,7 @@ def usage() -> str:
               "  srl train-rl env=small_square state=gt seed=0",
               "  srl train-rl env=large_square env.target=1 state=srl priors=set3",
               "  srl evaluate && srl plot",
+              "  srl compare env=l_shape_one_color   (recurrent vs non-recurrent, side by side)",
               "  srl sweep +experiment=quick          (the whole pipeline, small sizes: make run)",
               "  srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape hydra/launcher=joblib",
               "  srl collect --help          (the command's config groups and keys)",
@@ -138,7 +141,10 @@ def run_command(name: str, args: Sequence[str]) -> int:
         return EXIT_BAD_INPUT
     except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
-    except Exception:
+    except Exception as exc:
+        if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run, --multirun"):  # Hydra's flags
+            _err(f"srl {name}: error: {exc}; drop -m to see one job's config with --cfg job")
+            return EXIT_BAD_INPUT
         traceback.print_exc()
         _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
         return EXIT_CRASH

@@ -307,6 +307,22 @@ class PlotConfig(EvaluateConfig):
 
 
 @dataclass
+class CompareConfig:
+    """SRL runs of one room side by side, with the RL runs on them (5.3, appendix E)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    seed: int = 0
+    runs: list[str] = MISSING  # SRL run names under outputs/<env>/srl/
+    rl_runs: list[str] = field(default_factory=list)  # [] : each SRL run's train-rl run for env.target, if any
+    name: str = "rq2"  # outputs/<env>/compare/<name>/
+    test_dataset: str = ""  # outputs/<env>/data/<name>.npz, e.g. gathered with `srl collect policy=actor`
+    near_wall_m: float = 0.5
+    tsne_samples: int = 3000
+    out_root: str = "outputs"
+
+
+@dataclass
 class SweepConfig:
     """One pipeline job: the choices of every stage, and per-stage extra keys (``collect.samples=...``)."""
 
@@ -338,6 +354,7 @@ def register_schemas() -> None:
     cs.store(name="evaluate_schema", node=EvaluateConfig)
     cs.store(name="sweep_schema", node=SweepConfig)
     cs.store(name="plot_schema", node=PlotConfig)
+    cs.store(name="compare_schema", node=CompareConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -550,4 +567,19 @@ def validate_sweep(cfg: SweepConfig) -> None:
 def validate_plot(cfg: PlotConfig) -> None:
     """Raises ConfigError naming the first plot key outside its range."""
     validate_evaluate(cfg)
+    _check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")
+
+
+def validate_compare(cfg: CompareConfig) -> None:
+    """Raises ConfigError naming the first compare key outside its range."""
+    _check(len(cfg.runs) >= 1, "runs", list(cfg.runs), "name at least one SRL run")
+    _check(len(set(cfg.runs)) == len(cfg.runs), "runs", list(cfg.runs), "each run once")
+    for run in cfg.runs:
+        _check_run_name(run)
+    _check(not cfg.rl_runs or len(cfg.rl_runs) == len(cfg.runs), "rl_runs", list(cfg.rl_runs),
+           f"name one RL run per SRL run ({len(cfg.runs)}), or none")
+    _check_run_name(cfg.name)
+    _check(0 <= cfg.env.target < len(cfg.env.targets), "env.target", cfg.env.target,
+           f"room '{cfg.env.name}' has targets 0..{len(cfg.env.targets) - 1}")
+    _check(cfg.near_wall_m > 0, "near_wall_m", cfg.near_wall_m, "must be > 0")
     _check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")

@@ -242,6 +242,34 @@ def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     return frame
 
 
+def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) -> list[Path]:
+    """For every room, target and seed in which the multirun learned more than one representation (recurrent
+    and not, or several prior sets), runs `srl compare` on them: outputs/<env>/compare/<sweep>-target<t>-seed<n>/.
+    Returns the folders written; a comparison that cannot be made is reported, not raised."""
+    from srlcli import compare
+
+    groups: dict[tuple[str, int, int], list[str]] = {}
+    for r in records:
+        if r.get("status") == "ok" and r["state"] != "gt" and not r.get("online"):
+            runs = groups.setdefault((r["env"], r["target"], r["seed"]), [])
+            name = f"{r['state']}-{r['encoder']}-seed{r['seed']}"
+            if name not in runs:
+                runs.append(name)
+    written = []
+    for (env, target, seed), runs in groups.items():
+        if len(runs) < 2:
+            continue
+        name = f"{sweep_dir.name}-target{target}-seed{seed}"
+        try:
+            compare.main(compose_config("compare", [f"env={env}", f"env.target={target}", f"seed={seed}",
+                                                    f"runs=[{','.join(runs)}]", f"name={name}",
+                                                    f"out_root={out_root}"]))
+            written.append(Path(out_root) / env / "compare" / name)
+        except SrlError as exc:
+            stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {_reason(exc)}")
+    return written
+
+
 def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
     """rewards_<env>.png: per room, each state source's episode reward (10-episode average), mean and band
     across seeds (fig. 5.1a over seeds)."""
@@ -251,7 +279,7 @@ def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
     for r in records:
         episodes = Path(r.get("rl_run_dir", "")) / RL_FILES["episodes"]
         if r.get("status") == "ok" and r.get("rl_run_dir") and episodes.exists():
-            label = f"{r['state']}, target {r['target']}"
+            label = f"{r['state']}{' (' + r['encoder'] + ')' if r.get('encoder') else ''}, target {r['target']}"
             by_env.setdefault(r["env"], {}).setdefault(label, []).append(pd.read_csv(episodes)["reward"].to_numpy())
     for env, groups in by_env.items():
         runs_band(groups, "episode reward", f"{env}: reward over seeds (mean, +-1 sd)",
@@ -264,7 +292,7 @@ def summary_markdown(frame: pd.DataFrame) -> str:
     lines = ["| env | target | state | seeds | hits in last 100 (mean; each seed) | GTC x / y / theta | "
              "KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|"]
     ok = frame[frame["status"] == "ok"]
-    for (env, target, state), g in ok.groupby(["env", "target", "state"], sort=False):
+    for (env, target, state, encoder), g in ok.groupby(["env", "target", "state", "encoder"], sort=False):
         hits = g["hits_last100"].dropna().astype(int).tolist() if "hits_last100" in g else []
         gtc = ("{:.2f} / {:.2f} / {:.2f}".format(*(g[f"gtc_{k}"].mean() for k in ("x", "y", "theta")))
                if "gtc_x" in g and g["gtc_x"].notna().any() else "-")
@@ -272,7 +300,8 @@ def summary_markdown(frame: pd.DataFrame) -> str:
         solved = g["thesis_solved"].iloc[0]
         thesis = "-" if solved is None or pd.isna(solved) else ("yes" if solved else "no")
         mean = f"{sum(hits) / len(hits):.0f}; {', '.join(map(str, hits))}" if hits else "-"
-        lines.append(f"| {env} | {target} | {state} | {len(g)} | {mean} | {gtc} | {knn} | {thesis} |")
+        shown = f"{state} ({encoder})" if encoder else state
+        lines.append(f"| {env} | {target} | {shown} | {len(g)} | {mean} | {gtc} | {knn} | {thesis} |")
     failed = frame[frame["status"] != "ok"]
     if len(failed):
         lines += ["", "Failed jobs:", ""]
@@ -297,6 +326,7 @@ class SweepSummary(Callback):
             return
         failed = int((frame["status"] != "ok").sum())
         FAILED.append(failed)
+        compare_runs(read_records(sweep_dir), sweep_dir, str(config.out_root))
         console.print((sweep_dir / "summary.md").read_text())
         console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
                       f"({len(frame) - failed} ok, {failed} failed)")

@@ -124,6 +124,13 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, laun
         assert any((tmp_path / "outputs/small_square" / run / "figures").glob("*.png"))
     assert "summary" in proc.stderr
     assert (tmp_path / "outputs/multirun/sweep/rewards_small_square.png").read_bytes()[:4] == b"\x89PNG"
+    # the two representations side by side, with tables E.1-E.4 for each
+    compare = tmp_path / "outputs/small_square/compare/sweep-target0-seed0"
+    assert {"pca.png", "tsne.png", "rewards.png", "pc_correlation.md"} <= {p.name for p in compare.iterdir()}
+    tables = (compare / "pc_correlation.md").read_text()
+    assert "### set3-early_fusion-seed0: training data" in tables and "### set4-early_fusion-seed0" in tables
+    assert pd.read_csv(compare / "summary.csv")["run"].tolist() == ["set3-early_fusion-seed0",
+                                                                     "set4-early_fusion-seed0"]
     # both jobs shared one dataset; a direct command with the same choices finds every artefact made
     assert len(list((tmp_path / "outputs/small_square/data").glob("*.npz"))) == 1
     again = ok(srl("train-srl", "priors=set4", *SRL_TINY, "env.max_steps=20", cwd=tmp_path))
