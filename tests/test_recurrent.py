@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import torch
 
@@ -196,9 +197,11 @@ def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
     assert np.allclose(stepped, stored[:length], atol=1e-5)
 
 
+RL_ARGS = ("state=srl", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
+
+
 def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
-    rl = ("state=srl", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
-    ok(srl("train-rl", *rl, cwd=workspace))
+    ok(srl("train-rl", *RL_ARGS, cwd=workspace))
     actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
                        weights_only=True)
     assert actor["encoder"]["path"].endswith("srl/set3_recurrent-recurrent-seed0/encoder.pt")
@@ -206,6 +209,28 @@ def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
     ok(srl("plot", "encoder=recurrent", "state=srl", "what=srl", "tsne_samples=200", cwd=workspace))
     assert (workspace / REC_RUN / "figures/pca.png").exists()
     assert (workspace / REC_RUN / "pc_correlation.csv").exists()
+
+
+def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_side(workspace):
+    ok(srl("train-rl", *RL_ARGS, cwd=workspace))  # nothing to do if the pipeline test made it
+    # a test set gathered by the recurrent encoder's actor (E.1): its hidden state resets every episode
+    ok(srl("collect", "name=test", "samples=150", "preview_frames=2", "policy=actor",
+           "actor_run=set3_recurrent-recurrent-target0-seed0", cwd=workspace))
+    proc = ok(srl("compare", "env=small_square", "test_dataset=test", "tsne_samples=100", cwd=workspace))
+    out = workspace / "outputs/small_square/compare/rq2"
+    assert {"pca.png", "tsne.png", "near_wall_pca.png", "test_pca.png", "test_tsne.png", "rewards.png",
+            "pc_correlation.csv", "pc_correlation.md", "summary.csv"} <= {p.name for p in out.iterdir()}
+    table = pd.read_csv(out / "pc_correlation.csv")
+    runs = ["set3-early_fusion-seed0", "set3_recurrent-recurrent-seed0"]
+    assert table["run"].unique().tolist() == runs
+    assert set(table["set"]) == {"train", "train_near_wall", "test"}
+    assert (table[["PC1", "PC2", "PC3", "PC4"]].abs() <= 1).all().all()
+    summary = pd.read_csv(out / "summary.csv")
+    assert summary["run"].tolist() == runs and summary["episodes"].tolist()[1] == 3
+    assert "set3_recurrent-recurrent-seed0: GTC mean train" in proc.stderr
+    bad = srl("compare", "env=small_square", "runs=[set3-early_fusion-seed0,nope]", "name=bad", cwd=workspace)
+    assert bad.returncode == 2 and "no finished SRL run 'nope'" in bad.stderr.strip()
+    assert not (workspace / "outputs/small_square/compare/bad").exists()
 
 
 def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
