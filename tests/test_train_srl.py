@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -77,7 +78,7 @@ def test_conditions_that_find_no_partner_stop_training(data):
 
 
 def test_a_nan_loss_stops_training_naming_the_prior_and_keeps_the_last_good_checkpoint(data, tmp_path):
-    poisoned = SrlData(data.camera, data.lidar.clone(), data.action, data.reward, data.reward_variation, data.memory)
+    poisoned = dataclasses.replace(data, lidar=data.lidar.clone())
     encoder = fresh_encoder()
     checkpoint = tmp_path / "encoder.pt"
     saved = []
