@@ -54,7 +54,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    console = Console()
+    console = Console(width=150)
     arrays = collect(args.env, args.samples, args.seed)
     spec = ObservationSpec((24, 32, 3), 40, 3.5)
     cases = {"early_fusion (non-recurrent)": ("early_fusion", 0), "recurrent, L = 8": ("recurrent", 8),

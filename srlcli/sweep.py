@@ -226,7 +226,8 @@ def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     for r in records:
         row = {k: r.get(k) for k in ("env", "target", "state", "encoder", "online", "seed", "status")}
         row.update(r.get("metrics", {}))
-        row["thesis_solved"] = (r["env"] in THESIS_SOLVED[r["state"]]) if r["state"] in THESIS_SOLVED else None
+        known = r["state"] in THESIS_SOLVED and r["env"] in THESIS_SOLVED["gt"]  # the RQ1 rooms only
+        row["thesis_solved"] = (r["env"] in THESIS_SOLVED[r["state"]]) if known else None
         row["seconds"] = r.get("seconds")
         row["reason"] = r.get("reason", "")
         rows.append(row)
