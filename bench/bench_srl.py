@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import time
 
 import srlcli.sim  # noqa: F401  (first: it imports pybullet with its build-time banner silenced)
 
@@ -30,7 +31,7 @@ from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.schema import CollectConfig, PriorSetConfig, to_object
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.encoders import ObservationSpec, build_encoder
-from srlcli.srl.trainer import SrlData, train_encoder
+from srlcli.srl.trainer import PriorLoss, SrlData, train_encoder
 
 BAR = 1.3  # conditional set time per step / set 3 time per step
 SETS = ("set1", "set2", "set3", "set4", "no_conditions")
@@ -53,7 +54,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    console = Console()
+    console = Console(width=150)
 
     arrays = collect(args.samples, args.seed)
     data = SrlData.from_arrays(arrays, torch.device("cpu"))
@@ -77,14 +78,25 @@ def main() -> None:
             best[name] = min(best.get(name, float("inf")), per_step)
             steps[name], yields[name] = log.steps, log.partner_yield
 
+    search_ms = {}  # the partner search alone, per step: what the conditions cost before any encoding
+    for name in SETS:
+        loss = PriorLoss(priors[name], data, np.random.default_rng(args.seed))
+        batches = [np.random.default_rng([args.seed, i]).choice(data.memory.candidates, priors[name].batch_size,
+                                                                 replace=False) for i in range(20)]
+        start = time.perf_counter()
+        for anchors in batches:
+            loss.partners(anchors)
+        search_ms[name] = (time.perf_counter() - start) / len(batches) * 1000
+
     table = Table(title="SRL training throughput, same data and initial encoder")
-    for column in ("prior set", "steps", "steps/s", "ms/step", "vs set3 (time)", "partner yield"):
+    for column in ("prior set", "steps", "steps/s", "ms/step", "vs set3 (time)", "partner search ms/step",
+                   "partner yield"):
         table.add_column(column, justify="right" if column != "prior set" else "left")
     for name in SETS:
         ratio = best[name] / best["set3"]
         yield_text = ", ".join(f"{c} {y:.0%}" for c, y in yields[name].items()) or "-"
         table.add_row(name, str(steps[name]), f"{1 / best[name]:.2f}", f"{1000 * best[name]:.0f}", f"{ratio:.2f}x",
-                      yield_text)
+                      f"{search_ms[name]:.1f}", yield_text)
     console.print(table)
     for name in ("set1", "set2"):
         ratio = best[name] / best["set3"]
