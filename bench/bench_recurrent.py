@@ -19,32 +19,19 @@ import copy
 import srlcli.sim  # noqa: F401  (first: it imports pybullet with its build-time banner silenced)
 
 # isort: split
-import numpy as np
 import torch
+from bench_srl import collect  # the bench scripts' folder is on sys.path when run as a script
 from omegaconf import OmegaConf
 from rich.console import Console
 from rich.table import Table
 
 from srlcli.config import compose_config
-from srlcli.data.exploration import explore
-from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.schema import CollectConfig, PriorSetConfig, to_object
-from srlcli.sim.env import NavigationEnv
+from srlcli.schema import PriorSetConfig, to_object
 from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import check_sequences
 from srlcli.srl.trainer import SrlData, train_encoder, training_priors
 
 THESIS_SAMPLES = 30000
-
-
-def collect(env_name: str, samples: int, seed: int) -> dict[str, np.ndarray]:
-    c = to_object(compose_config("collect", [f"env={env_name}", f"samples={samples}", f"seed={seed}"]), CollectConfig)
-    env = NavigationEnv(c.env, c.robot)
-    try:
-        noise = OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(seed))
-        return explore(env, samples, noise, seed)
-    finally:
-        env.close()
 
 
 def main() -> None:
@@ -55,7 +42,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     console = Console(width=150)
-    arrays = collect(args.env, args.samples, args.seed)
+    arrays = collect(args.samples, args.seed, args.env)
     spec = ObservationSpec((24, 32, 3), 40, 3.5)
     cases = {"early_fusion (non-recurrent)": ("early_fusion", 0), "recurrent, L = 8": ("recurrent", 8),
              "recurrent, L = 16": ("recurrent", 16)}

@@ -37,8 +37,10 @@ BAR = 1.3  # conditional set time per step / set 3 time per step
 SETS = ("set1", "set2", "set3", "set4", "no_conditions")
 
 
-def collect(samples: int, seed: int) -> dict[str, np.ndarray]:
-    c = to_object(compose_config("collect", [f"samples={samples}", f"seed={seed}"]), CollectConfig)
+def collect(samples: int, seed: int, env_name: str = "small_square") -> dict[str, np.ndarray]:
+    """``samples`` of random OU exploration in ``env_name``, in memory (shared with bench_recurrent.py)."""
+    c = to_object(compose_config("collect", [f"env={env_name}", f"samples={samples}", f"seed={seed}"]),
+                  CollectConfig)
     env = NavigationEnv(c.env, c.robot)
     try:
         noise = OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(seed))

@@ -15,19 +15,15 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import torch
 from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
-from srlcli.data.dataset import load_dataset
 from srlcli.errors import ArtefactError
-from srlcli.evaluate import Representation, training_representation
-from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, rl_run_dir, srl_run_dir
+from srlcli.evaluate import test_representation, training_representation
+from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
 from srlcli.progress import stderr_console
 from srlcli.schema import CompareConfig, to_object, validate_compare
-from srlcli.srl.checkpoint import load_encoder
-from srlcli.srl.trainer import SrlData, encode_dataset
 
 SETS = {"train": "training data", "train_near_wall": "training data near the walls", "test": "test data"}
 
@@ -47,17 +43,6 @@ def rl_run_for(run: str, target: int) -> str:
     """The train-rl run name on an SRL run's encoder: <priors>-<encoder>-seed<n> -> <...>-target<t>-seed<n>."""
     head, sep, seed = run.rpartition("-seed")
     return f"{head}-target{target}-seed{seed}" if sep else f"{run}-target{target}"
-
-
-def _test_representation(c: CompareConfig, encoder_file: Path) -> Representation:
-    data_file = dataset_path(c.out_root, c.env.name, c.test_dataset)
-    if not data_file.exists():
-        raise ArtefactError(f"no test dataset at {data_file}; gather it with `srl collect env={c.env.name} "
-                            f"name={c.test_dataset} policy=actor actor_run=<an RL run>`")
-    arrays = load_dataset(data_file).arrays
-    encoder, _ = load_encoder(encoder_file)
-    states = encode_dataset(encoder, SrlData.from_arrays(arrays, torch.device("cpu")))
-    return Representation(states, arrays["pose"], arrays["reward"], arrays["lidar"])
 
 
 def _bold_max(frame: pd.DataFrame) -> pd.DataFrame:
@@ -95,7 +80,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         missing = [n for run, n in zip(c.runs, rl_names, strict=True) if run not in rl_found]
         raise ArtefactError(f"no finished RL run {', '.join(missing)} in {c.env.name}; run its `srl train-rl` first")
     train = {run: training_representation(c, f) for run, f in files.items()}
-    test = {run: _test_representation(c, f["encoder"]) for run, f in files.items()} if c.test_dataset else {}
+    # each run's own checkpoint, whatever its architecture: no encoder config to check it against
+    test = ({run: test_representation(c, f, check_encoder=False) for run, f in files.items()}
+            if c.test_dataset else {})
 
     out = Path(c.out_root) / c.env.name / "compare" / c.name
     ensure_writable_dir(out)

@@ -85,15 +85,17 @@ def training_representation(c: EvaluateConfig, files: dict[str, Path]) -> Repres
     return Representation(states, arrays["pose"][:n], arrays["reward"][:n], arrays["lidar"][:n])
 
 
-def test_representation(c: EvaluateConfig, files: dict[str, Path]) -> Representation:
-    """The encoder's states on the test dataset ``test_dataset`` (for example gathered by a trained actor)."""
+def test_representation(c: EvaluateConfig, files: dict[str, Path], check_encoder: bool = True) -> Representation:
+    """The encoder's states on the test dataset ``test_dataset`` (for example gathered by a trained actor).
+    With ``check_encoder``, a checkpoint that is not recurrent as ``c.encoder`` says is refused."""
     data_file = dataset_path(c.out_root, c.env.name, c.test_dataset)
     if not data_file.exists():
         raise ArtefactError(f"no test dataset at {data_file}; gather it with `srl collect env={c.env.name} "
-                            f"name={c.test_dataset} policy=actor`")
+                            f"name={c.test_dataset} policy=actor actor_run=<an RL run>`")
     dataset = load_dataset(data_file)
-    encoder, _ = load_encoder(files["encoder"], recurrent=ARCHITECTURES[c.encoder.arch].recurrent,
-                              encoder_name=c.encoder.name)
+    expect = dict(recurrent=ARCHITECTURES[c.encoder.arch].recurrent, encoder_name=c.encoder.name) \
+        if check_encoder else {}
+    encoder, _ = load_encoder(files["encoder"], **expect)
     data = SrlData.from_arrays(dataset.arrays, torch.device("cpu"))
     states = encode_dataset(encoder, data)
     a = dataset.arrays

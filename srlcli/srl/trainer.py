@@ -178,7 +178,6 @@ class PriorLoss:
         if self.data.sequence_length:
             length = self.data.sequence_length
             windows = torch.as_tensor(sequence_windows(np.concatenate(heads), length), device=device)
-            self.last_windows = windows  # what the step trained on (inspected by tests)
             states, _ = encoder(self.data.observations(windows))
             out = []
             for group, want_next in zip(torch.split(states, [len(h) for h in heads]), nexts, strict=True):
