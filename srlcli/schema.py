@@ -167,6 +167,7 @@ class EncoderConfig:
     lstm_layers: int | None = None  # 2
     dropout: float | None = None  # between and after the LSTM layers
     sequence_length: int | None = None  # training length L; None: the room's env.sequence_length
+    context: str | None = None  # what a state has seen at rollout: episode (None) | window (the last L steps)
 
 
 @dataclass
@@ -467,6 +468,8 @@ def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
         _check(getattr(e, key) is not None and getattr(e, key) >= 1, f"encoder.{key}", getattr(e, key),
                "must be >= 1")
     _check(e.dropout is not None and 0 <= e.dropout < 1, "encoder.dropout", e.dropout, "must be in [0, 1)")
+    _check(e.context in (None, "episode", "window"), "encoder.context", e.context,
+           "use episode (carry the hidden state through the episode) or window (the last L observations)")
     if e.sequence_length is not None:
         _check(e.sequence_length >= 1, "encoder.sequence_length", e.sequence_length,
                "must be >= 1 (or null: the room's env.sequence_length)")

@@ -128,6 +128,11 @@ def main(cfg: DictConfig) -> Path:
         encoder_info = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
         encoder_config = meta["encoder_config"]
         length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
+        if recurrent and c.encoder.context is not None:  # how the state sees the episode: the config's word
+            encoder.context = c.encoder.context
+            encoder_config = {**encoder_config, "context": c.encoder.context}
+        if recurrent:
+            encoder_info["context"] = encoder.context  # so a policy=actor collect computes states the same way
         identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
     elif srl:
         spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,

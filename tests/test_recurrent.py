@@ -197,6 +197,41 @@ def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
     assert np.allclose(stepped, stored[:length], atol=1e-5)
 
 
+def test_window_context_states_see_exactly_the_last_l_observations(workspace):
+    """context=window: each state is the LSTM's from zero over the episode's last L observations, the same
+    one step at a time (rollout) as over a dataset (evaluation), and blind to anything older."""
+    arrays = load_dataset(workspace / "outputs/small_square/data/train.npz").arrays
+    encoder, _ = load_encoder(workspace / REC_RUN / "encoder.pt")
+    encoder.context = "window"
+    length = encoder.sequence_length  # 4
+    data = SrlData.from_arrays(arrays, torch.device("cpu"))
+    batch = encode_dataset(encoder, data)
+    ends = np.flatnonzero(arrays["episode_end"])
+    first, last = ends[0] + 1, ends[1]  # the second episode: not the dataset's start
+    assert last - first + 1 > length + 2
+    state = EncoderState(encoder)
+    stepped = np.stack([state({"camera": arrays["camera"][t], "lidar": arrays["lidar"][t]}, {})
+                        for t in range(first, last + 1)])
+    assert np.allclose(stepped, batch[first:last + 1], atol=1e-5)
+    seq = lambda a, b: {k: torch.as_tensor(arrays[k][None, a:b]) for k in ("camera", "lidar")}  # noqa: E731
+    t = first + length + 1
+    with torch.no_grad():
+        assert torch.allclose(encoder(seq(t - length + 1, t + 1))[0][0, -1], torch.as_tensor(batch[t]), atol=1e-5)
+    older = (last + 30) % len(arrays["reward"])  # an observation from another episode
+    history = [older, *range(first, t + 1)]
+    state.reset()  # seen more than L steps back, it changes nothing ...
+    for u in history:
+        got = state({"camera": arrays["camera"][u], "lidar": arrays["lidar"][u]}, {})
+    assert np.allclose(got, batch[t], atol=1e-5)
+    episode = EncoderState(load_encoder(workspace / REC_RUN / "encoder.pt")[0])  # ... with context=episode it does
+    for u in history:
+        carried = episode({"camera": arrays["camera"][u], "lidar": arrays["lidar"][u]}, {})
+    episode.reset()
+    for u in history[1:]:
+        without = episode({"camera": arrays["camera"][u], "lidar": arrays["lidar"][u]}, {})
+    assert not np.allclose(carried, without, atol=1e-5)
+
+
 RL_ARGS = ("state=srl", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
 
 
@@ -263,6 +298,9 @@ def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
                                                                 "[0, 1)", "outputs/small_square/srl/x"),
     (("train-srl", "encoder=recurrent", "encoder.sequence_length=0"), "encoder.sequence_length=0 is out of range",
      "outputs/small_square/srl/x"),
+    (("train-rl", "state=srl", "encoder=recurrent", "encoder.context=forever", "run=bad_context",
+      f"state.encoder_path={REC_RUN}/encoder.pt"),
+     "encoder.context='forever' is out of range: use episode", "outputs/small_square/rl/bad_context"),
 ])
 def test_bad_recurrent_input_is_one_line_with_exit_2_and_writes_nothing(workspace, args, needle, made):
     proc = srl(*args, "rl.episodes=2", cwd=workspace) if args[0] == "train-rl" else srl(*args, cwd=workspace)

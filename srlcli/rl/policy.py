@@ -36,6 +36,8 @@ class ActorPolicy:
             self.state: Any = GroundTruthState()
         else:
             encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
+            if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
+                encoder.context = payload["encoder"]["context"]
             self.state = EncoderState(encoder)
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])

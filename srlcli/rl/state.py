@@ -1,7 +1,8 @@
 """What DDPG sees: the ground-truth state or the state an encoder computes from the observation.
 
 A state source is called once per step of an episode, in order, and ``reset`` at every episode start: a
-recurrent encoder carries its LSTM hidden state from step to step and starts each episode from zero.
+recurrent encoder starts each episode from zero and then either carries its LSTM hidden state from step to
+step (``context`` episode) or runs the LSTM from zero over the episode's last L observations (window).
 """
 
 from __future__ import annotations
@@ -41,16 +42,18 @@ class GroundTruthState:
 
 class EncoderState:
     """s = phi(o) from a state encoder, in eval mode and without gradients, one observation at a time; a
-    recurrent encoder's hidden state is carried through the episode and reset at its start."""
+    recurrent encoder's memory (hidden state, or last L conv features) is kept through the episode and
+    forgotten at its start."""
 
     def __init__(self, encoder: nn.Module, device: torch.device | str = "cpu"):
         self.encoder, self.device = encoder, torch.device(device)
         self.dim = int(encoder.state_dim)
         self.needs_camera = encoder.spec.camera_shape is not None
         self.hidden = None  # the LSTM's (h, c) after the episode's steps so far; None at an episode start
+        self.window: list = []  # context window: the conv features of the episode's last L observations
 
     def reset(self) -> None:
-        self.hidden = None
+        self.hidden, self.window = None, []
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
@@ -58,5 +61,9 @@ class EncoderState:
         batch = {k: torch.from_numpy(np.ascontiguousarray(v)).unsqueeze(0).to(self.device) for k, v in obs.items()}
         if not self.encoder.recurrent:
             return self.encoder(batch)[0].float().cpu().numpy()
+        if self.encoder.context == "window":
+            self.window = [*self.window, self.encoder.features(batch)][-self.encoder.sequence_length:]
+            states, _ = self.encoder.recur(torch.stack(self.window, dim=1))  # [1, <= L, state_dim], from zero
+            return states[0, -1].float().cpu().numpy()
         states, self.hidden = self.encoder({k: v.unsqueeze(1) for k, v in batch.items()}, self.hidden)  # T = 1
         return states[0, 0].float().cpu().numpy()

@@ -6,7 +6,10 @@ While training, Gaussian noise (sigma 1e-6) is added to the output (4.2.2).
 
 The recurrent encoder (fig. 4.8) adds a time axis: it takes observations [B, T, ...] and an LSTM hidden
 state and returns (states [B, T, state_dim], hidden state); ``recurrent = True`` tells the trainer to feed
-it sequences and the RL state source to carry the hidden state through an episode.
+it sequences and the RL state source to keep a memory of the episode. Its ``context`` says what that memory
+is when a state is computed (rollout, evaluation): ``episode`` carries the hidden state through the whole
+episode (the thesis), ``window`` runs the LSTM from the zero state over the last L observations only, which
+is what every training sample saw.
 """
 
 from __future__ import annotations
@@ -159,6 +162,7 @@ class RgbPooledEncoder(_Encoder):
 
 
 Hidden = tuple[Tensor, Tensor]  # the LSTM's (h, c), each [layers, B, lstm_hidden]
+CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
 
 
 class RecurrentEncoder(_Encoder):
@@ -174,8 +178,11 @@ class RecurrentEncoder(_Encoder):
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, base: str = "early_fusion",
                  camera_channels: Sequence[int] = (4, 8), lidar_channels: Sequence[int] = (32,),
                  stream_width: int = 64, lstm_hidden: int = 256, lstm_layers: int = 2, dropout: float = 0.2,
-                 output_noise_std: float = 1e-6):
+                 sequence_length: int = 8, context: str = "episode", output_noise_std: float = 1e-6):
         super().__init__(spec, state_dim, output_noise_std)
+        if context not in CONTEXTS:
+            raise ValueError(f"unknown recurrent context '{context}'; known: {', '.join(CONTEXTS)}")
+        self.sequence_length, self.context = int(sequence_length), context
         if base == "late_fusion":
             width = _late_heads(self, spec, camera_channels, lidar_channels)
         elif base == "early_fusion":
@@ -196,6 +203,21 @@ class RecurrentEncoder(_Encoder):
         """The LSTM and output layer over features [B, T, width]: (states [B, T, state_dim], hidden)."""
         out, hidden = self.lstm(features, hidden)
         return self._noisy(self.out(self.dropout(out))), hidden
+
+    def windows(self, features: Tensor, episode_start: Tensor) -> Tensor:
+        """States with window context: sample i's state is the LSTM's, from the zero state, over the
+        features of samples max(episode_start[i], i - L + 1) .. i. ``features`` [N, width] in order,
+        ``episode_start`` [N] the index of each sample's episode's first sample; returns [N, state_dim]."""
+        n = features.shape[0]
+        index = torch.arange(n, device=features.device)
+        context = torch.minimum(index - episode_start + 1, torch.tensor(self.sequence_length))
+        states = features.new_zeros(n, self.state_dim)
+        for length in torch.unique(context).tolist():
+            rows = index[context == length]
+            for part in rows.split(4096):
+                window = part[:, None] - torch.arange(length - 1, -1, -1, device=features.device)
+                states[part] = self.recur(features[window])[0][:, -1]
+        return states
 
     def forward(self, obs: dict[str, Tensor], hidden: Hidden | None = None) -> tuple[Tensor, Hidden]:
         b, t = obs["lidar"].shape[:2]

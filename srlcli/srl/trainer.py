@@ -282,8 +282,9 @@ def encode_dataset(encoder: nn.Module, data: SrlData, batch_size: int = 2048,
                    episodes_per_batch: int = 256) -> np.ndarray:
     """Returns the learned state of every sample, [N, state_dim] float32, in eval mode (no noise).
 
-    A recurrent encoder runs through every episode from its start with the hidden state carried from step to
-    step, as at rollout: each sample's state has seen its whole episode so far.
+    A recurrent encoder computes each sample's state as at rollout: with ``context`` ``episode`` it runs
+    through every episode from its start with the hidden state carried from step to step (each state has
+    seen its whole episode so far); with ``window`` from the zero state over the sample's last L steps.
     """
     encoder.eval()
     n = data.camera.shape[0]
@@ -300,6 +301,9 @@ def encode_dataset(encoder: nn.Module, data: SrlData, batch_size: int = 2048,
                           for a in range(0, n, batch_size)])
     ends = np.flatnonzero(data.episode_end)
     starts = np.concatenate([[0], ends[:-1] + 1])
+    if encoder.context == "window":
+        first = np.repeat(starts, ends - starts + 1)  # each sample's episode start
+        return encoder.windows(features, torch.as_tensor(first, device=device)).float().cpu().numpy()
     states = torch.zeros(n, encoder.state_dim, device=device)
     for first in range(0, len(starts), episodes_per_batch):
         begin, stop = starts[first:first + episodes_per_batch], ends[first:first + episodes_per_batch] + 1
