@@ -174,6 +174,10 @@ def test_encoder_recurrent_takes_the_thesis_recurrent_priors_unless_told_otherwi
     assert (cfg.priors.lr, cfg.priors.batch_size, cfg.priors.epochs) == (3e-4, 128, 30)
     assert compose_config("train_srl", ["encoder=recurrent", "priors=set2"]).priors.name == "set2"
     assert compose_config("train_srl", []).priors.name == "set3"
+    window = compose_config("train_srl", ["encoder=recurrent_window"])  # the same encoder, 10 epochs, window
+    assert (window.encoder.arch, window.encoder.context, window.encoder.lstm_hidden) == ("recurrent", "window", 256)
+    assert (window.priors.name, window.priors.epochs, window.priors.lr) == ("set3_recurrent_short", 10, 3e-4)
+    assert cfg.encoder.context is None  # the thesis's recurrent encoder carries its state through the episode
 
 
 def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):

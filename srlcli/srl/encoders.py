@@ -210,7 +210,7 @@ class RecurrentEncoder(_Encoder):
         ``episode_start`` [N] the index of each sample's episode's first sample; returns [N, state_dim]."""
         n = features.shape[0]
         index = torch.arange(n, device=features.device)
-        context = torch.minimum(index - episode_start + 1, torch.tensor(self.sequence_length))
+        context = (index - episode_start + 1).clamp(max=self.sequence_length)
         states = features.new_zeros(n, self.state_dim)
         for length in torch.unique(context).tolist():
             rows = index[context == length]
