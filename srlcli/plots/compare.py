@@ -15,8 +15,9 @@ from srlcli.plots.figures import tsne_embedding
 
 
 def _panels(n: int, title: str) -> tuple[Figure, list]:
-    fig = Figure(figsize=(5.5 * n + 1.0, 5.0))
+    fig = Figure(figsize=(5.5 * n + 1.0, 5.4))
     axes = fig.subplots(1, n, squeeze=False)[0]
+    fig.subplots_adjust(top=0.84)  # room for the title above the two-line panel titles
     fig.suptitle(title)
     return fig, list(axes)
 
@@ -47,7 +48,7 @@ def side_by_side_pca(sets: dict[str, tuple[np.ndarray, np.ndarray]], title: str,
                             zorder=2)
         ax.set_xlabel(f"PC1 ({ratios[0]:.0%})")
         ax.set_ylabel(f"PC2 ({ratios[1]:.0%})")
-        ax.set_title(f"{label}: {int(keep.sum())} samples", fontsize=10)
+        ax.set_title(f"{label}\n{int(keep.sum())} samples", fontsize=10)
     _finish(fig, axes, points, path)
 
 
@@ -64,7 +65,7 @@ def side_by_side_tsne(sets: dict[str, tuple[np.ndarray, np.ndarray]], title: str
                             alpha=0.8)
         ax.set_xlabel("t-SNE 1 [a.u.]")
         ax.set_ylabel("t-SNE 2 [a.u.]")
-        ax.set_title(f"{label}: {len(picks)} of {len(states)} states", fontsize=10)
+        ax.set_title(f"{label}\n{len(picks)} of {len(states)} states", fontsize=10)
     _finish(fig, axes, points, path)
 
 
