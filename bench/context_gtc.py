@@ -22,7 +22,7 @@ from rich.console import Console
 from rich.table import Table
 
 from srlcli.analysis.metrics import gtc
-from srlcli.data.dataset import load_dataset
+from srlcli.data.dataset import first_samples, load_dataset
 from srlcli.paths import dataset_path, srl_run_dir
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.srl.trainer import SrlData, encode_dataset
@@ -41,17 +41,16 @@ def main() -> None:
         encoder, meta = load_encoder(srl_run_dir(args.out_root, args.env, run) / "encoder.pt")
         arrays = load_dataset(dataset_path(args.out_root, args.env, meta["config"]["dataset"])).arrays
         n = int(meta["dataset"]["samples"])  # a max_samples run trained on the first n samples
-        arrays = {k: v[:n] for k, v in arrays.items()}
-        arrays["episode_end"] = arrays["episode_end"].copy()
-        arrays["episode_end"][-1] = True
+        arrays = first_samples(arrays, n)
         data = SrlData.from_arrays(arrays, torch.device("cpu"))
-        contexts = ("episode", f"window (L = {encoder.sequence_length})") if encoder.recurrent else ("-",)
-        for context in contexts:
-            if encoder.recurrent:
-                encoder.context = context.split(" ")[0]
+        contexts = ({"episode": "episode", "window": f"window (L = {encoder.sequence_length})"}
+                    if encoder.recurrent else {None: "-"})
+        for context, label in contexts.items():
+            if context:
+                encoder.context = context
             with torch.no_grad():
                 g = gtc(encode_dataset(encoder, data), np.asarray(arrays["pose"]))
-            table.add_row(run, str(n), context, f"{g['x']:.2f} / {g['y']:.2f} / {g['theta']:.2f} ({g['mean']:.2f})")
+            table.add_row(run, str(n), label, f"{g['x']:.2f} / {g['y']:.2f} / {g['theta']:.2f} ({g['mean']:.2f})")
     Console(width=150).print(table)
 
 

@@ -451,7 +451,7 @@ def validate_collect(cfg: CollectConfig) -> None:
 
 def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
     """Raises ConfigError naming the first encoder key (or the room's sequence length) outside its range."""
-    from srlcli.srl.encoders import ARCHITECTURES
+    from srlcli.srl.encoders import ARCHITECTURES, CONTEXTS
 
     if e.arch not in ARCHITECTURES:
         raise ConfigError(f"encoder.arch={e.arch!r} is unknown; known: {', '.join(ARCHITECTURES)}")
@@ -468,7 +468,7 @@ def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
         _check(getattr(e, key) is not None and getattr(e, key) >= 1, f"encoder.{key}", getattr(e, key),
                "must be >= 1")
     _check(e.dropout is not None and 0 <= e.dropout < 1, "encoder.dropout", e.dropout, "must be in [0, 1)")
-    _check(e.context in (None, "episode", "window"), "encoder.context", e.context,
+    _check(e.context is None or e.context in CONTEXTS, "encoder.context", e.context,
            "use episode (carry the hidden state through the episode) or window (the last L observations)")
     if e.sequence_length is not None:
         _check(e.sequence_length >= 1, "encoder.sequence_length", e.sequence_length,

@@ -128,10 +128,9 @@ def main(cfg: DictConfig) -> Path:
         encoder_info = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
         encoder_config = meta["encoder_config"]
         length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
-        if recurrent and c.encoder.context is not None:  # how the state sees the episode: the config's word
-            encoder.context = c.encoder.context
-            encoder_config = {**encoder_config, "context": c.encoder.context}
-        if recurrent:
+        if recurrent:  # how the state sees the episode: the config's word, else the checkpoint's
+            encoder.context = c.encoder.context or encoder.context
+            encoder_config = {**encoder_config, "context": encoder.context}
             encoder_info["context"] = encoder.context  # so a policy=actor collect computes states the same way
         identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
     elif srl:

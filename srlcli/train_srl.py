@@ -11,7 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from srlcli import __version__
 from srlcli.analysis.representation import ground_truth_correlation
-from srlcli.data.dataset import file_sha256, load_dataset
+from srlcli.data.dataset import file_sha256, first_samples, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, srl_run_dir
 from srlcli.plots.losses import loss_curves
@@ -63,9 +63,7 @@ def main(cfg: DictConfig) -> Path:
         raise ArtefactError(f"{data_file} was collected in another room; collect it again for env={c.env.name}")
     arrays = dataset.arrays
     if c.max_samples:
-        arrays = {k: v[: c.max_samples] for k, v in arrays.items()}
-        arrays["episode_end"] = arrays["episode_end"].copy()
-        arrays["episode_end"][-1] = True  # the cut makes the last kept sample an episode's last
+        arrays = first_samples(arrays, c.max_samples)
     recurrent = ARCHITECTURES[c.encoder.arch].recurrent
     length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
     trained = training_priors(c.priors, length)  # the batch and lr used (smaller for sequences beyond 16)

@@ -94,3 +94,12 @@ def file_sha256(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             digest.update(chunk)
     return digest.hexdigest()
+
+
+def first_samples(arrays: dict[str, np.ndarray], n: int) -> dict[str, np.ndarray]:
+    """The first ``n`` samples of a dataset's arrays (a ``max_samples`` run's data); the cut makes the last
+    kept sample an episode's last."""
+    out = {k: v[:n] for k, v in arrays.items()}
+    out["episode_end"] = out["episode_end"].copy()
+    out["episode_end"][-1] = True
+    return out
