@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 import pytest
 import torch
+from omegaconf import OmegaConf
 
 from srlcli.config import compose_config
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.loop import RlLoop
-from srlcli.rl.state import GroundTruthState
+from srlcli.rl.state import EncoderState, GroundTruthState
 from srlcli.schema import DdpgConfig, TrainRlConfig, to_object
 from srlcli.sim.env import NavigationEnv
+from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
 
 def ddpg_config(*overrides: str) -> DdpgConfig:
@@ -153,3 +157,76 @@ def test_replay_memory_drops_the_oldest_first_and_round_trips():
     copy.add(np.array([9]), [0, 0], 9.0, np.array([9]), False)
     memory.add(np.array([9]), [0, 0], 9.0, np.array([9]), False)
     assert sorted(copy.r.tolist()) == sorted(memory.r.tolist()) == [3.0, 4.0, 9.0]
+
+
+def _pinned_run(state_source: str, episodes: int) -> dict:
+    """A short real train-rl loop (seed 0, one torch thread as train-rl runs, batch 16 so updates start in the
+    first episode) reduced to what must not change: each episode's log, a hash of the trajectories and one
+    of every network, optimiser and replay tensor after the last episode."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        cfg = compose_config("train_rl", [f"state={state_source}", "env.max_steps=40", "rl.batch_size=16",
+                                          f"rl.episodes={episodes}"])
+        c = to_object(cfg, TrainRlConfig)
+        torch.manual_seed(0)  # train-rl seeds torch before building the encoder and the networks
+        if state_source == "gt":
+            state = GroundTruthState()
+        else:
+            spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3),
+                                   c.robot.lidar.num_beams, c.robot.lidar.max_range_m)
+            options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
+            state = EncoderState(build_encoder(c.encoder.arch, spec, **options).eval())
+        env = NavigationEnv(c.env, c.robot, camera=state.needs_camera)
+        try:
+            loop = RlLoop(env, state, state.dim, c.rl, 0, torch.device("cpu"))
+            logs = [loop.run_episode() for _ in range(episodes)]
+        finally:
+            env.close()
+    finally:
+        torch.set_num_threads(threads)
+    trajectories = hashlib.sha256()
+    for key, value in loop.trajectory_arrays().items():
+        trajectories.update(key.encode() + np.ascontiguousarray(value).tobytes())
+    learnt = hashlib.sha256()
+    agent = loop.agent.state_dict()
+    for name in ("actor", "critic", "actor_target", "critic_target"):
+        for key, value in agent[name].items():
+            learnt.update(name.encode() + key.encode() + value.numpy().tobytes())
+    for name in ("critic_opt", "actor_opt"):
+        for i, s in sorted(agent[name]["state"].items()):
+            for key in ("step", "exp_avg", "exp_avg_sq"):
+                learnt.update(f"{name}{i}{key}".encode() + s[key].numpy().tobytes())
+    for key, value in loop.replay.state_dict().items():
+        learnt.update(key.encode() + (value.tobytes() if isinstance(value, np.ndarray) else str(value).encode()))
+    return {"episodes": [(log.steps, log.outcome, log.reward, log.terminal_reward, log.sigma, log.critic_loss,
+                          log.actor_loss) for log in logs],
+            "trajectories": trajectories.hexdigest(), "learnt": learnt.hexdigest()}
+
+
+# Recorded from the loop before its speed-ups (commit 189bc36): every speed-up must leave the results
+# bit-identical. The last bits of a float depend on the CPU's kernels (here x86-64 AVX512, torch 2.13 CPU
+# build), so on another machine or torch these may need recording again, from the code before a change.
+PINNED = {
+    "gt": {"episodes": [(37, "collision", -49.02327489348816, -20.0, 0.15, 12.279339999564597, 1.5461390485634674),
+                        (40, "timeout", -33.53057296417069, -1.5433491806987996, 0.10666666666666666,
+                         3.7386246904730798, 1.4925416737794877),
+                        (40, "timeout", -35.75890912117979, -1.0086343407580682, 0.06333333333333332,
+                         0.5206772358622402, 1.5160322427749633),
+                        (40, "timeout", -44.24888814362968, -0.9579410385644012, 0.01999999999999999,
+                         1.250389173394069, 1.7624089181423188)],
+           "trajectories": "21c8e54a6f2f85b1553aa9657a3c10a09e17196716e1e6e5043ae8822c3fbfbe",
+           "learnt": "d74f0fc920b05d3f7157235f26fb78a4c496e6d9a468ae127d53e93d26129214"},
+    "srl": {"episodes": [(35, "collision", -44.81120511721759, -20.0, 0.15, 14.319568418179239, 1.0521363729877131),
+                         (18, "target", 7.703301369757217, 20.0, 0.08499999999999999, 15.601161780870623,
+                          1.1846554179986317),
+                         (40, "timeout", -30.40597949198169, -1.1870357957563833, 0.01999999999999999,
+                          11.291938437521457, 0.6300379261374474)],
+            "trajectories": "8aebd0d8788c1e0a4dd2f682783198a97d78005d662ed99d802a7c8680904509",
+            "learnt": "bebeb98e85e7cfbe248fcd63c481ad32e808bea43882eacfe5f82a5b66cdc6e2"},
+}
+
+
+@pytest.mark.parametrize("state_source, episodes", [("gt", 4), ("srl", 3)])
+def test_the_same_seed_gives_bit_identical_episodes_networks_and_replay(state_source, episodes):
+    assert _pinned_run(state_source, episodes) == PINNED[state_source]
