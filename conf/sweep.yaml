@@ -18,7 +18,8 @@ defaults:
 
 seed: 0
 dataset: train                # outputs/<env>/data/<dataset>.npz
-threads: 1                    # torch CPU threads per job
+threads: 0                    # torch CPU threads per job; 0: the cores shared out among the jobs that run at once
+precision: auto               # train-srl's and train-rl's precision (auto: bf16 where the hardware has it)
 out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]
 # Keys for one stage, as that command takes them (the same defaults): collect.samples=5000,

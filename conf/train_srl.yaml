@@ -13,6 +13,7 @@ defaults:
 dataset: train                # outputs/<env>/data/<dataset>.npz
 seed: 0
 device: auto                  # CUDA when present, else CPU
+precision: auto               # conv streams in bfloat16 where the CPU (AMX, AVX512-BF16) or GPU has it; fp32 | bf16
 run: ${priors.name}-${encoder.name}-seed${seed}
 overwrite: false
 out_root: outputs

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import random
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -34,3 +36,55 @@ def set_threads(threads: int) -> None:
         raise ConfigError(f"threads={threads} is out of range: must be >= 0 (0: torch's default)")
     if threads:
         torch.set_num_threads(threads)
+
+
+PRECISIONS = ("auto", "fp32", "bf16")
+_BF16_CPU_FLAGS = ("amx_bf16", "avx512_bf16")  # the CPU units that make bfloat16 matrix products fast
+
+
+@dataclass(frozen=True)
+class Precision:
+    """What the encoder's conv streams compute in: ``name`` fp32 or bf16, its torch dtype (None: float32
+    throughout), and why it was chosen (printed, and recorded with the run)."""
+
+    name: str
+    dtype: torch.dtype | None
+    reason: str
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:  # not Linux: no flags to read, so no claim of bfloat16 units
+        return set()
+    return {flag for line in text.splitlines() if line.startswith("flags") for flag in line.split(":", 1)[1].split()}
+
+
+def resolve_precision(name: str, device: torch.device, one_at_a_time: bool = False) -> Precision:
+    """Returns the Precision for ``precision=auto|fp32|bf16`` on ``device``; ``auto`` picks bfloat16 where
+    the hardware computes it natively (a CPU with AMX or AVX512-BF16, a CUDA GPU that supports it), else
+    float32, and float32 for an encoder run ``one_at_a_time`` (rollout: one observation per call, where
+    casting the weights costs more than bfloat16 saves). Raises ConfigError for another name or for bf16
+    asked on a CUDA GPU without it."""
+    if name not in PRECISIONS:
+        raise ConfigError(f"precision={name} is unknown; use {', '.join(PRECISIONS)}")
+    if name == "fp32":
+        return Precision("fp32", None, "precision=fp32 asked")
+    if device.type == "cuda":
+        native = torch.cuda.is_bf16_supported()
+        if name == "bf16" and not native:
+            raise ConfigError("precision=bf16 but this CUDA device has no bfloat16 support; use precision=fp32")
+        where = f"CUDA device {torch.cuda.get_device_name(device)}"
+        units = "supports bfloat16" if native else "has no bfloat16 support"
+    else:
+        found = [f for f in _BF16_CPU_FLAGS if f in _cpu_flags()]
+        native, where = bool(found), "the CPU"
+        units = f"has {' and '.join(found)}" if found else "has neither AMX nor AVX512-BF16 units"
+    if name == "bf16":
+        return Precision("bf16", torch.bfloat16, f"precision=bf16 asked ({where} {units})")
+    if one_at_a_time:
+        return Precision("fp32", None, "precision=auto: one observation at a time, where bfloat16's weight "
+                                       "casts cost more than they save")
+    if native:
+        return Precision("bf16", torch.bfloat16, f"precision=auto: {where} {units}")
+    return Precision("fp32", None, f"precision=auto: {where} {units}")

@@ -198,6 +198,7 @@ class TrainSrlConfig:
     dataset: str = "train"  # outputs/<env>/data/<dataset>.npz, written by srl collect
     seed: int = 0
     device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:1, ...
+    precision: str = "auto"  # the encoder's conv streams: auto (bf16 where the hardware has it), fp32, bf16
     run: str = MISSING  # run folder name under outputs/<env>/srl/
     overwrite: bool = False
     out_root: str = "outputs"
@@ -270,6 +271,7 @@ class TrainRlConfig:
     encoder: EncoderConfig = MISSING
     seed: int = 0
     device: str = "auto"
+    precision: str = "auto"  # the encoder at rollout and in online retraining: auto, fp32, bf16
     run: str = MISSING  # run folder name under outputs/<env>/rl/
     overwrite: bool = False
     resume: bool = False  # continue an interrupted run from its checkpoint
@@ -335,7 +337,8 @@ class SweepConfig:
     state: StateConfig = MISSING
     seed: int = 0
     dataset: str = "train"
-    threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
+    threads: int = 0  # torch CPU threads per job; 0: the cores shared out among the jobs that run at once
+    precision: str = "auto"  # train-srl's and train-rl's precision
     out_root: str = "outputs"
     stages: list[str] = field(default_factory=lambda: ["collect", "train_srl", "train_rl", "evaluate", "plot"])
     collect: dict[str, Any] = field(default_factory=dict)
@@ -500,6 +503,12 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
            "need a plain folder name")
     _check(cfg.device == "auto" or cfg.device == "cpu" or cfg.device.startswith("cuda"), "device", cfg.device,
            "use auto, cpu or cuda[:N]")
+    _check_precision(cfg.precision)
+
+
+def _check_precision(precision: str) -> None:
+    _check(precision in ("auto", "fp32", "bf16"), "precision", precision,
+           "use auto (bf16 where the hardware computes it natively), fp32 or bf16")
 
 
 def _check_run_name(run: str) -> None:
@@ -541,6 +550,7 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     _check_run_name(cfg.run)
     _check_device(cfg.device)
+    _check_precision(cfg.precision)
 
 
 def validate_evaluate(cfg: EvaluateConfig) -> None:
@@ -563,8 +573,9 @@ def validate_sweep(cfg: SweepConfig) -> None:
     for stage in cfg.stages:
         _check(stage in SWEEP_STAGES, "stages", list(cfg.stages), f"each must be one of {', '.join(SWEEP_STAGES)}")
     _check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
-    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
+    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: the cores shared among parallel jobs)")
     _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    _check_precision(cfg.precision)
 
 
 def validate_plot(cfg: PlotConfig) -> None:

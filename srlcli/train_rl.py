@@ -20,7 +20,7 @@ from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState
-from srlcli.runtime import resolve_device, seed_everything, set_threads
+from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.checkpoint import load_encoder, save_encoder
@@ -117,6 +117,13 @@ def main(cfg: DictConfig) -> Path:
         identity.pop("encoder", None)
 
     device = resolve_device(c.device)
+    rollout = resolve_precision(c.precision, device, one_at_a_time=True)
+    retraining = resolve_precision(c.precision, device)
+    identity.pop("precision", None)
+    if srl:  # what the encoder computes in at rollout (and when retrained online): part of what is learned
+        identity["precision"] = rollout.name
+        if online_cfg.enabled:
+            identity["precision"] = f"rollout {rollout.name}, retraining {retraining.name}"
     set_threads(c.threads)
     seed_everything(c.seed)
     encoder, encoder_info, encoder_config = None, {}, {}
@@ -154,6 +161,11 @@ def main(cfg: DictConfig) -> Path:
     elif c.resume:
         console.print(f"resuming {run_dir} after episode {found['loop']['episode']}")
 
+    if srl:
+        encoder.set_precision(rollout.dtype)
+        encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
+        console.print(f"encoder precision at rollout {rollout.name} ({rollout.reason})"
+                      + (f"; online retraining {retraining.name} ({retraining.reason})" if online_cfg.enabled else ""))
     state = EncoderState(encoder, device) if srl else GroundTruthState()
     online = None
     if srl and online_cfg.enabled:

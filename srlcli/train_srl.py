@@ -17,7 +17,7 @@ from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_
 from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
-from srlcli.runtime import resolve_device, seed_everything
+from srlcli.runtime import resolve_device, resolve_precision, seed_everything
 from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
@@ -47,6 +47,10 @@ def main(cfg: DictConfig) -> Path:
                             f"run `srl collect env={c.env.name}{name}` first")
     run_dir = srl_run_dir(c.out_root, c.env.name, c.run)
     files = {k: run_dir / v for k, v in SRL_FILES.items()}
+    device = resolve_device(c.device)
+    precision = resolve_precision(c.precision, device)
+    cfg = cfg.copy()
+    cfg.precision = precision.name  # what was computed in, not the word asked: auto names no result
     identity = config_identity(cfg, _NOT_IDENTITY)
     if files["encoder"].exists() and not c.overwrite:
         old = read_checkpoint(files["encoder"])
@@ -70,8 +74,8 @@ def main(cfg: DictConfig) -> Path:
     if recurrent:  # enough sequences of length L with their context, before anything is written
         check_sequences(arrays["episode_end"], length, trained.batch_size, source=str(data_file))
     ensure_writable_dir(run_dir)
+    console.print(f"precision {precision.name} ({precision.reason})")
 
-    device = resolve_device(c.device)
     seed_everything(c.seed)
     robot = dataset.meta["config"]["robot"]
     spec = ObservationSpec(tuple(arrays["camera"].shape[1:]), int(arrays["lidar"].shape[1]),
@@ -79,14 +83,15 @@ def main(cfg: DictConfig) -> Path:
     options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
     if recurrent:
         options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
-    encoder = build_encoder(c.encoder.arch, spec, **options).to(device)
+    encoder = build_encoder(c.encoder.arch, spec, **options).to(device).set_precision(precision.dtype)
     data = SrlData.from_arrays(arrays, device, length)
     meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
             "env": c.env.name, "priors": c.priors.name,
             "dataset": {"path": str(data_file), "sha256": file_sha256(data_file), "samples": len(arrays["reward"])},
+            "precision": {"name": precision.name, "reason": precision.reason},
             "srl_version": __version__, "git_commit": git_commit()}
     with atomic_write(files["config"]) as tmp:
-        tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        tmp.write_text(f"# precision {precision.name}: {precision.reason}\n" + OmegaConf.to_yaml(cfg, resolve=True))
 
     rows: list[dict[str, float]] = []
     steps = data.steps_per_epoch(trained.batch_size)
@@ -123,7 +128,8 @@ def main(cfg: DictConfig) -> Path:
     sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     console.print(
         f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
-        f"({c.priors.epochs * steps / seconds:.2f} steps/s), final loss {last.total:.4g}, partners found: {yields}; "
+        f"({c.priors.epochs * steps / seconds:.2f} steps/s, {precision.name}), final loss {last.total:.4g}, "
+        f"partners found: {yields}; "
         "ground-truth |r| (evaluation only) max over state dims / PCs: "
         + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))
     return run_dir

@@ -15,7 +15,7 @@ is what every training sample saw.
 from __future__ import annotations
 
 import inspect
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import torch
@@ -67,6 +67,29 @@ class _Encoder(nn.Module):
     def __init__(self, spec: ObservationSpec, state_dim: int, output_noise_std: float):
         super().__init__()
         self.spec, self.state_dim, self.output_noise_std = spec, state_dim, output_noise_std
+        # Autocast dtype of the conv streams (torch.bfloat16), or None for float32 throughout. Not a weight:
+        # set by ``set_precision`` for each use (training, rollout), never stored in the state dict.
+        self.stream_dtype: torch.dtype | None = None
+
+    def set_precision(self, dtype: torch.dtype | None) -> _Encoder:
+        """Runs the conv streams (and their heads) under autocast to ``dtype`` from now on, None: float32.
+
+        Only the streams: their convolutions and the wide camera head are nearly all the cost. The layers
+        after them, the state itself, its training noise (sigma 1e-6) and everything the priors compute stay
+        float32, since bfloat16's 8-bit mantissa cannot hold the small state differences the priors work on.
+        Returns the encoder.
+        """
+        self.stream_dtype = dtype
+        return self
+
+    def _reduced(self, fn: Callable[..., Tensor], *args) -> Tensor:
+        """``fn(*args)`` under autocast to ``stream_dtype``, returned as float32; plain ``fn`` without one."""
+        if self.stream_dtype is None:
+            return fn(*args)
+        device_type = next(self.parameters()).device.type
+        with torch.autocast(device_type, dtype=self.stream_dtype):
+            out = fn(*args)
+        return out.float()
 
     def _camera(self, obs: dict[str, Tensor]) -> Tensor:
         # Contiguous NCHW: the permuted (channels-last) strides make batch norm several times slower on a CPU.
@@ -121,7 +144,7 @@ class LateFusionEncoder(_Encoder):
         self.fusion = nn.Linear(_late_heads(self, spec, camera_channels, lidar_channels), state_dim)
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
-        return self._noisy(self.fusion(_streams(self, obs)))
+        return self._noisy(self.fusion(self._reduced(_streams, self, obs)))
 
 
 class EarlyFusionEncoder(_Encoder):
@@ -139,7 +162,7 @@ class EarlyFusionEncoder(_Encoder):
         self.fusion = nn.Sequential(*layers, nn.Linear(width, state_dim))
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
-        return self._noisy(self.fusion(_streams(self, obs)))
+        return self._noisy(self.fusion(self._reduced(_streams, self, obs)))
 
 
 class RgbPooledEncoder(_Encoder):
@@ -158,7 +181,7 @@ class RgbPooledEncoder(_Encoder):
         self.head = nn.Sequential(*layers, nn.Linear(width, state_dim))
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
-        return self._noisy(self.head(self.camera_stream(self._camera(obs))))
+        return self._noisy(self.head(self._reduced(lambda o: self.camera_stream(self._camera(o)), obs)))
 
 
 Hidden = tuple[Tensor, Tensor]  # the LSTM's (h, c), each [layers, B, lstm_hidden]
@@ -196,8 +219,9 @@ class RecurrentEncoder(_Encoder):
         self.out = nn.Linear(lstm_hidden, state_dim)
 
     def features(self, obs: dict[str, Tensor]) -> Tensor:
-        """The conv streams' output for observations without a time axis: [N, ...] -> [N, width]."""
-        return _streams(self, obs)
+        """The conv streams' output for observations without a time axis: [N, ...] -> [N, width] float32
+        (the LSTM after them always runs in float32: its state is carried over a whole episode)."""
+        return self._reduced(_streams, self, obs)
 
     def recur(self, features: Tensor, hidden: Hidden | None = None) -> tuple[Tensor, Hidden]:
         """The LSTM and output layer over features [B, T, width]: (states [B, T, state_dim], hidden)."""
