@@ -93,7 +93,8 @@ class _Encoder(nn.Module):
 
     def _camera(self, obs: dict[str, Tensor]) -> Tensor:
         # Contiguous NCHW: the permuted (channels-last) strides make batch norm several times slower on a CPU.
-        return obs["camera"].permute(0, 3, 1, 2).float().contiguous() / 255.0
+        # Made contiguous while still uint8 (a quarter of the bytes to move), scaled in place.
+        return obs["camera"].permute(0, 3, 1, 2).contiguous().float().div_(255.0)
 
     def _lidar(self, obs: dict[str, Tensor]) -> Tensor:
         return (obs["lidar"].float() / self.spec.lidar_max_range_m).unsqueeze(1)

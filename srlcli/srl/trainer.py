@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from torch import Tensor, nn
+from torch.profiler import record_function
 
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
@@ -145,6 +146,11 @@ class PriorLoss:
         heads = [anchors] + [partners[c] for c in self.conditions]
         nexts = [True] + [c in self.needs_next for c in self.conditions]
         encoded = iter(self.encode(encoder, heads, nexts))
+        with record_function("srl.priors"):
+            return self._priors(anchors, partners, encoded)
+
+    def _priors(self, anchors: np.ndarray, partners: dict[str, np.ndarray],
+                encoded) -> tuple[Tensor, dict[str, Tensor]]:
         device = self.data.camera.device
         s1, s1_next = next(encoded)
         a_index = torch.as_tensor(anchors, device=device)
@@ -178,7 +184,10 @@ class PriorLoss:
         if self.data.sequence_length:
             length = self.data.sequence_length
             windows = torch.as_tensor(sequence_windows(np.concatenate(heads), length), device=device)
-            states, _ = encoder(self.data.observations(windows))
+            with record_function("srl.gather"):
+                obs = self.data.observations(windows)
+            with record_function("srl.encode"):
+                states, _ = encoder(obs)
             out = []
             for group, want_next in zip(torch.split(states, [len(h) for h in heads]), nexts, strict=True):
                 out.append((group[:, length - 1], group[:, length] if want_next else None))
@@ -187,7 +196,10 @@ class PriorLoss:
         for h, want_next in zip(heads, nexts, strict=True):
             groups += [h, h + 1] if want_next else [h]
         unique, inverse = np.unique(np.concatenate(groups), return_inverse=True)
-        states = encoder(self.data.observations(torch.as_tensor(unique, device=device)))
+        with record_function("srl.gather"):
+            obs = self.data.observations(torch.as_tensor(unique, device=device))
+        with record_function("srl.encode"):
+            states = encoder(obs)
         chunks = iter(torch.split(states[torch.as_tensor(inverse, device=device)], [len(g) for g in groups]))
         return [(next(chunks), next(chunks) if want_next else None) for want_next in nexts]
 
@@ -238,7 +250,8 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
     check_partners(priors, data, seed)
     rng = np.random.default_rng(seed)
     loss_fn = PriorLoss(priors, data, rng)
-    optimizer = torch.optim.Adam(encoder.parameters(), lr=priors.lr)
+    # foreach: one multi-tensor kernel per Adam operation instead of one per parameter; bit-identical.
+    optimizer = torch.optim.Adam(encoder.parameters(), lr=priors.lr, foreach=True)
     candidates = data.memory.candidates
     batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
     history: list[EpochLog] = []
@@ -251,18 +264,22 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
         found_epoch = {c: 0 for c in loss_fn.conditions}
         for step in range(steps_per_epoch):
             anchors = order[step * batch:(step + 1) * batch]
-            partners, found = loss_fn.partners(anchors)
+            with record_function("srl.partners"):
+                partners, found = loss_fn.partners(anchors)
             for c in loss_fn.conditions:
                 found_epoch[c] += int(found[c].sum())
             prior_loss, values = loss_fn(encoder, anchors, partners)
-            loss = prior_loss + priors.l2_weight * l2_penalty(encoder) if priors.l2_weight else prior_loss
+            with record_function("srl.l2"):
+                loss = prior_loss + priors.l2_weight * l2_penalty(encoder) if priors.l2_weight else prior_loss
             if not torch.isfinite(loss):
                 bad = next((n for n, v in values.items() if not torch.isfinite(v)), "the L2 term")
                 raise DivergedError(f"the loss turned {loss.item()} at epoch {epoch}, step {step + 1}: prior "
                                     f"'{bad}' diverged first; lower priors.lr (now {priors.lr}) or its weight")
             optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            optimizer.step()
+            with record_function("srl.backward"):
+                loss.backward()
+            with record_function("srl.optimizer"):
+                optimizer.step()
             for name, value in values.items():
                 sums[name] += float(value.detach())
             sums["total"] += float(loss.detach())
