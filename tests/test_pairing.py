@@ -116,3 +116,194 @@ def test_algorithm_3_partners_satisfy_their_conditions_and_keep_uniform_marginal
     # Coupled: c1 = c2 exactly as often as a uniform c1 would land in C2.
     share = np.mean([d[0][0] == d[1][0] for d in draws])
     assert abs(share - len(c2_set) / len(c1_set)) < 0.08
+
+
+# -- pinning the partner search: today's outputs and random stream, bit for bit ------------------------------
+#
+# Training must stay bit-identical when the search gets faster: the same partners, the same found masks, and the
+# generator left in the same state (anchors, permutations and later steps draw from it). The reference below is
+# the plain implementation of algorithms 3 and 4 as it stood before the search was vectorised; keep it frozen.
+
+
+def _reference_rounds(memory, anchors, fields, rng, split_size, found):
+    cands = memory.candidates
+    m = len(cands)
+    split = min(split_size, m)
+    per_sample = {"v": memory.action[:, 0], "w": memory.action[:, 1], "r": memory.reward,
+                  "dr": memory.reward_variation}
+    window = np.lib.stride_tricks.sliding_window_view
+    views = {"index": window(np.concatenate([cands, cands[:split]]), split)}
+    views |= {f: window(np.concatenate([per_sample[f][cands], per_sample[f][cands][:split]]), split) for f in fields}
+    offsets = rng.integers(m, size=len(anchors))
+    for k in range(-(-m // split)):
+        todo = np.flatnonzero(~found)
+        if len(todo) == 0:
+            return
+        start = (offsets[todo] + k * split) % m
+        row = {name: view[start] for name, view in views.items()}
+        row["valid"] = row["index"] != anchors[todo, None]
+        yield todo, row, {f: per_sample[f][anchors[todo], None] for f in fields}
+
+
+def _reference_pick(ok, keys):
+    return np.argmax(np.where(ok, keys, np.float32(-1.0)), axis=1)
+
+
+def reference_find_partners(memory, anchors, condition, rng, eps=0.01, kappa=0.01, mu=0.1, split_size=1000):
+    cands = memory.candidates
+    partners = cands[rng.integers(len(cands), size=len(anchors))]
+    found = np.zeros(len(anchors), dtype=bool)
+    if condition == "none":
+        return partners, ~found
+    fields = {"action": ("v", "w"), "action_reward": ("v", "w", "r"), "reward_variation": ("dr",)}[condition]
+    for todo, row, col in _reference_rounds(memory, anchors, fields, rng, split_size, found):
+        if condition == "reward_variation":
+            ok = np.abs(row["dr"] - col["dr"]) < kappa
+        else:
+            ok = (row["v"] - col["v"]) ** 2 + (row["w"] - col["w"]) ** 2 < eps * eps
+            if condition == "action_reward":
+                ok &= np.abs(row["r"] - col["r"]) > mu
+        ok &= row["valid"]
+        rows = np.flatnonzero(ok.any(axis=1))
+        pick = _reference_pick(ok[rows], rng.random(ok.shape, dtype=np.float32)[rows])
+        partners[todo[rows]] = row["index"][rows, pick]
+        found[todo[rows]] = True
+    return partners, found
+
+
+def reference_find_action_partners(memory, anchors, rng, eps=0.01, mu=0.1, split_size=1000):
+    cands = memory.candidates
+    c1 = cands[rng.integers(len(cands), size=len(anchors))]
+    c2 = c1.copy()
+    found = np.zeros(len(anchors), dtype=bool)
+    for todo, row, col in _reference_rounds(memory, anchors, ("v", "w", "r"), rng, split_size, found):
+        in_c1 = ((row["v"] - col["v"]) ** 2 + (row["w"] - col["w"]) ** 2 < eps * eps) & row["valid"]
+        in_c2 = in_c1 & (np.abs(row["r"] - col["r"]) > mu)
+        rows = np.flatnonzero(in_c2.any(axis=1))
+        if len(rows) == 0:
+            continue
+        in_c1, in_c2, index = in_c1[rows], in_c2[rows], row["index"][rows]
+        keys = rng.random(in_c1.shape, dtype=np.float32)
+        pick2 = _reference_pick(in_c2, keys)
+        only_c1 = in_c1 & ~in_c2
+        share = rng.random(len(rows)) * in_c1.sum(axis=1) < in_c2.sum(axis=1)
+        pick1 = np.where(share | ~only_c1.any(axis=1), pick2, _reference_pick(only_c1, keys))
+        hit = todo[rows]
+        c2[hit] = index[np.arange(len(rows)), pick2]
+        c1[hit] = index[np.arange(len(rows)), pick1]
+        found[hit] = True
+    return c1, c2, found
+
+
+def recorded_memory(n: int = 6000, seed: int = 3, context: int = 0) -> PairMemory:
+    """A memory shaped like collected data: sparse action matches (several scan rounds), a reward that moves in
+    small steps with plateaus (exact zero variations) and rare large jumps (the +-20 of reaching or crashing)."""
+    rng = np.random.default_rng(seed)
+    action = np.stack([rng.uniform(0, 0.15, n), rng.uniform(-0.2, 0.2, n)], axis=1)
+    action[rng.choice(n, n // 10, replace=False)] = [0.15, 0.0]  # a saturated command, repeated exactly
+    steps = rng.normal(0.0, 0.03, n) * (rng.random(n) < 0.8)
+    reward = np.cumsum(steps) % 2.0 - 1.0
+    jumps = rng.choice(n, n // 50, replace=False)
+    reward[jumps] = rng.choice([-20.0, 20.0], len(jumps))
+    episode_end = np.zeros(n, dtype=bool)
+    episode_end[jumps] = True
+    episode_end[rng.choice(n, n // 40, replace=False)] = True
+    return PairMemory.from_arrays(action, reward, episode_end, context)
+
+
+def _same_state(a: np.random.Generator, b: np.random.Generator) -> bool:
+    return a.bit_generator.state == b.bit_generator.state
+
+
+# (memory, split_size, anchor count, eps, kappa, mu): several rounds with unfound anchors, a split bigger than
+# the memory, an odd split (odd draws leave half a 64-bit word buffered), a recurrent memory, loose and strict.
+PIN_CASES = {
+    "several_rounds": (dict(), 1000, 256, 0.01, 0.01, 0.1),
+    "small_splits": (dict(), 333, 64, 0.006, 0.002, 0.3),
+    "one_split": (dict(n=700), 1000, 128, 0.01, 0.01, 0.1),
+    "odd_split": (dict(n=2001), 501, 97, 0.015, 0.004, 0.1),
+    "recurrent": (dict(context=7), 1000, 256, 0.01, 0.01, 0.1),
+    "loose": (dict(n=3000), 1000, 256, 0.05, 0.05, 0.05),
+    "none_found": (dict(n=2500), 700, 40, 0.0, 0.0, 1e9),
+}
+
+
+@pytest.mark.parametrize("buffered", [False, True], ids=["word_aligned", "half_word_buffered"])
+@pytest.mark.parametrize("case", list(PIN_CASES))
+def test_partner_search_matches_the_reference_bit_for_bit(case, buffered):
+    kwargs, split, count, eps, kappa, mu = PIN_CASES[case]
+    memory = recorded_memory(**kwargs)
+    for seed in range(3):
+        pick = np.random.default_rng([seed, 9])
+        anchors = pick.choice(memory.candidates, size=min(count, len(memory.candidates)), replace=False)
+        if seed == 2:  # anchors need not be candidates: an episode end, the memory's last sample
+            anchors[:2] = [np.flatnonzero(~np.isin(np.arange(len(memory.reward)), memory.candidates))[0],
+                           len(memory.reward) - 1]
+        rng, ref = np.random.default_rng(seed), np.random.default_rng(seed)
+        if buffered:  # one float32 leaves the upper half of a 64-bit draw waiting in the generator
+            rng.random(1, dtype=np.float32), ref.random(1, dtype=np.float32)
+        for step in range(3):  # consecutive steps on one generator, as in training
+            for condition in ("none", "action", "action_reward", "reward_variation"):
+                got = find_partners(memory, anchors, condition, rng, eps=eps, kappa=kappa, mu=mu, split_size=split)
+                want = reference_find_partners(memory, anchors, condition, ref, eps=eps, kappa=kappa, mu=mu,
+                                               split_size=split)
+                for g, w in zip(got, want, strict=True):
+                    np.testing.assert_array_equal(g, w, err_msg=f"{case} seed {seed} step {step} {condition}")
+                assert _same_state(rng, ref), f"{case} seed {seed} step {step} {condition}: random stream differs"
+            got = find_action_partners(memory, anchors, rng, eps=eps, mu=mu, split_size=split)
+            want = reference_find_action_partners(memory, anchors, ref, eps=eps, mu=mu, split_size=split)
+            for g, w in zip(got, want, strict=True):
+                np.testing.assert_array_equal(g, w, err_msg=f"{case} seed {seed} step {step} algorithm 3")
+            assert _same_state(rng, ref), f"{case} seed {seed} step {step} algorithm 3: random stream differs"
+            # The stream goes on from where the search left it.
+            anchors, again = rng.permutation(anchors), ref.permutation(anchors)
+            np.testing.assert_array_equal(anchors, again)
+
+
+def test_partner_search_reproduces_recorded_partners():
+    """Literal outputs recorded before the search was vectorised (numpy's PCG64 stream), sets 1, 2 and 4."""
+    memory = recorded_memory()
+    anchors = np.random.default_rng(11).choice(memory.candidates, size=12, replace=False)
+    rng = np.random.default_rng(4)
+    got = {c: find_partners(memory, anchors, c, rng, eps=0.006, mu=0.6)
+           for c in ("none", "action_reward", "reward_variation")}
+    c1, c2, found = find_action_partners(memory, anchors, rng, eps=0.006, mu=0.6)
+    assert {c: (p.tolist(), f.tolist()) for c, (p, f) in got.items()} == RECORDED["find_partners"]
+    assert (c1.tolist(), c2.tolist(), found.tolist()) == RECORDED["algorithm_3"]
+    assert rng.integers(1 << 30) == RECORDED["next_draw"]
+
+
+RECORDED = {
+    "find_partners": {
+        "none": ([4357, 5661, 5285, 3069, 5645, 5857, 5823, 486, 2720, 3648, 1697, 2255], [True] * 12),
+        "action_reward": ([1200, 5054, 3053, 5741, 5807, 75, 1317, 3156, 5553, 338, 4874, 124],
+                          [True] * 6 + [False] + [True] * 5),
+        "reward_variation": ([4884, 680, 4898, 2282, 4235, 3743, 4742, 1453, 4902, 4378, 5421, 3539], [True] * 12),
+    },
+    "algorithm_3": ([4987, 5054, 4541, 4454, 3523, 75, 2567, 1387, 3516, 338, 1646, 1510],
+                    [4619, 5054, 4541, 4454, 3523, 75, 2567, 1387, 3591, 338, 1646, 1510],
+                    [True] * 6 + [False] + [True] * 5),
+    "next_draw": 868625467,
+}
+
+
+def test_lone_matches_and_the_wrapping_last_split_match_the_reference():
+    """One reward-matched partner among samples that all match on action: the scan finds it in any round,
+    including the last, whose split wraps around onto the first split's samples (all in C1 for algorithm 3)."""
+    n = 2350  # 2349 candidates in splits of 500: the fifth split wraps around by 151
+    action = np.tile([0.05, 0.1], (n, 1)) + np.linspace(0, 0.004, n)[:, None]
+    reward = np.zeros(n)
+    reward[[17, 1900]] = [1.0, -1.05]  # 1900: the one reward more than mu = 1.02 from every anchor's
+    memory = PairMemory.from_arrays(action, reward, np.r_[np.zeros(n - 1, bool), True])
+    anchors = np.array([400, 1200, 2000, 17, 16])  # 17, 16: one reward-variation match each (1899, 1900)
+    for seed in range(40):
+        rng, ref = np.random.default_rng(seed), np.random.default_rng(seed)
+        for condition in ("action_reward", "reward_variation"):
+            got = find_partners(memory, anchors, condition, rng, eps=0.01, kappa=0.1, mu=1.02, split_size=500)
+            want = reference_find_partners(memory, anchors, condition, ref, eps=0.01, kappa=0.1, mu=1.02,
+                                           split_size=500)
+            np.testing.assert_array_equal(np.stack(got), np.stack(want))
+        got = find_action_partners(memory, anchors, rng, eps=0.01, mu=1.02, split_size=500)
+        want = reference_find_action_partners(memory, anchors, ref, eps=0.01, mu=1.02, split_size=500)
+        np.testing.assert_array_equal(np.stack(got), np.stack(want))
+        assert _same_state(rng, ref)
