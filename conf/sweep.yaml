@@ -18,7 +18,7 @@ defaults:
 
 seed: 0
 dataset: train                # outputs/<env>/data/<dataset>.npz
-threads: 0                    # torch CPU threads per job; 0: the cores shared out among the jobs that run at once
+threads: 1                    # torch CPU threads per job: two jobs fill two cores; results do not depend on the launcher
 precision: auto               # train-srl's and train-rl's precision (auto: bf16 where the hardware has it)
 out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]

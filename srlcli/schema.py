@@ -337,7 +337,7 @@ class SweepConfig:
     state: StateConfig = MISSING
     seed: int = 0
     dataset: str = "train"
-    threads: int = 0  # torch CPU threads per job; 0: the cores shared out among the jobs that run at once
+    threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
     precision: str = "auto"  # train-srl's and train-rl's precision
     out_root: str = "outputs"
     stages: list[str] = field(default_factory=lambda: ["collect", "train_srl", "train_rl", "evaluate", "plot"])
@@ -573,7 +573,7 @@ def validate_sweep(cfg: SweepConfig) -> None:
     for stage in cfg.stages:
         _check(stage in SWEEP_STAGES, "stages", list(cfg.stages), f"each must be one of {', '.join(SWEEP_STAGES)}")
     _check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
-    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: the cores shared among parallel jobs)")
+    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     _check_precision(cfg.precision)
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 import time
 import traceback
 from pathlib import Path
@@ -47,7 +46,8 @@ STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_r
 # must not be unioned with another's).
 _SHARED = {"collect": ("env", "robot", "out_root"),  # the dataset's seed is collect.seed: one dataset per room
            "train_srl": ("env", "robot", "priors", "encoder", "seed", "out_root", "precision"),
-           "train_rl": ("env", "robot", "priors", "encoder", "rl", "state", "seed", "out_root", "precision"),
+           "train_rl": ("env", "robot", "priors", "encoder", "rl", "state", "seed", "out_root", "threads",
+                        "precision"),
            "evaluate": ("env", "robot", "priors", "encoder", "state", "seed", "out_root"),
            "plot": ("env", "robot", "priors", "encoder", "state", "seed", "out_root")}
 # The thesis's RQ1 findings (5.2): which rooms each state source solved.
@@ -122,48 +122,19 @@ def _reason(exc: BaseException, limit: int = 300) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def _parallel_jobs() -> tuple[int, str]:
-    """How many jobs the launcher runs at once on this machine, and which launcher says so: joblib's
-    n_jobs (negative: counted back from the cores, as joblib does), 1 for one run or the basic launcher;
-    0 for submitit, whose jobs get their own ``cpus_per_task``."""
-    hc = HydraConfig.get()
-    if hc.mode != RunMode.MULTIRUN:
-        return 1, "one run"
-    launcher = hc.launcher
-    target = str(launcher.get("_target_", ""))
-    if "joblib" in target.lower():
-        n = int(launcher.get("n_jobs", -1) or -1)
-        return (n if n > 0 else max(1, (os.cpu_count() or 1) + 1 + n)), f"joblib n_jobs={n}"
-    if "submitit" in target.lower():
-        return 0, f"submitit cpus_per_task={launcher.get('cpus_per_task')}"
-    return 1, "jobs one after another"
-
-
-def job_threads(requested: int) -> tuple[int, str]:
-    """Returns (torch CPU threads for this job, why): ``requested``, or for 0 the cores this process may
-    use divided among the jobs that run at once (submitit: the cores its job was given)."""
-    if requested:
-        return requested, f"threads={requested} asked"
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    parallel, launcher = _parallel_jobs()
-    if parallel == 0:
-        return cores, f"threads=0: {launcher}, this job's {cores} cores"
-    return max(1, cores // parallel), f"threads=0: {cores} cores / {parallel} parallel job(s) ({launcher})"
-
-
 def main(cfg: DictConfig) -> dict[str, Any]:
     """Runs one pipeline job; returns its record (status, timings, metrics)."""
     c: SweepConfig = to_object(cfg, SweepConfig)
     validate_sweep(c)
-    threads, why = job_threads(c.threads)
-    # OpenMP/BLAS pools too (t-SNE, PCA): parallel jobs must not each take every core. train-rl sets its own
-    # (train_rl.threads, default 1: the fastest for 2 x 256 networks), so each stage starts from the budget.
-    threadpool_limits(limits=threads)
+    # One thread per job by default: two jobs fill two cores, and the results do not depend on the launcher
+    # (torch's reductions give other last bits with another thread count).
+    set_threads(c.threads)
+    if c.threads:  # OpenMP/BLAS pools too (t-SNE, PCA): parallel jobs must not each take every core
+        threadpool_limits(limits=c.threads)
     console = stderr_console()
-    console.print(f"sweep job: {threads} torch thread(s) per stage ({why}; train-rl: train_rl.threads)")
     job_dir = _job_dir()
-    record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}, "threads": threads,
-                              "threads_reason": why}
+    record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}, "threads": c.threads,
+                              "precision": c.precision}
     if job_dir is not None:
         record["overrides"] = list(HydraConfig.get().overrides.task)
     start = time.perf_counter()
@@ -171,7 +142,6 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         for stage in stages_for(c):
             stage_cfg = stage_config(stage, cfg)
             t0 = time.perf_counter()
-            set_threads(threads)
             with file_lock(_lock_target(stage, stage_cfg)):
                 result = importlib.import_module(STAGES[stage]).main(stage_cfg)
             record["stages"][stage] = round(time.perf_counter() - t0, 2)
