@@ -224,8 +224,10 @@ def test_conf_and_urdf_ship_inside_the_wheel(tmp_path: Path):
     wheel = next((tmp_path / "dist").glob("srlcli-*.whl"))
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "zipfile", "-e", str(wheel), str(site)], check=True)
-    assert (site / "srlcli" / "conf" / "collect.yaml").exists()
-    assert (site / "srlcli" / "conf" / "env" / "large_square_cones.yaml").exists()
+    shipped = sorted(p.relative_to(repo / "conf").as_posix() for p in (repo / "conf").rglob("*.yaml"))
+    in_wheel = sorted(p.relative_to(site / "srlcli" / "conf").as_posix()
+                      for p in (site / "srlcli" / "conf").rglob("*.yaml"))
+    assert in_wheel == shipped  # every config, nested ones (hydra/launcher/) included
     assert (site / "srlcli" / "sim" / "assets" / "turtlebot3_waffle_pi.urdf").exists()
     packages = sorted(p.parent.relative_to(repo).as_posix() for p in (repo / "srlcli").rglob("__init__.py"))
     for package in packages:
@@ -240,3 +242,7 @@ def test_conf_and_urdf_ship_inside_the_wheel(tmp_path: Path):
     folder, v_max = out.stdout.split()
     assert Path(folder) == site / "srlcli" / "conf"
     assert math.isclose(float(v_max), 0.25)
+    srl = str(Path(sys.executable).parent / "srl")
+    slurm = subprocess.run([srl, "sweep", "hydra/launcher=slurm", "--cfg", "hydra"], cwd=tmp_path, env=env,
+                           capture_output=True, text=True, timeout=120)
+    assert slurm.returncode == 0 and "SlurmLauncher" in slurm.stdout, slurm.stderr
