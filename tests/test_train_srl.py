@@ -180,6 +180,18 @@ def test_dataset_of_an_older_schema_is_refused(workspace):
     assert "schema 0" in proc.stderr and "\n" not in proc.stderr.strip()
 
 
+def test_an_empty_dataset_file_is_one_line_with_exit_2(tmp_path):
+    data_dir = tmp_path / "outputs/small_square/data"
+    data_dir.mkdir(parents=True)
+    (data_dir / "train.npz").write_bytes(b"")  # a zero-byte file, as a full disk or a killed copy leaves
+    for command in (("train-srl",), ("collect", "samples=200")):
+        proc = srl(*command, cwd=tmp_path)
+        assert proc.returncode == 2, (command, proc.stderr)
+        line = proc.stderr.strip()
+        assert "\n" not in line and "not a readable srl dataset" in line and "Traceback" not in line, line
+    assert not (tmp_path / "outputs/small_square/srl").exists()
+
+
 def test_a_diverging_run_exits_2_naming_the_prior(workspace):
     data_dir = workspace / "outputs/small_square/data"
     with np.load(data_dir / "train.npz") as npz:

@@ -63,7 +63,7 @@ def read_meta(path: Path) -> dict[str, Any]:
     try:
         with np.load(path) as npz:
             return json.loads(str(npz["meta"]))
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
+    except (OSError, EOFError, KeyError, ValueError, zipfile.BadZipFile) as exc:  # EOFError: an empty file
         raise ArtefactError(f"{path} is not a readable srl dataset ({exc}); delete it and run srl collect again") \
             from None
 
@@ -81,7 +81,7 @@ def load_dataset(path: Path) -> Dataset:
                     "collect it again with `srl collect ... overwrite=true`")
             arrays = {name: npz[name] for name in FIELDS}
             meta = json.loads(str(npz["meta"]))
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
+    except (OSError, EOFError, KeyError, ValueError, zipfile.BadZipFile) as exc:  # EOFError: an empty file
         raise ArtefactError(f"{path} is not a readable srl dataset ({exc}); delete it and run srl collect again") \
             from None
     return Dataset(arrays, meta)
