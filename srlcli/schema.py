@@ -433,6 +433,72 @@ def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> Non
         _check_xy(f"{prefix}.targets[{i}]", target)
     _check(0 <= env.target < len(env.targets), f"{prefix}.target", env.target,
            f"room '{env.name}' has targets 0..{len(env.targets) - 1}")
+    _check(math.isfinite(env.start.x) and math.isfinite(env.start.y), f"{prefix}.start",
+           (env.start.x, env.start.y), "need finite x and y")
+    _check_inside(f"{prefix}.start", (env.start.x, env.start.y), env)
+    for i, target in enumerate(env.targets):
+        _check_inside(f"{prefix}.targets[{i}]", (target[0], target[1]), env)
+    _check_start_clearance(env, robot, prefix)
+
+
+def _distance_to_segment(p: tuple[float, float], a: list[float], b: list[float]) -> float:
+    """Distance in metres from point ``p`` to the segment ``a``-``b``."""
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / length2))
+    return math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy)
+
+
+def _distance_to_block(p: tuple[float, float], block: BlockConfig) -> float:
+    """Distance in metres from ``p`` to a (yawed) block's footprint; 0 inside it."""
+    c, s = math.cos(-block.yaw_rad), math.sin(-block.yaw_rad)
+    x, y = p[0] - block.center[0], p[1] - block.center[1]
+    local = (c * x - s * y, s * x + c * y)
+    halves = (block.size_m[0] / 2, block.size_m[1] / 2)
+    outside = [max(0.0, abs(v) - half) for v, half in zip(local, halves, strict=True)]
+    return math.hypot(*outside)
+
+
+def _ray_meets_a_wall(p: tuple[float, float], angle: float, walls: list[WallConfig]) -> bool:
+    """Whether the ray from ``p`` at ``angle`` crosses any wall's centre line."""
+    ux, uy = math.cos(angle), math.sin(angle)
+    for wall in walls:
+        (ax, ay), (bx, by) = wall.start, wall.end
+        ex, ey = bx - ax, by - ay
+        denominator = ux * ey - uy * ex
+        if abs(denominator) < 1e-12:
+            continue
+        wx, wy = ax - p[0], ay - p[1]
+        along_ray = (wx * ey - wy * ex) / denominator
+        along_wall = (wx * uy - wy * ux) / denominator
+        if along_ray > 0 and -1e-9 <= along_wall <= 1 + 1e-9:
+            return True
+    return False
+
+
+def _check_inside(key: str, p: tuple[float, float], env: EnvConfig) -> None:
+    """Refuses a point the walls do not enclose: some of 16 rays from it leave the room without a wall."""
+    for k in range(16):
+        angle = 2 * math.pi * k / 16
+        if not _ray_meets_a_wall(p, angle, env.walls):
+            raise ConfigError(f"{key}=({p[0]:g}, {p[1]:g}) is outside the walls of room '{env.name}' (a ray from "
+                              f"it at {math.degrees(angle):.0f} degrees meets no wall); put it inside the room")
+
+
+def _check_start_clearance(env: EnvConfig, robot: RobotConfig, prefix: str) -> None:
+    """Refuses a start pose closer to a wall or solid block than the collision distance: every episode would
+    end in a collision at its first step."""
+    p = (env.start.x, env.start.y)
+    limit = robot.collision_distance_m
+    obstacles = [(f"{prefix}.walls[{i}]", _distance_to_segment(p, w.start, w.end) - w.thickness_m / 2)
+                 for i, w in enumerate(env.walls)]
+    obstacles += [(f"{prefix}.blocks[{i}]", _distance_to_block(p, b)) for i, b in enumerate(env.blocks) if b.collision]
+    name, clearance = min(obstacles, key=lambda o: o[1])
+    if clearance < limit:
+        where = "inside" if clearance <= 0 else f"{clearance:.2f} m from"
+        raise ConfigError(f"{prefix}.start=({p[0]:g}, {p[1]:g}) is {where} {name}, within robot.collision_distance_m="
+                          f"{limit}: every episode would end in a collision at its first step; move the start")
 
 
 def validate_collect(cfg: CollectConfig) -> None:

@@ -141,6 +141,12 @@ def test_cfg_job_prints_config_without_collecting(tmp_path: Path):
     (("robot.drive=flying",), "robot.drive"),
     (("env.target=3",), "env.target=3"),
     (("env.control_dt_s=2.0",), "env.control_dt_s"),
+    # impossible rooms: every episode would end at its first step, or never reach the target
+    (("env.start.x=1",), "env.start=(1, -0.6) is 0.20 m from env.walls[1], within robot.collision_distance_m"),
+    (("env.start.x=1.22",), "is inside env.walls[1]"),
+    (("env.start.x=10",), "env.start=(10, -0.6) is outside the walls of room 'small_square'"),
+    (("env.targets=[[10.0,10.0]]",), "env.targets[0]=(10, 10) is outside the walls"),
+    (("env=large_square_cones", "env.start.x=-1.0", "env.start.y=1.7"), "is inside env.blocks[0]"),
 ])
 def test_bad_input_is_one_line_naming_the_key_with_exit_2(tmp_path: Path, args, needle):
     proc = srl("collect", *args, cwd=tmp_path)
