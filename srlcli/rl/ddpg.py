@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from torch import Tensor, nn
+from torch.optim.adam import adam
 
 
 def mlp(sizes: Sequence[int]) -> nn.Sequential:
@@ -27,6 +29,15 @@ def mlp(sizes: Sequence[int]) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+def run_mlp(net: nn.Sequential, x: Tensor) -> Tensor:
+    """``net(x)`` for an ``mlp``, layer by layer through F.linear and relu: the same kernels, so the same bits,
+    without nn.Module's call machinery around every layer (several microseconds each, as much as a one-row
+    layer computes)."""
+    for layer in net:
+        x = F.linear(x, layer.weight, layer.bias) if isinstance(layer, nn.Linear) else torch.relu(x)
+    return x
+
+
 class Actor(nn.Module):
     """pi(s) -> (v, w): v = sigmoid(.) * v_max in [0, v_max], w = tanh(.) * w_max in [-w_max, w_max]."""
 
@@ -36,7 +47,7 @@ class Actor(nn.Module):
         self.register_buffer("scale", torch.tensor([v_max, w_max], dtype=torch.float32))
 
     def forward(self, s: Tensor) -> Tensor:
-        out = self.net(s)
+        out = run_mlp(self.net, s)
         return torch.stack([torch.sigmoid(out[:, 0]), torch.tanh(out[:, 1])], dim=1) * self.scale
 
 
@@ -48,7 +59,7 @@ class Critic(nn.Module):
         self.net = mlp([state_dim + 2, *hidden, 1])
 
     def forward(self, s: Tensor, a: Tensor) -> Tensor:
-        return self.net(torch.cat([s, a], dim=1)).squeeze(1)
+        return run_mlp(self.net, torch.cat([s, a], dim=1)).squeeze(1)
 
 
 class ReplayMemory:
@@ -126,11 +137,15 @@ class DDPG:
             p.requires_grad_(False)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=lr_critic, fused=True)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor, fused=True)
+        # Parameter lists made once: an update is ~50 small kernels, so rebuilding them each time shows.
+        self._critic_params = list(self.critic.parameters())
         self._actor_params = list(self.actor.parameters())  # the actor step's only gradient targets
+        self._targets = [*self.actor_target.parameters(), *self.critic_target.parameters()]
+        self._sources = [*self._actor_params, *self._critic_params]
         self.low = np.array([0.0, -w_max], np.float32)
         self.high = np.array([v_max, w_max], np.float32)
 
-    @torch.no_grad()
+    @torch.inference_mode()  # no autograd bookkeeping at all: cheaper than no_grad for a one-row forward
     def act(self, s: np.ndarray, noise: np.ndarray | None = None) -> tuple[np.ndarray, float]:
         """Returns (clip(pi(s) + noise, limits), Q(s, pi(s))) for one state."""
         st = torch.as_tensor(s, dtype=torch.float32, device=self.device).unsqueeze(0)
@@ -150,25 +165,41 @@ class DDPG:
         """One minibatch step: critic on eq. 4.2, then actor on -Q(s, pi(s)), then both targets."""
         s, a, r, s2, terminal = (torch.as_tensor(x, device=self.device) for x in batch)
         y = self.critic_targets(r, s2, terminal)
-        critic_loss = torch.mean((y - self.critic(s, a)) ** 2)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
+        # mean((Q - y)^2): one autograd node instead of three, the same float32 bits forward and backward.
+        critic_loss = F.mse_loss(self.critic(s, a), y)
+        self._step(critic_loss, self.critic_opt, self._critic_params)
 
         actor_loss = -self.critic(s, self.actor(s)).mean()
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward(inputs=self._actor_params)  # the critic's weights get no gradient
-        self.actor_opt.step()
+        self._step(actor_loss, self.actor_opt, self._actor_params)  # the critic's weights get no gradient
 
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
 
+    @staticmethod
+    def _step(loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
+        """Gradients of ``loss`` for ``params`` only, then one Adam step on them.
+
+        The same fused Adam kernel as ``opt.step()``, called through torch's functional ``adam`` on the
+        optimiser's own state: Optimizer.step's per-call bookkeeping (hooks, profiler labels, regrouping the
+        tensors) costs about as much as the kernel for networks this small. ``opt`` keeps the state, so its
+        state_dict and checkpoints are unchanged; its first step (which creates the state) is its own.
+        """
+        for p in params:
+            p.grad = None
+        loss.backward(inputs=params)
+        if not opt.state:
+            opt.step()
+            return
+        group, state = opt.param_groups[0], [opt.state[p] for p in params]
+        adam(params, [p.grad for p in params], [s["exp_avg"] for s in state], [s["exp_avg_sq"] for s in state], [],
+             [s["step"] for s in state], fused=True, amsgrad=group["amsgrad"], beta1=group["betas"][0],
+             beta2=group["betas"][1], lr=group["lr"], weight_decay=group["weight_decay"], eps=group["eps"],
+             maximize=group["maximize"])
+
     @torch.no_grad()
     def soft_update(self) -> None:
-        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks."""
-        for target, source in ((self.actor_target, self.actor), (self.critic_target, self.critic)):
-            t, p = list(target.parameters()), list(source.parameters())
-            torch._foreach_lerp_(t, p, 1.0 - self.rho)
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks (one lerp over all)."""
+        torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
 
     def state_dict(self) -> dict[str, Any]:
         return {name: getattr(self, name).state_dict() for name in

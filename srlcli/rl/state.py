@@ -51,13 +51,15 @@ class EncoderState:
         self.needs_camera = encoder.spec.camera_shape is not None
         self.hidden = None  # the LSTM's (h, c) after the episode's steps so far; None at an episode start
         self.window: list = []  # context window: the conv features of the episode's last L observations
+        self._modules = tuple(encoder.modules())
 
     def reset(self) -> None:
         self.hidden, self.window = None, []
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
-        self.encoder.eval()
+        if any(m.training for m in self._modules):  # eval() sets every module's flag: ~50 us, so only when needed
+            self.encoder.eval()
         batch = {k: torch.from_numpy(np.ascontiguousarray(v)).unsqueeze(0).to(self.device) for k, v in obs.items()}
         if not self.encoder.recurrent:
             return self.encoder(batch)[0].float().cpu().numpy()
