@@ -10,7 +10,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from srlcli import __version__
-from srlcli.data.dataset import read_meta, save_dataset
+from srlcli.data.dataset import load_dataset, read_meta, save_dataset
 from srlcli.data.exploration import explore
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
@@ -33,6 +33,22 @@ from srlcli.sim.env import NavigationEnv
 _NOT_IDENTITY = ("overwrite", "out_root", "preview_frames")
 
 
+def _restore_companions(path: Path, cfg: DictConfig, c: CollectConfig) -> list[str]:
+    """Rewrites a complete dataset's config YAML or preview figure if one is missing (both follow from
+    the dataset and its config); returns the names of those rewritten."""
+    restored = []
+    config_yaml, preview = dataset_config_path(path), dataset_preview_path(path)
+    if not config_yaml.exists():
+        with atomic_write(config_yaml) as tmp:
+            tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        restored.append(config_yaml.name)
+    if not preview.exists():
+        dataset_preview(load_dataset(path).arrays, c.env, c.robot.lidar.max_range_m, preview,
+                        frames=c.preview_frames)
+        restored.append(preview.name)
+    return restored
+
+
 def main(cfg: DictConfig) -> Path:
     """Runs the stage for a composed ``collect`` config; returns the dataset path."""
     c: CollectConfig = to_object(cfg, CollectConfig)
@@ -52,8 +68,9 @@ def main(cfg: DictConfig) -> Path:
     if path.exists() and not c.overwrite:
         old = read_meta(path).get("config", {})
         if old == identity:
-            console.print(f"dataset [bold]{path}[/] already exists with this config "
-                          f"({old.get('samples')} samples); nothing to do")
+            restored = _restore_companions(path, cfg, c)
+            console.print(f"dataset [bold]{path}[/] already exists with this config ({old.get('samples')} samples); "
+                          + (f"rewrote its missing {' and '.join(restored)}" if restored else "nothing to do"))
             return path
         raise ArtefactError(f"{path} exists with a different config ({config_diff(old, identity)}); "
                             "pass overwrite=true to replace it, or name=<other> to keep both")

@@ -192,6 +192,34 @@ def test_an_empty_dataset_file_is_one_line_with_exit_2(tmp_path):
     assert not (tmp_path / "outputs/small_square/srl").exists()
 
 
+def test_a_damaged_encoder_checkpoint_fails_its_weights_checksum(workspace):
+    proc = srl("train-srl", *FAST, "run=damaged", cwd=workspace)
+    assert proc.returncode == 0, proc.stderr
+    checkpoint = workspace / "outputs/small_square/srl/damaged/encoder.pt"
+    raw = bytearray(checkpoint.read_bytes())
+    original = load_encoder(checkpoint)[0].state_dict()
+    middle = len(raw) // 2
+    raw[middle:middle + 300] = bytes(b ^ 0x5A for b in raw[middle:middle + 300])  # 300 bytes flipped mid-file
+    checkpoint.write_bytes(bytes(raw))
+    changed = torch.load(checkpoint, weights_only=True)["state_dict"]  # torch itself reads it without a word
+    assert any(not torch.equal(changed[k], original[k]) for k in original)
+    with pytest.raises(SrlError, match="do not match their checksum"):
+        load_encoder(checkpoint)
+    rl = srl("train-rl", "state=srl", "state.encoder_run=damaged", "rl.episodes=2", cwd=workspace)
+    assert rl.returncode == 2 and "do not match their checksum" in rl.stderr and "\n" not in rl.stderr.strip()
+
+
+def test_a_dataset_missing_its_config_or_preview_gets_them_back(workspace):
+    data_dir = workspace / "outputs/small_square/data"
+    (data_dir / "train.yaml").unlink()
+    (data_dir / "train.preview.png").unlink()
+    proc = srl("collect", "samples=800", "preview_frames=2", cwd=workspace)
+    assert proc.returncode == 0, proc.stderr
+    assert "rewrote its missing train.yaml and train.preview.png" in proc.stderr
+    assert "samples: 800" in (data_dir / "train.yaml").read_text()
+    assert (data_dir / "train.preview.png").read_bytes()[:4] == b"\x89PNG"
+
+
 def test_a_diverging_run_exits_2_naming_the_prior(workspace):
     data_dir = workspace / "outputs/small_square/data"
     with np.load(data_dir / "train.npz") as npz:
