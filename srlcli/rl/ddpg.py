@@ -8,7 +8,7 @@ still bootstraps). The caller takes one minibatch update per environment step, a
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,15 +63,19 @@ class Critic(nn.Module):
 
 
 class ReplayMemory:
-    """A FIFO of (s, a, r, s', terminal) in preallocated arrays; the oldest transition goes first."""
+    """A FIFO of (s, a, r, s', terminal) in a preallocated array; the oldest transition goes first.
+
+    One transition is one row of ``data`` (s, a, r, s', terminal side by side); ``s``, ``a``, ``r``, ``s2`` and
+    ``terminal`` are views of its columns. A minibatch is then one gather of rows: drawn at random after an
+    update has pushed the memory out of the cache, separate arrays cost five cache misses per transition.
+    """
 
     def __init__(self, capacity: int, state_dim: int):
         self.capacity = capacity
-        self.s = np.zeros((capacity, state_dim), np.float32)
-        self.a = np.zeros((capacity, 2), np.float32)
-        self.r = np.zeros(capacity, np.float32)
-        self.s2 = np.zeros((capacity, state_dim), np.float32)
-        self.terminal = np.zeros(capacity, np.float32)
+        d = state_dim
+        self.data = np.zeros((capacity, 2 * d + 4), np.float32)
+        self.columns = (slice(0, d), slice(d, d + 2), d + 2, slice(d + 3, 2 * d + 3), 2 * d + 3)
+        self.s, self.a, self.r, self.s2, self.terminal = (self.data[:, c] for c in self.columns)
         self.size = 0
         self.next = 0
 
@@ -89,8 +93,17 @@ class ReplayMemory:
 
     def sample(self, batch: int, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
         """Returns ``batch`` transitions drawn uniformly with replacement: (s, a, r, s', terminal)."""
-        i = rng.integers(0, self.size, size=batch)
-        return self.s[i], self.a[i], self.r[i], self.s2[i], self.terminal[i]
+        return self._split(self.data[rng.integers(0, self.size, size=batch)])
+
+    def batches(self, count: int, batch: int, rng: np.random.Generator) -> Iterator[tuple[np.ndarray, ...]]:
+        """``count`` minibatches, the very ones ``count`` calls of ``sample`` would draw, from one draw of indices
+        and one gather: numpy's bounded integers come off the generator in order whatever the call's size, and
+        an update between two calls of ``sample`` leaves numpy's code and the memory cold (~0.1 ms a call)."""
+        for rows in self.data[rng.integers(0, self.size, size=(count, batch))]:
+            yield self._split(rows)
+
+    def _split(self, rows: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(np.ascontiguousarray(rows[:, c]) for c in self.columns)
 
     def state_dict(self) -> dict[str, Any]:
         n = self.size

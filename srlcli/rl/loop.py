@@ -101,8 +101,8 @@ class RlLoop:
         steps = len(rewards)
         critic_losses, actor_losses = [], []
         if len(self.replay) >= rl.batch_size:
-            for _ in range(steps * rl.updates_per_step):
-                log = agent.update(self.replay.sample(rl.batch_size, self.rng))
+            for batch in self.replay.batches(steps * rl.updates_per_step, rl.batch_size, self.rng):
+                log = agent.update(batch)
                 critic_losses.append(log.critic_loss)
                 actor_losses.append(log.actor_loss)
         self.episode += 1
