@@ -21,6 +21,7 @@ from srlcli.paths import (
     dataset_path,
     dataset_preview_path,
     ensure_writable_dir,
+    file_lock,
     rl_run_dir,
 )
 from srlcli.plots.preview import dataset_preview
@@ -55,6 +56,11 @@ def main(cfg: DictConfig) -> Path:
     validate_collect(c)
     console = stderr_console()
     path = dataset_path(c.out_root, c.env.name, c.name)
+    with file_lock(path, wait=False):  # no other process may write this dataset meanwhile
+        return _collect(cfg, c, path, console)
+
+
+def _collect(cfg: DictConfig, c: CollectConfig, path: Path, console) -> Path:
     identity = config_identity(cfg, _NOT_IDENTITY)
     policy = None
     if c.policy == "random":  # so that datasets gathered before the policy keys existed keep their identity

@@ -83,18 +83,33 @@ RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "act
             "episodes_plot": "episodes.png"}
 
 
+_HELD: set[Path] = set()  # the artefact locks this process holds: a stage inside a sweep job takes its own again
+
+
 @contextmanager
-def file_lock(artefact: Path) -> Iterator[None]:
-    """Holds an exclusive lock on ``.<name>.lock`` beside ``artefact`` for the block, so parallel jobs that
-    would make the same artefact (a shared dataset, say) run one after another: the first makes it, the
-    others then find it and skip. A POSIX advisory lock: released when the holder exits, even if killed."""
+def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
+    """Holds an exclusive lock on ``.<name>.lock`` beside ``artefact`` for the block, so that no two processes
+    make the same artefact at once. ``wait``: parallel sweep jobs that would make the same artefact (a shared
+    dataset, say) run one after another: the first makes it, the others then find it and skip. Without
+    ``wait`` (a stage's own command), an artefact another process is making is refused at once with
+    ArtefactError, since its config may differ. Taking a lock this process already holds is a no-op. A POSIX
+    advisory lock: released when the holder exits, even if killed."""
     import fcntl
 
     artefact.parent.mkdir(parents=True, exist_ok=True)
-    lock = artefact.with_name(f".{artefact.name}.lock")
+    lock = (artefact.parent / f".{artefact.name}.lock").resolve()
+    if lock in _HELD:
+        yield
+        return
     with open(lock, "a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX if wait else fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
+                                "or give this run another name (name=... for collect, run=... otherwise)") from None
+        _HELD.add(lock)
         try:
             yield
         finally:
+            _HELD.discard(lock)
             fcntl.flock(handle, fcntl.LOCK_UN)

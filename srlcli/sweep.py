@@ -28,7 +28,6 @@ from srlcli.config import compose_config
 from srlcli.errors import SrlError
 from srlcli.paths import (
     RL_FILES,
-    SRL_FILES,
     atomic_write,
     dataset_path,
     file_lock,
@@ -87,10 +86,10 @@ def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:
     env = stage_cfg.env.name
     if stage == "collect":
         return dataset_path(stage_cfg.out_root, env, stage_cfg.name)
-    if stage == "train_srl":
-        return srl_run_dir(stage_cfg.out_root, env, stage_cfg.run) / SRL_FILES["encoder"]
+    if stage == "train_srl":  # the folder, as `srl train-srl` locks it
+        return srl_run_dir(stage_cfg.out_root, env, stage_cfg.run)
     if stage == "train_rl":
-        return rl_run_dir(stage_cfg.out_root, env, stage_cfg.run) / RL_FILES["actor"]
+        return rl_run_dir(stage_cfg.out_root, env, stage_cfg.run)
     return rl_run_dir(stage_cfg.out_root, env, stage_cfg.rl_run) / f"{stage}.pending"
 
 

@@ -13,7 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from srlcli import __version__
 from srlcli.data.dataset import file_sha256
 from srlcli.errors import ArtefactError
-from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
+from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, file_lock, rl_run_dir, srl_run_dir
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
@@ -108,6 +108,11 @@ def main(cfg: DictConfig) -> Path:
     validate_train_rl(c)
     console = stderr_console()
     run_dir = rl_run_dir(c.out_root, c.env.name, c.run)
+    with file_lock(run_dir, wait=False):  # no other process may train into this folder meanwhile
+        return _run(cfg, c, run_dir, console)
+
+
+def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     files = {k: run_dir / v for k, v in RL_FILES.items()}
     identity = config_identity(cfg, _NOT_IDENTITY)
     srl = c.state.source == StateSource.srl

@@ -13,7 +13,7 @@ from srlcli import __version__
 from srlcli.analysis.representation import ground_truth_correlation
 from srlcli.data.dataset import file_sha256, first_samples, load_dataset
 from srlcli.errors import ArtefactError
-from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, srl_run_dir
+from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, file_lock, srl_run_dir
 from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
@@ -46,6 +46,11 @@ def main(cfg: DictConfig) -> Path:
         raise ArtefactError(f"no dataset for env '{c.env.name}' at {data_file}; "
                             f"run `srl collect env={c.env.name}{name}` first")
     run_dir = srl_run_dir(c.out_root, c.env.name, c.run)
+    with file_lock(run_dir, wait=False):  # no other process may train into this folder meanwhile
+        return _train(cfg, c, data_file, run_dir, console)
+
+
+def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, console) -> Path:
     files = {k: run_dir / v for k, v in SRL_FILES.items()}
     device = resolve_device(c.device)
     precision = resolve_precision(c.precision, device)

@@ -117,6 +117,23 @@ def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(tmp_path
     assert len(load_dataset(npz)) == 200
 
 
+def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(tmp_path: Path):
+    first = subprocess.Popen([SRL, "collect", "samples=3000", "seed=0"], cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (tmp_path / "outputs/small_square/data/.train.npz.lock").exists():
+            assert first.poll() is None and time.monotonic() < deadline
+            time.sleep(0.1)
+        time.sleep(1.0)  # the file appears just before its lock is taken
+        second = srl("collect", "samples=3000", "seed=1", cwd=tmp_path)
+        assert second.returncode == 2 and "another srl process is making" in second.stderr, second.stderr
+    finally:
+        _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    assert load_dataset(data_dir(tmp_path) / "train.npz").meta["config"]["seed"] == 0
+
+
 def test_multirun_collects_one_dataset_per_job(tmp_path: Path):
     proc = srl("collect", "-m", "env=small_square,square_obstacle", "samples=100", "preview_frames=2", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr

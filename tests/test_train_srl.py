@@ -6,6 +6,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -218,6 +219,30 @@ def test_a_dataset_missing_its_config_or_preview_gets_them_back(workspace):
     assert "rewrote its missing train.yaml and train.preview.png" in proc.stderr
     assert "samples: 800" in (data_dir / "train.yaml").read_text()
     assert (data_dir / "train.preview.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(workspace):
+    run = ("run=together", "priors.epochs=3")
+    first = subprocess.Popen([SRL, "train-srl", *run, "priors.lr=1e-3"], cwd=workspace, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (workspace / "outputs/small_square/srl/together/config.yaml").exists():  # training has begun
+            assert first.poll() is None and time.monotonic() < deadline, first.stderr.read() if first.stderr else ""
+            time.sleep(0.2)
+        second = srl("train-srl", *run, "priors.lr=2e-3", cwd=workspace)
+        assert second.returncode == 2 and "another srl process is making" in second.stderr, second.stderr
+        assert "\n" not in second.stderr.strip()
+    finally:
+        _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    assert read_checkpoint_config(workspace / "outputs/small_square/srl/together/encoder.pt")["priors"]["lr"] == 1e-3
+
+
+def read_checkpoint_config(path: Path) -> dict:
+    from srlcli.srl.checkpoint import read_checkpoint
+
+    return read_checkpoint(path)["config"]
 
 
 def test_a_diverging_run_exits_2_naming_the_prior(workspace):
