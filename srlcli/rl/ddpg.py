@@ -32,9 +32,10 @@ def mlp(sizes: Sequence[int]) -> nn.Sequential:
 def run_mlp(net: nn.Sequential, x: Tensor) -> Tensor:
     """``net(x)`` for an ``mlp``, layer by layer through F.linear and relu: the same kernels, so the same bits,
     without nn.Module's call machinery around every layer (several microseconds each, as much as a one-row
-    layer computes)."""
+    layer computes). The ReLU runs in place on the linear's fresh output (which autograd does not keep): one
+    activation less to allocate and pull through the cache per layer."""
     for layer in net:
-        x = F.linear(x, layer.weight, layer.bias) if isinstance(layer, nn.Linear) else torch.relu(x)
+        x = F.linear(x, layer.weight, layer.bias) if isinstance(layer, nn.Linear) else torch.relu_(x)
     return x
 
 
