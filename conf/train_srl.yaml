@@ -16,6 +16,7 @@ device: auto                  # CUDA when present, else CPU
 precision: auto               # conv streams in bfloat16 where the CPU (AMX, AVX512-BF16) or GPU has it; fp32 | bf16
 run: ${priors.name}-${encoder.name}-seed${seed}
 overwrite: false
+resume: false                 # continue an interrupted run from its last finished epoch (train_state.pt)
 out_root: outputs
 max_samples: 0                # train on the first N samples only (0: all)
 

@@ -131,8 +131,10 @@ def run_command(name: str, args: Sequence[str]) -> int:
                 _err(f"srl {name}: error: {exc}")
             return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        kept = "; its last checkpoint is kept: continue with resume=true" if name == "train-rl" else ""
-        _err(f"srl {name}: interrupted; partial files removed{kept}")
+        kept = {"train-rl": "its last checkpoint is kept: continue with resume=true",
+                "train-srl": "the checkpoint of its last finished epoch is kept: continue with resume=true",
+                "sweep": "finished stages are kept; an unfinished train-srl or train-rl continues with resume=true"}
+        _err(f"srl {name}: interrupted; " + kept.get(name, "nothing half-written is kept"))
         return EXIT_BAD_INPUT
     except (HydraException, OmegaConfBaseException) as exc:
         if user_wants_full_error:

@@ -70,7 +70,7 @@ def srl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
 
 
 SRL_FILES = {"encoder": "encoder.pt", "losses": "losses.csv", "states": "states.npz", "config": "config.yaml",
-             "losses_plot": "losses.png"}
+             "losses_plot": "losses.png", "train_state": "train_state.pt"}  # train_state: while it trains
 
 
 def rl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:

@@ -201,6 +201,7 @@ class TrainSrlConfig:
     precision: str = "auto"  # the encoder's conv streams: auto (bf16 where the hardware has it), fp32, bf16
     run: str = MISSING  # run folder name under outputs/<env>/srl/
     overwrite: bool = False
+    resume: bool = False  # continue an interrupted run from its last finished epoch
     out_root: str = "outputs"
     max_samples: int = 0  # use only the first N dataset samples (0: all)
 

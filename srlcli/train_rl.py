@@ -50,7 +50,12 @@ def _encoder_file(c: TrainRlConfig) -> Path:
 
 
 def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
-    """Refuses an encoder trained in another room or for other sensor shapes."""
+    """Refuses an encoder whose training did not finish, or trained in another room or for other sensor
+    shapes."""
+    epoch, epochs = meta.get("epoch"), meta.get("config", {}).get("priors", {}).get("epochs")
+    if epoch is not None and epochs is not None and epoch < epochs:
+        raise ArtefactError(f"the encoder at {path} is from an unfinished train-srl run (epoch {epoch} of {epochs}); "
+                            "finish it with its `srl train-srl ... resume=true`, then train-rl")
     if meta.get("env") != c.env.name:
         raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{c.env.name}'; "
                             f"train one with `srl train-srl env={c.env.name}`")

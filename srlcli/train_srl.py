@@ -23,9 +23,10 @@ from srlcli.srl.checkpoint import read_checkpoint, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import check_sequences, training_length
 from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder, training_priors
+from srlcli.torchio import load_payload, save_payload
 
 # Keys that say where or on what to run, not what is learned.
-_NOT_IDENTITY = ("overwrite", "out_root", "device")
+_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device")
 
 
 def _write_csv(path: Path, rows: list[dict[str, float]]) -> pd.DataFrame:
@@ -57,15 +58,25 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     cfg = cfg.copy()
     cfg.precision = precision.name  # what was computed in, not the word asked: auto names no result
     identity = config_identity(cfg, _NOT_IDENTITY)
+    resume = None  # what continuing an interrupted run needs: its train_state.pt, with the weights it matches
     if files["encoder"].exists() and not c.overwrite:
         old = read_checkpoint(files["encoder"])
         complete = old.get("epoch") == c.priors.epochs and files["states"].exists()
         if old.get("config") == identity and complete:
             console.print(f"SRL run [bold]{run_dir}[/] already exists with this config; nothing to do")
             return run_dir
-        state = (f"a run with a different config ({config_diff(old.get('config', {}), identity)})"
-                 if old.get("config") != identity else f"an unfinished run (epoch {old.get('epoch')})")
-        raise ArtefactError(f"{run_dir} holds {state}; pass overwrite=true to replace it, or run=<other name>")
+        if old.get("config") != identity:
+            raise ArtefactError(f"{run_dir} holds a run with a different config "
+                                f"({config_diff(old.get('config', {}), identity)}); pass overwrite=true to replace "
+                                "it, or run=<other name>")
+        if not c.resume:
+            raise ArtefactError(f"{run_dir} holds an unfinished run (epoch {old.get('epoch')} of {c.priors.epochs}); "
+                                "pass resume=true to continue it, or overwrite=true to start over")
+        resume = load_payload(files["train_state"], "train-srl state", "start over with overwrite=true")
+        if resume.get("epoch") != old.get("epoch"):
+            raise ArtefactError(f"{files['train_state']} is of epoch {resume.get('epoch')} but encoder.pt of epoch "
+                                f"{old.get('epoch')} (stopped between the two writes); start over with overwrite=true")
+        resume["state_dict"] = old["state_dict"]
 
     dataset = load_dataset(data_file)
     if dataset.meta.get("config", {}).get("env", {}).get("name") != c.env.name:
@@ -100,10 +111,19 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
 
     rows: list[dict[str, float]] = []
     steps = data.steps_per_epoch(trained.batch_size)
+    if resume is not None:
+        encoder.load_state_dict(resume["state_dict"])
+        rows = list(resume["rows"])
+        console.print(f"resuming {run_dir} after epoch {resume['epoch']} of {c.priors.epochs}")
+    latest: dict[str, object] = {}
+
+    def on_state(state: dict) -> None:
+        latest.update(state)
 
     def on_epoch(log: EpochLog) -> None:
         rows.append(log.row())
         _write_csv(files["losses"], rows)
+        save_payload(files["train_state"], {**latest, "rows": rows})  # before the weights it belongs to
         save_encoder(files["encoder"], encoder, meta["encoder_config"],
                      {k: v for k, v in meta.items() if k != "encoder_config"} | {"epoch": log.epoch})
 
@@ -114,26 +134,32 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
             bar.update(0, completed=(epoch - 1) * steps + step,
                        status=f"epoch {epoch}/{c.priors.epochs} loss {running['total']:.4g} ({short})")
 
+        if resume is not None:
+            bar.update(0, completed=resume["epoch"] * steps)
         try:
-            history = train_encoder(encoder, data, c.priors, c.seed, on_epoch=on_epoch, on_step=on_step)
+            train_encoder(encoder, data, c.priors, c.seed, on_epoch=on_epoch, on_step=on_step, on_state=on_state,
+                          resume=resume)
         except DivergedError as exc:
             kept = f"kept the checkpoint of epoch {rows[-1]['epoch']}" if rows else "no epoch finished, no checkpoint"
             raise DivergedError(f"{exc}; {kept} in {run_dir}") from None
     seconds = time.perf_counter() - start
+    trained_epochs = c.priors.epochs - (resume["epoch"] if resume is not None else 0)
 
     states = encode_dataset(encoder, data)
     with atomic_write(files["states"]) as tmp, open(tmp, "wb") as f:
         np.savez(f, states=states, dataset_sha256=np.array(meta["dataset"]["sha256"]))
+    files["train_state"].unlink(missing_ok=True)  # complete: nothing left to resume
     frame = pd.DataFrame(rows)
     loss_curves(frame, list(c.priors.weights), f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
                 files["losses_plot"])
     corr = ground_truth_correlation(states, arrays["pose"])
-    last = history[-1]
-    yields = ", ".join(f"{k} {v:.0%}" for k, v in last.partner_yield.items() if k != "none") or "no conditions"
+    last = rows[-1]
+    yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()
+                       if k.startswith("yield_") and k != "yield_none") or "no conditions"
     sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     console.print(
         f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
-        f"({c.priors.epochs * steps / seconds:.2f} steps/s, {precision.name}), final loss {last.total:.4g}, "
+        f"({trained_epochs * steps / seconds:.2f} steps/s, {precision.name}), final loss {last['total']:.4g}, "
         f"partners found: {yields}; "
         "ground-truth |r| (evaluation only) max over state dims / PCs: "
         + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -237,6 +239,35 @@ def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(wor
         _, err = first.communicate(timeout=300)
     assert first.returncode == 0, err
     assert read_checkpoint_config(workspace / "outputs/small_square/srl/together/encoder.pt")["priors"]["lr"] == 1e-3
+
+
+def test_a_killed_train_srl_resumes_bit_identically_and_train_rl_refuses_it_meanwhile(workspace):
+    args = ("priors.epochs=3", "priors.batch_size=64")
+    assert srl("train-srl", *args, "run=whole", cwd=workspace).returncode == 0
+    run_dir = workspace / "outputs/small_square/srl/cut"
+    proc = subprocess.Popen([SRL, "train-srl", *args, "run=cut"], cwd=workspace, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not (run_dir / "encoder.pt").exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)  # after epoch 1's checkpoint, before the run finished
+    proc.wait()
+    from srlcli.srl.checkpoint import read_checkpoint
+
+    assert read_checkpoint(run_dir / "encoder.pt")["epoch"] < 3 and not (run_dir / "states.npz").exists()
+    rl = srl("train-rl", "state=srl", "state.encoder_run=cut", "rl.episodes=2", cwd=workspace)
+    assert rl.returncode == 2 and "unfinished train-srl run (epoch" in rl.stderr, rl.stderr
+    again = srl("train-srl", *args, "run=cut", cwd=workspace)
+    assert again.returncode == 2 and "pass resume=true to continue it" in again.stderr
+    resumed = srl("train-srl", *args, "run=cut", "resume=true", cwd=workspace)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resuming" in resumed.stderr and not (run_dir / "train_state.pt").exists()
+    whole = workspace / "outputs/small_square/srl/whole"
+    a, b = read_checkpoint(whole / "encoder.pt"), read_checkpoint(run_dir / "encoder.pt")
+    assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
+    np.testing.assert_array_equal(np.load(whole / "states.npz")["states"], np.load(run_dir / "states.npz")["states"])
+    losses = [pd.read_csv(d / "losses.csv").drop(columns="seconds") for d in (whole, run_dir)]
+    pd.testing.assert_frame_equal(*losses)
 
 
 def read_checkpoint_config(path: Path) -> dict:

@@ -18,6 +18,7 @@ import inspect
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -233,8 +234,14 @@ def training_priors(priors: PriorSetConfig, sequence_length: int) -> PriorSetCon
 
 def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, seed: int,
                   on_epoch: Callable[[EpochLog], None] | None = None,
-                  on_step: Callable[[int, int, dict[str, float]], None] | None = None) -> list[EpochLog]:
-    """Trains ``encoder`` in place for ``priors.epochs`` epochs; returns one EpochLog per epoch.
+                  on_step: Callable[[int, int, dict[str, float]], None] | None = None,
+                  on_state: Callable[[dict[str, Any]], None] | None = None,
+                  resume: dict[str, Any] | None = None) -> list[EpochLog]:
+    """Trains ``encoder`` in place for ``priors.epochs`` epochs; returns one EpochLog per epoch trained.
+
+    After every epoch ``on_state`` gets what continuing needs besides the weights (the epoch, Adam's state,
+    the NumPy and torch random states); given back as ``resume`` with the weights of that epoch loaded, the
+    training goes on from the next epoch exactly as it would have without the stop.
 
     An epoch visits every sample with an o_{t+1} (and, for a recurrent encoder, its L-1 steps of context)
     once as anchor (in random order, last partial batch dropped). Sequences longer than 16 train with the
@@ -255,7 +262,13 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
     candidates = data.memory.candidates
     batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
     history: list[EpochLog] = []
-    for epoch in range(1, priors.epochs + 1):
+    first = 1
+    if resume is not None:
+        optimizer.load_state_dict(resume["optimizer"])
+        rng.bit_generator.state = resume["rng"]
+        torch.set_rng_state(resume["torch_rng"])
+        first = int(resume["epoch"]) + 1
+    for epoch in range(first, priors.epochs + 1):
         encoder.train()
         start = time.perf_counter()
         order = rng.permutation(candidates)
@@ -289,6 +302,9 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
                        {c: found_epoch[c] / (steps_per_epoch * batch) for c in loss_fn.conditions if c != "none"},
                        time.perf_counter() - start, steps_per_epoch)
         history.append(log)
+        if on_state is not None:
+            on_state({"epoch": epoch, "optimizer": optimizer.state_dict(), "rng": rng.bit_generator.state,
+                      "torch_rng": torch.get_rng_state()})
         if on_epoch is not None:
             on_epoch(log)
     return history
