@@ -49,6 +49,7 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
     run_dir = rl_run_dir(c.out_root, c.env.name, c.rl_run)
     files = {k: run_dir / v for k, v in RL_FILES.items()}
     if files["actor"].exists():
+        _check_finite_run(files, run_dir)
         return files
     if files["checkpoint"].exists():
         done = len(pd.read_csv(files["episodes"])) if files["episodes"].exists() else 0
@@ -56,6 +57,25 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
                             "continue it with its `srl train-rl ... resume=true`")
     raise ArtefactError(f"no RL run at {run_dir}; run `srl train-rl env={c.env.name} state={c.state.source.value} "
                         f"seed={c.seed}` (with the same priors/encoder/target) first")
+
+
+def _check_finite_run(files: dict[str, Path], run_dir: Path) -> None:
+    """Refuses a run that diverged: a non-finite reward or trajectory value, or a loss that turned NaN
+    after it was finite (before the replay holds a batch there is no loss, NaN by design)."""
+    episodes = pd.read_csv(files["episodes"])
+    problems = [f"{col} in episode {int(episodes['episode'][~np.isfinite(episodes[col])].iloc[0])}"
+                for col in ("reward", "terminal_reward") if not np.isfinite(episodes[col]).all()]
+    for col in ("critic_loss", "actor_loss"):
+        values = episodes[col].to_numpy(float)
+        finite = np.isfinite(values)
+        if finite.any() and not finite[int(np.argmax(finite)):].all():
+            problems.append(f"{col} in episode {int(episodes['episode'].iloc[np.flatnonzero(~finite)[-1]])}")
+    with np.load(files["trajectories"]) as traj:
+        problems += [f"trajectory {k}" for k in ("pose", "action", "reward", "q") if k in traj
+                     and not np.isfinite(traj[k]).all()]
+    if problems:
+        raise ArtefactError(f"the RL run at {run_dir} has non-finite values ({', '.join(problems)}): it diverged; "
+                            "train it again with overwrite=true and smaller rl.lr_critic / rl.lr_actor")
 
 
 @dataclass

@@ -44,6 +44,14 @@ def test_driving_into_a_wall_ends_with_a_collision(make_env):
     assert obs["lidar"][0] == pytest.approx(0.164, abs=0.01)
 
 
+@pytest.mark.parametrize("action", [[float("nan"), 0.0], [0.1, float("inf")], [0.1]])
+def test_a_non_finite_or_malformed_action_is_refused(make_env, action):
+    env = make_env()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="two finite numbers"):
+        env.step(action)
+
+
 def test_a_collision_inside_the_target_circle_is_still_a_crash(make_env):
     env = make_env("small_square", room_overrides=["targets=[[1.1,0.0]]"])
     env.reset(seed=0)

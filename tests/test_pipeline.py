@@ -80,6 +80,26 @@ def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(workspace, tmp_path
     assert not (unfinished / "metrics.json").exists()
 
 
+def test_evaluate_refuses_a_run_with_non_finite_values(workspace):
+    import shutil
+
+    import numpy as np
+
+    diverged = workspace / "outputs/small_square/rl/diverged"
+    shutil.copytree(workspace / RL_RUN, diverged)
+    (diverged / "metrics.json").unlink(missing_ok=True)
+    episodes = pd.read_csv(diverged / "episodes.csv")
+    episodes.loc[2, "critic_loss"] = float("nan")  # finite before it: a loss that blew up, not an empty replay
+    episodes.to_csv(diverged / "episodes.csv", index=False)
+    with np.load(diverged / "trajectories.npz") as npz:
+        traj = {k: npz[k] for k in npz.files}
+    traj["pose"][-1] = np.nan
+    np.savez(diverged / "trajectories.npz", **traj)
+    proc = srl("evaluate", "what=rl", "rl_run=diverged", cwd=workspace)
+    refused(proc, "has non-finite values (critic_loss in episode 3, trajectory pose): it diverged")
+    assert not (diverged / "metrics.json").exists()
+
+
 def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(workspace):
     ok(srl("plot", "tsne_samples=100", cwd=workspace))
     srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}

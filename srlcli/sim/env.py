@@ -71,7 +71,11 @@ class NavigationEnv(gym.Env):
         return self._observe(), self._info(RUNNING)
 
     def step(self, action):
-        v, w = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (2,) or not np.isfinite(action).all():
+            # clipping would turn NaN into a limit and drive on as if the policy had chosen it
+            raise ValueError(f"action must be two finite numbers (v, w), got {action.tolist()}")
+        v, w = np.clip(action, self.action_space.low, self.action_space.high)
         pose = self.world.drive(float(v), float(w), self.room.control_dt_s)
         self._steps += 1
         obs = self._observe()
