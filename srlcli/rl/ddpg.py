@@ -16,7 +16,6 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
-from torch.optim.adam import adam
 
 
 def mlp(sizes: Sequence[int]) -> nn.Sequential:
@@ -156,6 +155,7 @@ class DDPG:
         self._actor_params = list(self.actor.parameters())  # the actor step's only gradient targets
         self._targets = [*self.actor_target.parameters(), *self.critic_target.parameters()]
         self._sources = [*self._actor_params, *self._critic_params]
+        self._one = torch.ones((), device=self.device)  # what Adam adds to its (float32) step counts
         self.low = np.array([0.0, -w_max], np.float32)
         self.high = np.array([v_max, w_max], np.float32)
 
@@ -189,14 +189,15 @@ class DDPG:
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
 
-    @staticmethod
-    def _step(loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
+    def _step(self, loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
         """Gradients of ``loss`` for ``params`` only, then one Adam step on them.
 
-        The same fused Adam kernel as ``opt.step()``, called through torch's functional ``adam`` on the
-        optimiser's own state: Optimizer.step's per-call bookkeeping (hooks, profiler labels, regrouping the
-        tensors) costs about as much as the kernel for networks this small. ``opt`` keeps the state, so its
-        state_dict and checkpoints are unchanged; its first step (which creates the state) is its own.
+        ``opt.step()`` with fused=True comes down to two calls: add 1 to each parameter's step count, then the
+        fused Adam kernel on the optimiser's own state. Making them here skips Optimizer.step's per-call Python
+        (hooks, profiler labels, regrouping the tensors, a scalar wrapped per step count), which costs as much
+        as the kernel for networks this small; the kernel and its arguments are the same, so are the bits.
+        ``opt`` keeps the state (its state_dict and checkpoints are unchanged) and makes its first step
+        itself, which creates that state.
         """
         for p in params:
             p.grad = None
@@ -205,10 +206,12 @@ class DDPG:
             opt.step()
             return
         group, state = opt.param_groups[0], [opt.state[p] for p in params]
-        adam(params, [p.grad for p in params], [s["exp_avg"] for s in state], [s["exp_avg_sq"] for s in state], [],
-             [s["step"] for s in state], fused=True, amsgrad=group["amsgrad"], beta1=group["betas"][0],
-             beta2=group["betas"][1], lr=group["lr"], weight_decay=group["weight_decay"], eps=group["eps"],
-             maximize=group["maximize"])
+        steps = [s["step"] for s in state]
+        torch._foreach_add_(steps, [self._one] * len(steps))
+        torch._fused_adam_(params, [p.grad for p in params], [s["exp_avg"] for s in state],
+                           [s["exp_avg_sq"] for s in state], [], steps, amsgrad=group["amsgrad"], lr=group["lr"],
+                           beta1=group["betas"][0], beta2=group["betas"][1], weight_decay=group["weight_decay"],
+                           eps=group["eps"], maximize=group["maximize"], grad_scale=None, found_inf=None)
 
     @torch.no_grad()
     def soft_update(self) -> None:
