@@ -3,7 +3,7 @@
 Both sides run DDPG with the same sizes (actor and critic 2 x 256, batch 64, replay 5000, one gradient
 step per env step taken at the end of each episode, OU noise) on the small square with the learned state:
 every observation goes through the same early-fusion encoder (inference included), so the env, the
-encoder and the network sizes are equal and only the RL loop differs. The bar: ours at least 1.2x SB3.
+encoder and the network sizes are equal and only the RL loop differs. The bar: ours at least 1.5x SB3.
 
 Run: ``.venv/bin/python bench/bench_rl.py [--steps 3000] [--repeats 2]``. Stable-Baselines3 is a dev
 dependency (pip install -e ".[dev]"). Exits 0 unless something raises; the bar is informative.
@@ -30,7 +30,7 @@ from srlcli.schema import TrainRlConfig, to_object
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 
-BAR = 1.2
+BAR = 1.5
 
 
 def config() -> TrainRlConfig:

@@ -155,7 +155,7 @@ class DDPG:
         self._actor_params = list(self.actor.parameters())  # the actor step's only gradient targets
         self._targets = [*self.actor_target.parameters(), *self.critic_target.parameters()]
         self._sources = [*self._actor_params, *self._critic_params]
-        self._one = torch.ones((), device=self.device)  # the loss gradient and what Adam adds to its step counts
+        self._one = torch.ones((), dtype=torch.float32, device=self.device)  # d loss / d loss; Adam step increment
         self.low = np.array([0.0, -w_max], np.float32)
         self.high = np.array([v_max, w_max], np.float32)
 
