@@ -117,7 +117,9 @@ def _collect(cfg: DictConfig, c: CollectConfig, path: Path, console) -> Path:
         raise
     episodes = int(arrays["episode"][-1]) + 1
     outcomes = np.bincount(arrays["outcome"][arrays["episode_end"]], minlength=4)
+    cut = episodes - int(outcomes[1:].sum())  # the last episode, stopped by the sample count, has no outcome
     console.print(f"wrote [bold]{path}[/]: {c.samples} samples, {episodes} episodes "
-                  f"({outcomes[1]} collisions, {outcomes[2]} target hits, {outcomes[3]} time-outs) "
+                  f"({outcomes[1]} collisions, {outcomes[2]} target hits, {outcomes[3]} time-outs"
+                  + (", the last cut short at samples=" + str(c.samples) if cut else "") + ") "
                   f"in {seconds:.1f} s ({c.samples / seconds:,.0f} samples/s); preview {preview}")
     return path

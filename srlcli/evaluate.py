@@ -188,6 +188,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if c.what in ("rl", "all"):
         out["rl"] = m = evaluate_rl(c)
         console.print(f"RL {m['run']}: {m['hits_last']} target hits in the last {m['last']} episodes, mean reward "
-                      f"{m['mean_reward_last']:.1f}, solved after episode {m['solved_after_episode']}; outcomes "
+                      f"{m['mean_reward_last']:.1f}, " + (
+                          f"solved after episode {m['solved_after_episode']}" if m["solved_after_episode"] is not None
+                          else "never solved (no 10-episode window of 90% hits to the end)") + "; outcomes "
                       + ", ".join(f"{k} {v}" for k, v in m["outcomes"].items()))
     return out

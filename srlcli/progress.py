@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -27,9 +29,42 @@ class _RateColumn(TextColumn):
         return f"{speed:,.0f} {self.unit}/s" if speed else f"- {self.unit}/s"
 
 
+class PlainProgress:
+    """The bar's stand-in when stderr is not a terminal (a log, a pipe): whole plain lines, one each time
+    ``every`` more steps are completed and one at the end, never cut to a terminal's width."""
+
+    def __init__(self, description: str, total: int, unit: str, every: int):
+        self.description, self.total, self.unit = description, total, unit
+        self.every = max(1, every or total // 10)
+        self.completed, self.status, self.start = 0, "", time.perf_counter()
+        self.printed = 0
+
+    def update(self, task: int, completed: int | None = None, status: str | None = None, **_) -> None:
+        if completed is not None:
+            self.completed = completed
+        if status is not None:
+            self.status = status
+        if self.completed // self.every > self.printed // self.every or self.completed >= self.total:
+            self.line()
+
+    def line(self) -> None:
+        if self.printed == self.completed:
+            return
+        self.printed = self.completed
+        seconds = time.perf_counter() - self.start
+        rate = f", {self.completed / seconds:,.1f} {self.unit}/s" if seconds > 0 and self.completed else ""
+        print(f"{self.description}: {self.completed}/{self.total} {self.unit} ({seconds:.0f} s{rate}) {self.status}"
+              .rstrip(), file=sys.stderr, flush=True)
+
+
 @contextmanager
-def progress_bar(description: str, total: int, unit: str = "it") -> Iterator[Progress]:
-    """Yields a started rich Progress with one task (id 0) of ``total`` steps, shown on stderr."""
+def progress_bar(description: str, total: int, unit: str = "it", plain_every: int = 0) -> Iterator[Progress]:
+    """Yields a started rich Progress with one task (id 0) of ``total`` steps, shown on stderr; where stderr
+    is not a terminal, a PlainProgress printing a line every ``plain_every`` steps (0: every tenth)."""
+    if not Console(stderr=True).is_terminal:
+        plain = PlainProgress(description, total, unit, plain_every)
+        yield plain  # type: ignore[misc]
+        return
     bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                    TaskProgressColumn(), _RateColumn(unit), TimeElapsedColumn(), TextColumn("eta"),
                    TimeRemainingColumn(), TextColumn("{task.fields[status]}"),

@@ -112,7 +112,7 @@ class EnvConfig:
     shading: bool = True
     floor_color: list[float] = field(default_factory=lambda: [0.55, 0.55, 0.55])
     start: PoseConfig = field(default_factory=PoseConfig)
-    targets: list[list[float]] = MISSING
+    targets: list[list[Any]] = MISSING  # [x, y] each; Any so that env.targets=[[1,1]] is taken (checked below)
     target: int = 0
     target_radius_m: float = 0.25
     reward: RewardConfig = field(default_factory=RewardConfig)
@@ -374,7 +374,8 @@ def _check(ok: bool, key: str, value: Any, need: str) -> None:
 
 
 def _check_xy(key: str, value: list[float]) -> None:
-    _check(len(value) == 2 and all(math.isfinite(v) for v in value), key, value, "need [x, y]")
+    numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+    _check(len(value) == 2 and numbers and all(math.isfinite(v) for v in value), key, value, "need [x, y]")
 
 
 def _check_color(key: str, value: list[float]) -> None:

@@ -128,7 +128,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
                      {k: v for k, v in meta.items() if k != "encoder_config"} | {"epoch": log.epoch})
 
     start = time.perf_counter()
-    with progress_bar(f"train-srl {c.priors.name}", c.priors.epochs * steps, unit="steps") as bar:
+    with progress_bar(f"train-srl {c.priors.name}", c.priors.epochs * steps, unit="steps", plain_every=steps) as bar:
         def on_step(epoch: int, step: int, running: dict[str, float]) -> None:
             short = " ".join(f"{k.split('_')[0][:5]} {v:.3g}" for k, v in running.items() if k != "total")
             bar.update(0, completed=(epoch - 1) * steps + step,
@@ -155,7 +155,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     corr = ground_truth_correlation(states, arrays["pose"])
     last = rows[-1]
     yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()
-                       if k.startswith("yield_") and k != "yield_none") or "no conditions"
+                       if k.startswith("yield_") and k != "yield_none") or "none needed (no pair conditions)"
     sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     console.print(
         f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "

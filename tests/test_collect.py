@@ -174,6 +174,14 @@ def test_bad_input_is_one_line_naming_the_key_with_exit_2(tmp_path: Path, args, 
     assert not (tmp_path / "outputs").exists()
 
 
+def test_integer_coordinates_are_taken_and_non_numbers_refused(tmp_path: Path):
+    ok = srl("collect", "env.targets=[[1,1]]", "samples=50", "preview_frames=1", cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert load_dataset(data_dir(tmp_path) / "train.npz")["target"][0].tolist() == [1.0, 1.0]
+    bad = srl("collect", "env.targets=[[1,north]]", "samples=50", "name=bad", cwd=tmp_path)
+    assert bad.returncode == 2 and "env.targets[0]" in bad.stderr and "need [x, y]" in bad.stderr, bad.stderr
+
+
 def test_misspelt_key_in_a_user_room_file_is_named(tmp_path: Path):
     rooms = tmp_path / "myconf" / "env"
     rooms.mkdir(parents=True)
