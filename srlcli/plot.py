@@ -8,6 +8,7 @@ Figures newer than their inputs are kept (the stage then does nothing).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,7 @@ from srlcli.analysis.metrics import explained_variance, near_wall, reward_smooth
 from srlcli.evaluate import rl_run_files, srl_run_files, training_representation
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
-from srlcli.progress import stderr_console
+from srlcli.progress import progress_bar, stderr_console
 from srlcli.schema import PlotConfig, to_object, validate_plot
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
@@ -31,7 +32,8 @@ def _up_to_date(folder: Path, names: tuple[str, ...], inputs: list[Path]) -> boo
     return all((folder / n).exists() and (folder / n).stat().st_mtime >= newest_input for n in names)
 
 
-def plot_srl(c: PlotConfig) -> list[Path]:
+def plot_srl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> list[Path]:
+    """Draws the SRL run's figures, calling ``tick(name)`` after each; returns them ([] if up to date)."""
     files = srl_run_files(c)
     out = files["encoder"].parent / "figures"
     if _up_to_date(out, SRL_FIGURES, [files["encoder"], files["states"]]):
@@ -42,22 +44,29 @@ def plot_srl(c: PlotConfig) -> list[Path]:
     wall = near_wall(rep.lidar, c.near_wall_m)
     figures.positions_by_reward(rep.pose, rep.reward, c.env, f"{c.env.name}: dataset positions by reward",
                                 out / "positions_reward.png")
+    tick("positions_reward.png")
     figures.state_projection(rep.states, rep.reward, f"{title}: principal components", out / "pca.png")
+    tick("pca.png")
     figures.state_tsne(rep.states, rep.reward, f"{title}: t-SNE", out / "tsne.png", samples=c.tsne_samples,
                        seed=c.seed)
+    tick("tsne.png")
     figures.explained_variance(explained_variance(rep.states), f"{title}: explained variance",
                                out / "explained_variance.png")
+    tick("explained_variance.png")
     differences = {"all samples": reward_smoothness(rep.states, rep.reward, seed=c.seed)}
     if wall.sum() > 5:
         figures.near_wall_projection(rep.states, rep.reward, wall,
                                      f"{title}: near the walls (lidar < {c.near_wall_m} m)", out / "near_wall_pca.png")
         differences["near the walls"] = reward_smoothness(rep.states[wall], rep.reward[wall], seed=c.seed)
+    tick("near_wall_pca.png")
     neighbour_reward_difference(differences, f"{title}: reward difference between neighbours",
                                 out / "neighbour_reward_difference.png")
+    tick("neighbour_reward_difference.png")
     return sorted(out.glob("*.png"))
 
 
-def plot_rl(c: PlotConfig) -> list[Path]:
+def plot_rl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> list[Path]:
+    """Draws the RL run's figures, calling ``tick(name)`` after each; returns them ([] if up to date)."""
     files = rl_run_files(c)
     out = files["actor"].parent / "figures"
     if _up_to_date(out, RL_FIGURES, [files["episodes"], files["trajectories"]]):
@@ -68,9 +77,12 @@ def plot_rl(c: PlotConfig) -> list[Path]:
         traj = {k: npz[k] for k in npz.files}
     title = f"{c.env.name}, target {c.env.target}: state {c.state.tag}, seed {c.seed}"
     episode_rewards(episodes, title, out / "rewards.png")
+    tick("rewards.png")
     figures.visited_positions(traj["pose"], traj["episode"], c.env, f"{title}: visited positions",
                               out / "visited_positions.png")
+    tick("visited_positions.png")
     figures.q_value_map(traj["pose"], traj["q"], c.env, f"{title}: Q(s, pi(s))", out / "q_values.png")
+    tick("q_values.png")
     return sorted(out.glob("*.png"))
 
 
@@ -84,11 +96,21 @@ def main(cfg: DictConfig) -> list[Path]:
     if c.what in ("rl", "all"):
         rl_run_files(c)
     written: list[Path] = []
-    for what, draw in (("srl", plot_srl), ("rl", plot_rl)):
-        if c.what in (what, "all"):
-            paths = draw(c)
+    kinds = [(w, draw, names) for w, draw, names in (("srl", plot_srl, SRL_FIGURES), ("rl", plot_rl, RL_FIGURES))
+             if c.what in (w, "all")]
+    with progress_bar("plot", sum(len(names) for *_, names in kinds), unit="figures", plain_every=1) as bar:
+        done = 0
+        for what, draw, names in kinds:
+            def tick(name: str, what: str = what) -> None:
+                nonlocal done
+                done += 1
+                bar.update(0, completed=done, status=f"{what} {name}")
+
+            paths = draw(c, tick)
             written += paths
             if not paths:
+                done += len(names)
+                bar.update(0, completed=done, status=f"{what} figures up to date")
                 console.print(f"{what.upper()} figures are up to date; nothing to do")
     if written:
         folders = sorted({str(p.parent) for p in written})
