@@ -195,9 +195,10 @@ def reference_find_action_partners(memory, anchors, rng, eps=0.01, mu=0.1, split
     return c1, c2, found
 
 
-def recorded_memory(n: int = 6000, seed: int = 3, context: int = 0) -> PairMemory:
+def recorded_memory(n: int = 6000, seed: int = 3, context: int = 0, nan: bool = False) -> PairMemory:
     """A memory shaped like collected data: sparse action matches (several scan rounds), a reward that moves in
-    small steps with plateaus (exact zero variations) and rare large jumps (the +-20 of reaching or crashing)."""
+    small steps with plateaus (exact zero variations) and rare large jumps (the +-20 of reaching or crashing);
+    with ``nan``, a few NaN actions and rewards (no condition holds for them)."""
     rng = np.random.default_rng(seed)
     action = np.stack([rng.uniform(0, 0.15, n), rng.uniform(-0.2, 0.2, n)], axis=1)
     action[rng.choice(n, n // 10, replace=False)] = [0.15, 0.0]  # a saturated command, repeated exactly
@@ -208,11 +209,16 @@ def recorded_memory(n: int = 6000, seed: int = 3, context: int = 0) -> PairMemor
     episode_end = np.zeros(n, dtype=bool)
     episode_end[jumps] = True
     episode_end[rng.choice(n, n // 40, replace=False)] = True
+    if nan:
+        action[rng.choice(n, 20, replace=False), rng.integers(2, size=20)] = np.nan
+        reward[rng.choice(n, 20, replace=False)] = np.nan
     return PairMemory.from_arrays(action, reward, episode_end, context)
 
 
 def _same_state(a: np.random.Generator, b: np.random.Generator) -> bool:
-    return a.bit_generator.state == b.bit_generator.state
+    def flat(state):
+        return [(k, flat(v) if isinstance(v, dict) else np.asarray(v).tolist()) for k, v in sorted(state.items())]
+    return flat(a.bit_generator.state) == flat(b.bit_generator.state)
 
 
 # (memory, split_size, anchor count, eps, kappa, mu): several rounds with unfound anchors, a split bigger than
@@ -225,6 +231,7 @@ PIN_CASES = {
     "recurrent": (dict(context=7), 1000, 256, 0.01, 0.01, 0.1),
     "loose": (dict(n=3000), 1000, 256, 0.05, 0.05, 0.05),
     "none_found": (dict(n=2500), 700, 40, 0.0, 0.0, 1e9),
+    "nan_values": (dict(n=3000, nan=True), 1000, 256, 0.01, 0.01, 0.1),
 }
 
 
@@ -258,6 +265,44 @@ def test_partner_search_matches_the_reference_bit_for_bit(case, buffered):
             # The stream goes on from where the search left it.
             anchors, again = rng.permutation(anchors), ref.permutation(anchors)
             np.testing.assert_array_equal(anchors, again)
+
+
+@pytest.mark.parametrize("case", ["several_rounds", "odd_split", "loose"])
+def test_partner_search_matches_the_reference_with_another_bit_generator(case):
+    kwargs, split, count, eps, kappa, mu = PIN_CASES[case]
+    memory = recorded_memory(**kwargs)
+    anchors = np.random.default_rng(0).choice(memory.candidates, size=count, replace=False)
+    rng, ref = (np.random.Generator(np.random.MT19937(7)) for _ in range(2))
+    for condition in ("action_reward", "reward_variation"):
+        got = find_partners(memory, anchors, condition, rng, eps=eps, kappa=kappa, mu=mu, split_size=split)
+        want = reference_find_partners(memory, anchors, condition, ref, eps=eps, kappa=kappa, mu=mu, split_size=split)
+        np.testing.assert_array_equal(np.stack(got), np.stack(want))
+    got = find_action_partners(memory, anchors, rng, eps=eps, mu=mu, split_size=split)
+    want = reference_find_action_partners(memory, anchors, ref, eps=eps, mu=mu, split_size=split)
+    np.testing.assert_array_equal(np.stack(got), np.stack(want))
+    assert _same_state(rng, ref)
+
+
+def test_pcg64_outputs_computed_at_any_step_are_the_generators():
+    from srlcli.srl.pairing import _pcg64_steps
+
+    bits = np.random.default_rng(12).bit_generator
+    state = bits.state["state"]
+    steps = np.array([1, 2, 3, 4095, 4096, 4097, 9000, 20001, 5])
+    np.testing.assert_array_equal(_pcg64_steps(state["state"], state["inc"], steps),
+                                  bits.random_raw(steps.max())[steps - 1])
+
+
+def test_empty_batches_draw_what_the_reference_draws():
+    memory = recorded_memory(n=500)
+    rng, ref = np.random.default_rng(1), np.random.default_rng(1)
+    for condition in ("action", "reward_variation"):
+        got = find_partners(memory, np.zeros(0, np.int64), condition, rng)
+        want = reference_find_partners(memory, np.zeros(0, np.int64), condition, ref)
+        assert got[0].shape == want[0].shape == (0,)
+    assert find_action_partners(memory, np.zeros(0, np.int64), rng)[2].shape == (0,)
+    reference_find_action_partners(memory, np.zeros(0, np.int64), ref)
+    assert _same_state(rng, ref)
 
 
 def test_partner_search_reproduces_recorded_partners():
