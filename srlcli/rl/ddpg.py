@@ -196,22 +196,24 @@ class DDPG:
         fused Adam kernel on the optimiser's own state. Making them here skips Optimizer.step's per-call Python
         (hooks, profiler labels, regrouping the tensors, a scalar wrapped per step count), which costs as much
         as the kernel for networks this small; the kernel and its arguments are the same, so are the bits.
-        ``opt`` keeps the state (its state_dict and checkpoints are unchanged) and makes its first step
-        itself, which creates that state.
+        The gradients go to the kernel straight from autograd.grad, never through ``.grad``. ``opt`` keeps the
+        state (its state_dict and checkpoints are unchanged) and makes its first step itself, which creates it.
         """
-        for p in params:
-            p.grad = None
-        loss.backward(self._one, inputs=params)  # d loss / d loss = 1, without making a new ones tensor
+        grads = torch.autograd.grad(loss, params, self._one)  # d loss / d loss = 1: no new ones tensor
         if not opt.state:
+            for p, g in zip(params, grads, strict=True):
+                p.grad = g
             opt.step()
+            for p in params:
+                p.grad = None
             return
         group, state = opt.param_groups[0], [opt.state[p] for p in params]
         steps = [s["step"] for s in state]
         torch._foreach_add_(steps, [self._one] * len(steps))
-        torch._fused_adam_(params, [p.grad for p in params], [s["exp_avg"] for s in state],
-                           [s["exp_avg_sq"] for s in state], [], steps, amsgrad=group["amsgrad"], lr=group["lr"],
-                           beta1=group["betas"][0], beta2=group["betas"][1], weight_decay=group["weight_decay"],
-                           eps=group["eps"], maximize=group["maximize"], grad_scale=None, found_inf=None)
+        torch._fused_adam_(params, list(grads), [s["exp_avg"] for s in state], [s["exp_avg_sq"] for s in state],
+                           [], steps, amsgrad=group["amsgrad"], lr=group["lr"], beta1=group["betas"][0],
+                           beta2=group["betas"][1], weight_decay=group["weight_decay"], eps=group["eps"],
+                           maximize=group["maximize"], grad_scale=None, found_inf=None)
 
     @torch.no_grad()
     def soft_update(self) -> None:
