@@ -180,7 +180,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
-        online = OnlineSrl(online_cfg, encoder, memory, c.priors, length)
+        online = OnlineSrl(online_cfg, encoder, memory, c.priors, length, retraining.dtype)
     env = NavigationEnv(c.env, c.robot, camera=state.needs_camera)
     try:
         loop = RlLoop(env, state, state.dim, c.rl, c.seed, device, online)

@@ -50,6 +50,7 @@ class OnlineSrl:
     memory: SrlMemory
     priors: PriorSetConfig
     sequence_length: int = 0  # L of a recurrent encoder's retraining
+    stream_dtype: torch.dtype | None = None  # the precision retraining runs the conv streams in (None: float32)
 
 
 class RlLoop:
@@ -127,7 +128,7 @@ class RlLoop:
         if online is None or self.episode % online.config.every or self.episode >= self.rl.episodes:
             return False
         retrain_encoder(online.encoder, online.memory, online.priors, online.config.epochs,
-                        self.seed + self.episode, self.device, online.sequence_length)
+                        self.seed + self.episode, self.device, online.sequence_length, online.stream_dtype)
         self.replay.clear()
         self.schedule_start = self.episode
         return True

@@ -15,10 +15,17 @@ __all__ = ["SrlMemory", "retrain_encoder"]
 
 
 def retrain_encoder(encoder: nn.Module, memory: SrlMemory, priors: PriorSetConfig, epochs: int, seed: int,
-                    device: torch.device, sequence_length: int = 0) -> float:
+                    device: torch.device, sequence_length: int = 0,
+                    stream_dtype: torch.dtype | None = None) -> float:
     """Trains ``encoder`` in place on the memory with the priors for ``epochs`` epochs (on sequences of
-    ``sequence_length`` for a recurrent encoder); returns the final loss. Leaves the encoder in eval mode."""
+    ``sequence_length`` for a recurrent encoder), its conv streams in ``stream_dtype`` (None: float32);
+    returns the final loss. Leaves the encoder in eval mode, in the precision it had (rollout's)."""
     data = SrlData.from_arrays(memory.arrays(), device, sequence_length)
-    history = train_encoder(encoder, data, dataclasses.replace(priors, epochs=epochs), seed)
+    rollout_dtype = encoder.stream_dtype
+    encoder.set_precision(stream_dtype)
+    try:
+        history = train_encoder(encoder, data, dataclasses.replace(priors, epochs=epochs), seed)
+    finally:
+        encoder.set_precision(rollout_dtype)
     encoder.eval()
     return history[-1].total
