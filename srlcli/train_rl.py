@@ -17,7 +17,7 @@ from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir,
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
-from srlcli.rl.loop import OnlineSrl, RlLoop
+from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
@@ -219,6 +219,10 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     return run_dir
 
 
+def _checkpoint_episode(path: Path) -> int:
+    return int(load_payload(path, "train-rl checkpoint", "")["loop"]["episode"])
+
+
 def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dict[str, Any]) -> float:
     """Plays episodes until ``rl.episodes``, checkpointing every ``checkpoint_every``; returns seconds spent."""
     start = time.perf_counter()
@@ -226,7 +230,14 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
     with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=1) as bar:
         bar.update(0, completed=loop.episode)
         while loop.episode < c.rl.episodes:
-            log = loop.run_episode()
+            try:
+                log = loop.run_episode()
+            except RlDivergedError as exc:  # nothing of this episode is saved; the last checkpoint stays
+                kept = (f"kept the checkpoint of episode {_checkpoint_episode(files['checkpoint'])}"
+                        if files["checkpoint"].exists() else "no checkpoint yet")
+                raise RlDivergedError(f"DDPG diverged: {exc}; {kept} in {files['checkpoint'].parent}; lower "
+                                      f"rl.lr_critic (now {c.rl.lr_critic:g}) or rl.lr_actor "
+                                      f"(now {c.rl.lr_actor:g})") from None
             recent = loop.logs[-10:]
             hits = sum(x.outcome == "target" for x in recent)
             bar.update(0, completed=loop.episode,

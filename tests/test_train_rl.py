@@ -121,6 +121,20 @@ def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_pa
     assert all(torch.equal(aw[k], ak[k]) for k in aw)
 
 
+def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_checkpoint(tmp_path):
+    proc = srl("train-rl", "rl.lr_critic=1e10", "rl.lr_actor=1e10", "rl.episodes=5", "checkpoint_every=1",
+               cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    error = proc.stderr.strip().splitlines()[-1]
+    assert "DDPG diverged: the critic loss turned nan at episode" in error and "lower rl.lr_critic" in error
+    assert "kept the checkpoint of episode" in error
+    run = tmp_path / RUN
+    assert (run / "checkpoint.pt").exists() and not (run / "actor.pt").exists()
+    kept = load(run / "checkpoint.pt")["loop"]
+    assert all(np.isfinite(row["reward"]) for row in kept["logs"])
+    assert torch.isfinite(kept["trajectories"]["pose"]).all()
+
+
 def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(tmp_path):
     args = ("rl.episodes=8", "env.max_steps=10", "rl.batch_size=16", "checkpoint_every=2")
     checkpoint = kill_after_first_checkpoint(args, tmp_path)

@@ -6,6 +6,7 @@ checkpoint continues exactly as the uninterrupted run would have.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -14,6 +15,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from srlcli.errors import SrlError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
@@ -22,6 +24,10 @@ from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
 
 TRAJECTORY_FIELDS = ("episode", "step", "pose", "q", "action", "reward")
+
+
+class RlDivergedError(SrlError):
+    """DDPG diverged: a loss or an action turned NaN or infinite; names which, and when."""
 
 
 @dataclass
@@ -87,6 +93,9 @@ class RlLoop:
         poses, qs, actions, rewards = [], [], [], []
         while True:
             action, q = agent.act(s, self.noise())
+            if not np.isfinite(action).all():  # a diverged actor (or state): stop before the env drives on it
+                raise RlDivergedError(f"the action turned {action.tolist()} at episode {self.episode + 1}, step "
+                                      f"{len(rewards) + 1} (state {np.asarray(s).tolist()})")
             poses.append(info["pose"])
             qs.append(q)
             next_obs, reward, terminated, truncated, info = env.step(action)
@@ -104,6 +113,10 @@ class RlLoop:
         if len(self.replay) >= rl.batch_size:
             for batch in self.replay.batches(steps * rl.updates_per_step, rl.batch_size, self.rng):
                 log = agent.update(batch)
+                if not (math.isfinite(log.critic_loss) and math.isfinite(log.actor_loss)):
+                    which = "critic" if not math.isfinite(log.critic_loss) else "actor"
+                    raise RlDivergedError(f"the {which} loss turned {getattr(log, which + '_loss')} at episode "
+                                          f"{self.episode + 1}, update {len(critic_losses) + 1}")
                 critic_losses.append(log.critic_loss)
                 actor_losses.append(log.actor_loss)
         self.episode += 1
