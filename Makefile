@@ -27,6 +27,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench_env.py
+	$(PY) bench/bench_precision.py
+	$(PY) bench/profile_srl.py
 	$(PY) bench/bench_srl.py
 	$(PY) bench/bench_recurrent.py
 	$(PY) bench/bench_rl.py
