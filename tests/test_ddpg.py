@@ -159,6 +159,23 @@ def test_replay_memory_drops_the_oldest_first_and_round_trips():
     assert sorted(copy.r.tolist()) == sorted(memory.r.tolist()) == [3.0, 4.0, 9.0]
 
 
+def test_an_episodes_minibatches_are_the_ones_one_sample_per_update_would_draw():
+    # RlLoop draws an episode's minibatches at once; numpy's bounded integers come off the generator in order
+    # whatever the call's size, so they are the very batches one ``sample`` per update drew, and the
+    # generator ends in the same state.
+    memory = ReplayMemory(500, 3)
+    rng = np.random.default_rng(0)
+    for _ in range(377):
+        memory.add(rng.standard_normal(3), rng.standard_normal(2), float(rng.standard_normal()),
+                   rng.standard_normal(3), bool(rng.random() < 0.1))
+    one, many = np.random.default_rng(7), np.random.default_rng(7)
+    for count, batch in ((1, 64), (37, 64), (150, 16), (9, 5)):
+        expected = [memory.sample(batch, one) for _ in range(count)]
+        for got, want in zip(memory.batches(count, batch, many), expected, strict=True):
+            assert all(g.flags.c_contiguous and np.array_equal(g, w) for g, w in zip(got, want, strict=True))
+    assert one.standard_normal() == many.standard_normal()
+
+
 def _pinned_run(state_source: str, episodes: int) -> dict:
     """A short real train-rl loop (seed 0, one torch thread as train-rl runs, batch 16 so updates start in the
     first episode) reduced to what must not change: each episode's log, a hash of the trajectories and one
