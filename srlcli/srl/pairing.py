@@ -128,16 +128,17 @@ class _Grid:
     """The candidates bucketed on a grid over some of their values, cells wider than a tolerance: a sample
     within the tolerance of another (in every gridded value) lies in the same or a neighbouring cell.
 
-    The grid has an empty cell more on every side, so that every cell's neighbours exist. ``members`` lists
-    the candidates' positions cell by cell, in memory order within a cell; ``table[u, b]`` is where in it cell
-    u's first member at a position >= b * ``block`` stands, so that the members of a cell in any range of
-    positions are one slice of ``members`` (give or take a block at either end).
+    Positions run over the memory twice (p and p + M), so that any circular window of positions is one range.
+    ``members`` lists them cell by cell, in order within a cell; ``table[u, b]`` is where in it cell u's first
+    member at a position >= b * ``block`` stands, so that a cell's members in a window are one slice of it
+    (give or take a block at either end). ``column``: the candidates' values in the order of ``members``. The
+    grid has an empty cell more on every side, so that every cell's neighbours exist.
     """
 
     MAX_CELLS = 1 << 20  # in all: cells are widened where the tolerance is tiny against the values' spread
-    MAX_TABLE = 1 << 22  # table entries: blocks are widened where the cells are many
+    MAX_TABLE = 1 << 23  # table entries: blocks are widened where the cells are many
 
-    def __init__(self, values: list[np.ndarray], tolerance: float):
+    def __init__(self, values: list[np.ndarray], tolerance: float, columns: dict[str, np.ndarray]):
         values = [np.asarray(v, np.float64) for v in values]
         finite = [v[np.isfinite(v)] for v in values]
         self.low = np.array([f.min() if len(f) else 0.0 for f in finite])
@@ -151,10 +152,12 @@ class _Grid:
         self.shape = np.array([int(c.max()) + 2 for c in coords])  # the empty cells at 0 and shape - 1
         self.strides = np.cumprod(np.r_[1, self.shape[:0:-1]])[::-1]
         self.neighbours = np.array(list(itertools.product((-1, 0, 1), repeat=len(values)))) @ self.strides
-        m = len(values[0])
+        self.m = m = len(values[0])
         cell = self._cell(coords)
-        self.members = np.argsort(cell, kind="stable")
-        occupied, first, size = np.unique(cell[self.members], return_index=True, return_counts=True)
+        self.members = np.argsort(np.concatenate([cell, cell]), kind="stable")  # positions 0 .. 2M - 1
+        self.column = {f: np.concatenate([c, c])[self.members] for f, c in columns.items()}
+        occupied, first, size = np.unique(cell[self.members[self.members < m]], return_index=True,
+                                          return_counts=True)
         self.compact = np.full(int(np.prod(self.shape)), len(occupied))  # cell -> row of table; last: empty
         self.compact[occupied] = np.arange(len(occupied))
         # Candidates in each cell and its neighbours (the border cells are empty: rolling over them adds 0).
@@ -164,14 +167,14 @@ class _Grid:
         for axis in range(len(values)):
             around = around + np.roll(around, 1, axis) + np.roll(around, -1, axis)
         self.around = around.ravel()
-        self.block = max(64, -(-len(occupied) * m // self.MAX_TABLE))
-        blocks = -(-m // self.block)
-        count = np.bincount(self.compact[cell] * blocks + np.arange(m) // self.block,
+        self.block = max(64, -(-len(occupied) * 2 * m // self.MAX_TABLE))
+        blocks = -(-2 * m // self.block)
+        count = np.bincount(self.compact[np.concatenate([cell, cell])] * blocks + np.arange(2 * m) // self.block,
                             minlength=len(occupied) * blocks).reshape(len(occupied), blocks)
         table = np.zeros((len(occupied) + 1, blocks + 1), np.int64)  # the last row: no cell, empty
-        table[:-1, 0] = first
-        table[:-1, 1:] = first[:, None] + np.cumsum(count, axis=1)
-        self.table, self.blocks, self.m = table.ravel(), blocks, m
+        table[:-1, 1:] = np.cumsum(count, axis=1)
+        table[:-1] += 2 * first[:, None]  # each cell's members start after twice those of the cells before it
+        self.table, self.blocks = table.ravel(), blocks
 
     def _coords(self, values: list[np.ndarray], top: np.ndarray) -> list[np.ndarray]:
         """Cell coordinates, 1 .. top; values beyond (or NaN, which no condition accepts) go to the nearest
@@ -186,18 +189,13 @@ class _Grid:
         """Each anchor's cell [Q]."""
         return self._cell(self._coords([np.asarray(v, np.float64) for v in anchor_values], self.shape - 2))
 
-    def slices(self, cell: np.ndarray, start: np.ndarray, length: int):
-        """(lo, hi) [Q, 3^d, 2]: slices of ``members`` that hold (among others) the candidates in the cells
-        around each of Q anchors (their ``cell``) whose position lies in the anchor's circular window [start,
-        start + length) of the memory, in two disjoint pieces: up to the memory's end, then from its start."""
+    def slices(self, cell: np.ndarray, start: np.ndarray, length: int) -> np.ndarray:
+        """[Q, 3^d, 2] (lo, hi): slices of ``members`` that hold (among others) the candidates in the cells
+        around each of Q anchors (their ``cell``) whose position lies in the anchor's window [start, start +
+        length) (start < M, length <= M)."""
         row = self.compact[cell[:, None] + self.neighbours] * (self.blocks + 1)  # [Q, 3^d]
-        end = start + length
-        first = start // self.block
-        last = np.minimum(-(-end // self.block), self.blocks)
-        wrapped = np.minimum(-(-np.maximum(end - self.m, 0) // self.block), first)  # ends where the first begins
-        lo = self.table[row[..., None] + np.stack([first, np.zeros_like(first)], axis=1)[:, None, :]]
-        hi = self.table[row[..., None] + np.stack([last, wrapped], axis=1)[:, None, :]]
-        return lo, hi
+        bounds = np.stack([start // self.block, -(-(start + length) // self.block)], axis=1)  # [Q, 2]
+        return self.table[row[..., None] + bounds[:, None, :]]
 
 
 class _Scan:
@@ -262,7 +260,8 @@ class _Scan:
     def grid(self, fields: tuple[str, ...], tolerance: float) -> _Grid:
         key = (fields, tolerance)
         if key not in self.grids:
-            self.grids[key] = _Grid([self.column[f] for f in fields], tolerance)
+            self.grids[key] = _Grid([self.column[f] for f in fields], tolerance,
+                                    {**self.column, "candidate": self.candidates})
         return self.grids[key]
 
 
@@ -280,17 +279,17 @@ def _window_entries(scan: _Scan, test: _Test, anchors: np.ndarray, cell: np.ndar
     (anchor [E] (an index into ``anchors``), offset in the window [E], hit [E]), grouped by anchor; ``cell``:
     the anchors' cells in the test's grid. The anchor itself is never an entry."""
     grid = scan.grid(test.grid, test.tolerance)
-    lo, hi = grid.slices(cell, start, length)
-    counts = (hi - lo).ravel()
-    first = np.cumsum(counts) - counts
-    position = grid.members[np.arange(first[-1] + counts[-1]) + np.repeat(lo.ravel() - first, counts)]
-    who = np.repeat(np.repeat(np.arange(len(anchors)), lo[0].size), counts)
-    offset = position - start[who]
-    offset[offset < 0] += scan.m
-    kept, hit = test.entries({f: scan.column[f][position] for f in test.fields},
+    bounds = grid.slices(cell, start, length).reshape(-1, 2)
+    lo = bounds[:, 0]
+    counts = bounds[:, 1] - lo
+    first = counts.cumsum() - counts
+    index = np.arange(first[-1] + counts[-1]) + (lo - first).repeat(counts)  # into grid.members
+    who = np.arange(len(anchors)).repeat(counts.reshape(len(anchors), -1).sum(axis=1))
+    offset = grid.members[index] - start[who]
+    kept, hit = test.entries({f: grid.column[f][index] for f in test.fields},
                              {f: scan.per_sample[f][anchors][who] for f in test.fields})
-    # The slices run up to a block past the window; the anchor itself is no entry.
-    kept &= (offset < length) & (scan.candidates[position] != anchors[who])
+    # The slices run up to a block beyond the window at either end; the anchor itself is no entry.
+    kept &= (offset.astype(np.uint64) < length) & (grid.column["candidate"][index] != anchors[who])
     return who[kept], offset[kept], hit[kept]
 
 
@@ -399,7 +398,7 @@ def _pick(who: np.ndarray, column: np.ndarray, keys: np.ndarray) -> tuple[np.nda
     first such column on ties): the plain scan's argmax over the keys of its kept entries."""
     if len(who) == 0:
         return who, column
-    starts = np.flatnonzero(np.r_[True, who[1:] != who[:-1]])
+    starts = np.concatenate([[0], np.flatnonzero(who[1:] != who[:-1]) + 1])
     # The float32 key as its 24-bit integer in the high half, the column inverted in the low half: the
     # largest of these is the first column of the largest key.
     packed = ((keys * 2.0**24).astype(np.uint64) << 32) | (0xFFFFFFFF - column).astype(np.uint64)
@@ -451,7 +450,7 @@ def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: 
     hit, pick = _pick(who, column, keys)
     if kept is not None:
         rows, picks = _dense_pick(kept, words)
-        hit, pick = np.r_[rows, hit], np.r_[picks, pick]
+        hit, pick = np.concatenate([rows, hit]), np.concatenate([picks, pick])
     partners[hit] = cands[(offsets[hit] + first[hit] * split + pick) % m]
     found[hit] = True
     return partners, found
@@ -489,8 +488,8 @@ def find_action_partners(memory: PairMemory, anchors: np.ndarray, rng: np.random
     order = np.argsort(first[hit], kind="stable")
     row = np.zeros(len(anchors), np.int64)  # each found anchor's place among those of its round
     row[hit[order]] = np.arange(len(hit)) - np.searchsorted(first[hit][order], first[hit][order])
-    values, _ = _draw(rng, segments, np.r_[segment[first[who]], segment[first[hit]] + 1],
-                      np.r_[row[who] * split + column, row[hit]])
+    values, _ = _draw(rng, segments, np.concatenate([segment[first[who]], segment[first[hit]] + 1]),
+                      np.concatenate([row[who] * split + column, row[hit]]))
     keys, share_draw = values[:len(who)], values[len(who):]
     with_c2, pick2 = _pick(who[in_c2], column[in_c2], keys[in_c2])
     with_only, pick_only = _pick(who[~in_c2], column[~in_c2], keys[~in_c2])
@@ -613,8 +612,8 @@ def _draw(rng: np.random.Generator, segments: list[tuple[type, int]], segment: n
     # Each place as (step from the generator's state, high half?); the first float32 of a segment may be the
     # held word. One more place: the word the generator holds at the end.
     g = offset - buffered[segment]
-    step = np.append(begin[segment] + np.where(single, g >> 1, offset), last_step[-1])
-    high = np.append(single & (g % 2 == 1), True)
+    step = np.concatenate([begin[segment] + np.where(single, g >> 1, offset), last_step[-1:]])
+    high = np.concatenate([single & (g % 2 == 1), [True]])
     held = np.flatnonzero(single & (g < 0))
     step[held] = held_from[segment[held]]
     raw = np.zeros(len(step), np.uint64)
