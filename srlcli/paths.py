@@ -96,6 +96,7 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
     advisory lock: released when the holder exits, even if killed."""
     import fcntl
 
+    created = [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
     artefact.parent.mkdir(parents=True, exist_ok=True)
     lock = (artefact.parent / f".{artefact.name}.lock").resolve()
     if lock in _HELD:
@@ -110,6 +111,15 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
         _HELD.add(lock)
         try:
             yield
+        except BaseException:
+            if created:  # refused or failed in folders this call made: leave nothing behind, not even the lock
+                lock.unlink(missing_ok=True)
+                for folder in created:  # innermost first
+                    try:
+                        folder.rmdir()
+                    except OSError:  # something else was written there meanwhile
+                        break
+            raise
         finally:
             _HELD.discard(lock)
             fcntl.flock(handle, fcntl.LOCK_UN)
