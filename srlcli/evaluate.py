@@ -115,9 +115,7 @@ def test_representation(c: EvaluateConfig, files: dict[str, Path], check_encoder
     dataset = load_dataset(data_file)
     expect = dict(recurrent=ARCHITECTURES[c.encoder.arch].recurrent, encoder_name=c.encoder.name) \
         if check_encoder else {}
-    encoder, meta = load_encoder(files["encoder"], **expect)
-    if meta.get("precision", {}).get("name") == "bf16":  # as the training set's states were computed
-        encoder.set_precision(torch.bfloat16)
+    encoder, _ = load_encoder(files["encoder"], **expect)  # in its training precision, as states.npz
     data = SrlData.from_arrays(dataset.arrays, torch.device("cpu"))
     states = encode_dataset(encoder, data)
     a = dataset.arrays

@@ -174,8 +174,6 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     if srl:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
-        console.print(f"encoder precision at rollout {rollout.name} ({rollout.reason})"
-                      + (f"; online retraining {retraining.name} ({retraining.reason})" if online_cfg.enabled else ""))
     state = EncoderState(encoder, device) if srl else GroundTruthState()
     online = None
     if srl and online_cfg.enabled:
@@ -212,9 +210,12 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
 
     last = loop.logs[-100:]
     hits = sum(log.outcome == "target" for log in last)
+    precision_note = "" if not srl else f"; encoder precision {rollout.name} at rollout: {rollout.reason}" + (
+        f", {retraining.name} retraining: {retraining.reason}" if online_cfg.enabled else "")
     outcomes = pd.Series([log.outcome for log in loop.logs]).value_counts().to_dict()
     console.print(f"wrote [bold]{run_dir}[/]: {loop.episode} episodes, {steps} steps in {seconds:.1f} s "
-                  f"({steps / max(seconds, 1e-9):.0f} steps/s this session); target hits in the last {len(last)}: "
+                  f"({steps / max(seconds, 1e-9):.0f} steps/s this session{precision_note}); target hits in the last "
+                  f"{len(last)}: "
                   f"{hits}; outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
     return run_dir
 

@@ -90,7 +90,6 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     if recurrent:  # enough sequences of length L with their context, before anything is written
         check_sequences(arrays["episode_end"], length, trained.batch_size, source=str(data_file))
     ensure_writable_dir(run_dir)
-    console.print(f"precision {precision.name} ({precision.reason})")
 
     seed_everything(c.seed)
     robot = dataset.meta["config"]["robot"]
@@ -128,7 +127,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
                      {k: v for k, v in meta.items() if k != "encoder_config"} | {"epoch": log.epoch})
 
     start = time.perf_counter()
-    with progress_bar(f"train-srl {c.priors.name}", c.priors.epochs * steps, unit="steps", plain_every=steps) as bar:
+    with progress_bar(f"train-srl {c.priors.name} ({precision.name})", c.priors.epochs * steps, unit="steps",
+                      plain_every=steps) as bar:
         def on_step(epoch: int, step: int, running: dict[str, float]) -> None:
             short = " ".join(f"{k.split('_')[0][:5]} {v:.3g}" for k, v in running.items() if k != "total")
             bar.update(0, completed=(epoch - 1) * steps + step,
@@ -159,7 +159,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     console.print(
         f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
-        f"({trained_epochs * steps / seconds:.2f} steps/s, {precision.name}), final loss {last['total']:.4g}, "
+        f"({trained_epochs * steps / seconds:.2f} steps/s; precision {precision.name}: {precision.reason}), "
+        f"final loss {last['total']:.4g}, "
         f"partners found: {yields}; "
         "ground-truth |r| (evaluation only) max over state dims / PCs: "
         + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))

@@ -111,7 +111,7 @@ def test_train_srl_records_the_precision_and_auto_names_the_same_run_as_its_choi
     run = "precision-check"
     proc = srl("train-srl", *FAST, f"run={run}", "precision=bf16", cwd=workspace)
     assert proc.returncode == 0, proc.stderr
-    assert "precision bf16 (precision=bf16 asked" in proc.stderr
+    assert "precision bf16: precision=bf16 asked" in proc.stderr
     run_dir = workspace / "outputs/small_square/srl" / run
     payload = read_checkpoint(run_dir / "encoder.pt")
     assert payload["precision"]["name"] == "bf16" and payload["config"]["precision"] == "bf16"

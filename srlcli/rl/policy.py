@@ -38,8 +38,8 @@ class ActorPolicy:
             encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
             if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
                 encoder.context = payload["encoder"]["context"]
-            if payload["encoder"].get("precision") == "bf16":  # likewise its precision
-                encoder.set_precision(torch.bfloat16)
+            if "precision" in payload["encoder"]:  # likewise the precision it ran in at rollout
+                encoder.set_precision(torch.bfloat16 if payload["encoder"]["precision"] == "bf16" else None)
             self.state = EncoderState(encoder)
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])

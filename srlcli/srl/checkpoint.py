@@ -49,7 +49,8 @@ def check_recurrent(path: Path, payload: dict[str, Any], recurrent: bool, encode
 
 def load_encoder(path: Path, device: torch.device | str = "cpu", recurrent: bool | None = None,
                  encoder_name: str = "") -> tuple[nn.Module, dict[str, Any]]:
-    """Returns (encoder in eval mode on ``device``, checkpoint metadata) for the checkpoint at ``path``.
+    """Returns (encoder in eval mode on ``device``, in its training precision, checkpoint metadata) for the
+    checkpoint at ``path``.
     With ``recurrent`` given, refuses (ArtefactError) a checkpoint that is not what the config names."""
     payload = read_checkpoint(path)
     if recurrent is not None:
@@ -60,5 +61,8 @@ def load_encoder(path: Path, device: torch.device | str = "cpu", recurrent: bool
     encoder = build_encoder(cfg.pop("arch"), spec, **cfg)
     encoder.load_state_dict(payload["state_dict"])
     encoder.to(device).eval()
+    # In the precision it was trained in, so its states match the run's states.npz; a stage that wants
+    # another (train-rl at rollout) sets its own.
+    encoder.set_precision(torch.bfloat16 if payload.get("precision", {}).get("name") == "bf16" else None)
     meta = {k: v for k, v in payload.items() if k != "state_dict"}
     return encoder, meta
