@@ -65,7 +65,10 @@ class SrlData:
 
     def observations(self, index: Tensor) -> dict[str, Tensor]:
         """Observations at ``index`` of any shape ([B] or [B, T]), keeping that shape in front."""
-        return {"camera": self.camera[index], "lidar": self.lidar[index]}
+        # index_select on the flat index: the same rows as advanced indexing, several times faster on a CPU
+        flat = index.reshape(-1)
+        return {name: torch.index_select(field, 0, flat).reshape(*index.shape, *field.shape[1:])
+                for name, field in (("camera", self.camera), ("lidar", self.lidar))}
 
     def batch_size(self, requested: int) -> int:
         """The anchors per step: ``requested``, or fewer on a memory that small (single observations)."""
