@@ -28,6 +28,7 @@ from rich.table import Table
 from srlcli.config import compose_config
 from srlcli.data.exploration import explore
 from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.runtime import resolve_precision
 from srlcli.schema import CollectConfig, PriorSetConfig, to_object
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.encoders import ObservationSpec, build_encoder
@@ -64,14 +65,16 @@ def main() -> None:
     enc_cfg = OmegaConf.to_container(compose_config("train_srl", overrides).encoder)
     options = {k: v for k, v in enc_cfg.items() if k not in ("name", "arch")}
     torch.manual_seed(args.seed)
+    precision = resolve_precision("auto", torch.device("cpu"))  # as train-srl trains by default
     initial = build_encoder(enc_cfg["arch"], ObservationSpec((24, 32, 3), 40, 3.5), **options)
+    initial.set_precision(precision.dtype)
     priors = {name: to_object(compose_config("train_srl", [f"priors={name}", "priors.epochs=1"]).priors,
                               PriorSetConfig) for name in SETS}
     best: dict[str, float] = {}
     steps: dict[str, int] = {}
     yields: dict[str, dict[str, float]] = {}
     console.print(f"dataset: {args.samples} samples of small_square (OU exploration, seed {args.seed}); "
-                  f"encoder {enc_cfg['name']}; batch {priors['set3'].batch_size}; torch threads "
+                  f"encoder {enc_cfg['name']} in {precision.name}; batch {priors['set3'].batch_size}; torch threads "
                   f"{torch.get_num_threads()}; best of {args.repeats}")
     for _ in range(args.repeats):
         for name in SETS:

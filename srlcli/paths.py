@@ -97,7 +97,11 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
     import fcntl
 
     created = [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
-    artefact.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        artefact.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
+                            "set out_root=<a writable folder>") from None
     lock = (artefact.parent / f".{artefact.name}.lock").resolve()
     if lock in _HELD:
         yield

@@ -118,8 +118,9 @@ def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(tmp_path
 
 
 def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(tmp_path: Path):
-    first = subprocess.Popen([SRL, "collect", "samples=3000", "seed=0"], cwd=tmp_path, stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+    first = subprocess.Popen([SRL, "collect", "samples=30000", "seed=0"], cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 60
         while not (tmp_path / "outputs/small_square/data/.train.npz.lock").exists():
@@ -127,11 +128,12 @@ def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(
             time.sleep(0.1)
         time.sleep(1.0)  # the file appears just before its lock is taken
         second = srl("collect", "samples=3000", "seed=1", cwd=tmp_path)
+        assert first.poll() is None, "the first collect must still be running for this test to mean anything"
         assert second.returncode == 2 and "another srl process is making" in second.stderr, second.stderr
     finally:
-        _, err = first.communicate(timeout=300)
-    assert first.returncode == 0, err
-    assert load_dataset(data_dir(tmp_path) / "train.npz").meta["config"]["seed"] == 0
+        first.send_signal(signal.SIGINT)
+        first.communicate(timeout=60)
+    assert not (data_dir(tmp_path) / "train.npz").exists()  # neither wrote a dataset
 
 
 def test_multirun_collects_one_dataset_per_job(tmp_path: Path):
@@ -230,7 +232,7 @@ def test_ctrl_c_leaves_no_partial_dataset(tmp_path: Path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 2
     assert "interrupted" in err
-    assert list(folder.iterdir()) == []
+    assert not folder.exists()  # the folder this collect made goes too: nothing of it is left
 
 
 def test_reading_a_dataset_of_another_schema_is_refused(tmp_path: Path, collected: Path):

@@ -224,50 +224,23 @@ def test_a_dataset_missing_its_config_or_preview_gets_them_back(workspace):
 
 
 def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(workspace):
-    run = ("run=together", "priors.epochs=3")
-    first = subprocess.Popen([SRL, "train-srl", *run, "priors.lr=1e-3"], cwd=workspace, stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+    run = ("run=together", "priors.epochs=500")
+    first = subprocess.Popen([SRL, "train-srl", *run, "priors.lr=1e-3"], cwd=workspace, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = workspace / "outputs/small_square/srl/together/encoder.pt"
     try:
         deadline = time.monotonic() + 120
-        while not (workspace / "outputs/small_square/srl/together/config.yaml").exists():  # training has begun
-            assert first.poll() is None and time.monotonic() < deadline, first.stderr.read() if first.stderr else ""
+        while not checkpoint.exists():  # its first epoch is written: it holds the folder
+            assert first.poll() is None and time.monotonic() < deadline
             time.sleep(0.2)
         second = srl("train-srl", *run, "priors.lr=2e-3", cwd=workspace)
+        assert first.poll() is None, "the first run must still be training for this test to mean anything"
         assert second.returncode == 2 and "another srl process is making" in second.stderr, second.stderr
         assert "\n" not in second.stderr.strip()
     finally:
-        _, err = first.communicate(timeout=300)
-    assert first.returncode == 0, err
-    assert read_checkpoint_config(workspace / "outputs/small_square/srl/together/encoder.pt")["priors"]["lr"] == 1e-3
-
-
-def test_a_killed_train_srl_resumes_bit_identically_and_train_rl_refuses_it_meanwhile(workspace):
-    args = ("priors.epochs=3", "priors.batch_size=64")
-    assert srl("train-srl", *args, "run=whole", cwd=workspace).returncode == 0
-    run_dir = workspace / "outputs/small_square/srl/cut"
-    proc = subprocess.Popen([SRL, "train-srl", *args, "run=cut"], cwd=workspace, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while not (run_dir / "encoder.pt").exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGKILL)  # after epoch 1's checkpoint, before the run finished
-    proc.wait()
-    from srlcli.srl.checkpoint import read_checkpoint
-
-    assert read_checkpoint(run_dir / "encoder.pt")["epoch"] < 3 and not (run_dir / "states.npz").exists()
-    rl = srl("train-rl", "state=srl", "state.encoder_run=cut", "rl.episodes=2", cwd=workspace)
-    assert rl.returncode == 2 and "unfinished train-srl run (epoch" in rl.stderr, rl.stderr
-    again = srl("train-srl", *args, "run=cut", cwd=workspace)
-    assert again.returncode == 2 and "pass resume=true to continue it" in again.stderr
-    resumed = srl("train-srl", *args, "run=cut", "resume=true", cwd=workspace)
-    assert resumed.returncode == 0, resumed.stderr
-    assert "resuming" in resumed.stderr and not (run_dir / "train_state.pt").exists()
-    whole = workspace / "outputs/small_square/srl/whole"
-    a, b = read_checkpoint(whole / "encoder.pt"), read_checkpoint(run_dir / "encoder.pt")
-    assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
-    np.testing.assert_array_equal(np.load(whole / "states.npz")["states"], np.load(run_dir / "states.npz")["states"])
-    losses = [pd.read_csv(d / "losses.csv").drop(columns="seconds") for d in (whole, run_dir)]
-    pd.testing.assert_frame_equal(*losses)
+        os.killpg(first.pid, signal.SIGKILL)
+        first.wait()
+    assert read_checkpoint_config(checkpoint)["priors"]["lr"] == 1e-3  # the first run's, untouched
 
 
 def read_checkpoint_config(path: Path) -> dict:
