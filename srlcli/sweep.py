@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
+import platform
+import sys
 import time
 import traceback
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -35,10 +39,12 @@ from srlcli.paths import (
     srl_run_dir,
 )
 from srlcli.progress import stderr_console
+from srlcli.provenance import git_commit
 from srlcli.runtime import set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 
 JOB_FILE = "job.json"
+SWEEP_FILE = "sweep.json"  # the multirun's command, commit, machine and wall time (for srl report)
 STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_rl": "srlcli.train_rl",
           "evaluate": "srlcli.evaluate", "plot": "srlcli.plot"}
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
@@ -133,7 +139,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     console = stderr_console()
     job_dir = _job_dir()
     record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}, "threads": c.threads,
-                              "precision": c.precision}
+                              "precision": c.precision, "commit": git_commit()}
     if job_dir is not None:
         record["overrides"] = list(HydraConfig.get().overrides.task)
     start = time.perf_counter()
@@ -320,9 +326,18 @@ class SweepSummary(Callback):
         sweep_dir = Path(str(config.hydra.sweep.dir))
         for old in sweep_dir.glob(f"*/{JOB_FILE}"):
             old.unlink()
+        _write_sweep_record(sweep_dir, {"command": " ".join(["srl", "sweep", *sys.argv[1:]]) if
+                                        Path(sys.argv[0]).name == "srl" else " ".join(sys.argv),
+                                        "commit": git_commit(), "machine": _machine(),
+                                        "started": _now(), "ended": None, "wall_seconds": None})
+        self._t0 = time.perf_counter()
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(str(config.hydra.sweep.dir))
+        record = read_sweep_record(sweep_dir) or {}
+        if hasattr(self, "_t0"):
+            record.update(ended=_now(), wall_seconds=round(time.perf_counter() - self._t0, 1))
+            _write_sweep_record(sweep_dir, record)
         frame = write_summary(sweep_dir)
         console = stderr_console()
         if frame is None:
@@ -334,6 +349,35 @@ class SweepSummary(Callback):
         console.print((sweep_dir / "summary.md").read_text())
         console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
                       f"({len(frame) - failed} ok, {failed} failed)")
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _machine() -> str:
+    """The processor and core count the sweep ran on (timings and last bits depend on it)."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores, {platform.system()}"
+
+
+def _write_sweep_record(sweep_dir: Path, record: dict[str, Any]) -> None:
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    with atomic_write(sweep_dir / SWEEP_FILE) as tmp:
+        tmp.write_text(json.dumps(record, indent=2) + "\n")
+
+
+def read_sweep_record(sweep_dir: Path) -> dict[str, Any] | None:
+    """The multirun's sweep.json (command, commit, machine, start, end, wall time), or None."""
+    path = sweep_dir / SWEEP_FILE
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 FAILED: list[int] = []  # failed-job counts of the multiruns that ended in this process (for the exit code)
