@@ -83,6 +83,41 @@ RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "act
             "episodes_plot": "episodes.png"}
 
 
+# A multirun's folder (hydra.sweep.dir): <n>/job.json per job and sweep.json for the whole multirun.
+SWEEP_FILES = {"job": "job.json", "sweep": "sweep.json"}
+
+
+def sweep_job_dirs(sweep_dir: Path) -> list[Path]:
+    """The job folders of a multirun (<sweep>/<n>/), in job order, with a record or not (still running)."""
+    return sorted((p for p in Path(sweep_dir).iterdir() if p.is_dir() and p.name.isdigit()),
+                  key=lambda p: int(p.name)) if Path(sweep_dir).is_dir() else []
+
+
+def read_job_records(sweep_dir: Path) -> list[dict]:
+    """Every job.json of a multirun, in job order."""
+    import json
+
+    files = [d / SWEEP_FILES["job"] for d in sweep_job_dirs(sweep_dir)]
+    return [json.loads(f.read_text()) for f in files if f.exists()]
+
+
+def read_sweep_record(sweep_dir: Path) -> dict | None:
+    """A multirun's sweep.json (command, commit, machine, start, end, wall time), or None."""
+    import json
+
+    path = Path(sweep_dir) / SWEEP_FILES["sweep"]
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def report_dir(out_root: str | Path, name: str) -> Path:
+    """outputs/report/<name>/ : report.md, report.csv, improvement.csv, hits.png, rewards_<env>_target<t>.png"""
+    return Path(out_root) / "report" / name
+
+
+REPORT_FILES = {"markdown": "report.md", "rows": "report.csv", "improvement": "improvement.csv",
+                "hits": "hits.png"}
+
+
 _HELD: set[Path] = set()  # the artefact locks this process holds: a stage inside a sweep job takes its own again
 
 

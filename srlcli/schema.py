@@ -349,6 +349,24 @@ class SweepConfig:
     plot: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass
+class ReportConfig:
+    """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
+
+    sweeps: list[str] = MISSING  # multirun folders (hydra.sweep.dir), each with <n>/job.json
+    name: str = "report"  # outputs/report/<name>/
+    out: str = ""  # the report's folder; "": <out_root>/report/<name>
+    markdown: str = ""  # also write the report's markdown here (docs/results.md), figure links relative to it
+    out_root: str = "outputs"
+    confidence: float = 0.95  # of the bootstrap intervals
+    resamples: int = 10000  # bootstrap resamples
+    seed: int = 0  # of the bootstrap
+    solved_hits: int = 90  # a room counts as solved with at least this many hits in the last 100 episodes
+    min_seeds: int = 3  # fewer seeds than this give numbers but no verdict
+    window: int = 10  # moving average of the reward curves
+    allow_mixed_commits: bool = False  # report runs made at different commits (the report says so)
+
+
 def register_schemas() -> None:
     """Registers the schemas with Hydra's ConfigStore so primary configs can name them as defaults."""
     cs = ConfigStore.instance()
@@ -360,6 +378,7 @@ def register_schemas() -> None:
     cs.store(name="sweep_schema", node=SweepConfig)
     cs.store(name="plot_schema", node=PlotConfig)
     cs.store(name="compare_schema", node=CompareConfig)
+    cs.store(name="report_schema", node=ReportConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -665,3 +684,17 @@ def validate_compare(cfg: CompareConfig) -> None:
            f"room '{cfg.env.name}' has targets 0..{len(cfg.env.targets) - 1}")
     _check(cfg.near_wall_m > 0, "near_wall_m", cfg.near_wall_m, "must be > 0")
     _check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")
+
+
+def validate_report(cfg: ReportConfig) -> None:
+    """Raises ConfigError naming the first report key outside its range."""
+    _check(len(cfg.sweeps) >= 1, "sweeps", list(cfg.sweeps),
+           "name at least one sweep folder, e.g. sweeps=[outputs/multirun/sweep]")
+    _check(len(set(cfg.sweeps)) == len(cfg.sweeps), "sweeps", list(cfg.sweeps), "each folder once")
+    _check_run_name(cfg.name)
+    _check(0.5 <= cfg.confidence < 1, "confidence", cfg.confidence, "must be in [0.5, 1)")
+    _check(cfg.resamples >= 100, "resamples", cfg.resamples, "must be >= 100")
+    _check(0 <= cfg.solved_hits <= 100, "solved_hits", cfg.solved_hits, "must be in 0..100")
+    _check(cfg.min_seeds >= 1, "min_seeds", cfg.min_seeds, "must be >= 1")
+    _check(cfg.window >= 1, "window", cfg.window, "must be >= 1")
+    _check(not cfg.markdown or cfg.markdown.endswith(".md"), "markdown", cfg.markdown, "must end in .md, or be empty")

@@ -28,13 +28,17 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from threadpoolctl import threadpool_limits
 
+from srlcli.analysis.thesis import thesis_result
 from srlcli.config import compose_config
 from srlcli.errors import SrlError
 from srlcli.paths import (
     RL_FILES,
+    SWEEP_FILES,
     atomic_write,
     dataset_path,
     file_lock,
+    read_job_records,
+    read_sweep_record,
     rl_run_dir,
     srl_run_dir,
 )
@@ -43,8 +47,7 @@ from srlcli.provenance import git_commit
 from srlcli.runtime import set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 
-JOB_FILE = "job.json"
-SWEEP_FILE = "sweep.json"  # the multirun's command, commit, machine and wall time (for srl report)
+JOB_FILE, SWEEP_FILE = SWEEP_FILES["job"], SWEEP_FILES["sweep"]
 STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_rl": "srlcli.train_rl",
           "evaluate": "srlcli.evaluate", "plot": "srlcli.plot"}
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
@@ -55,10 +58,6 @@ _SHARED = {"collect": ("env", "robot", "out_root"),  # the dataset's seed is col
                         "precision"),
            "evaluate": ("env", "robot", "priors", "encoder", "state", "seed", "out_root"),
            "plot": ("env", "robot", "priors", "encoder", "state", "seed", "out_root")}
-# The thesis's RQ1 findings (5.2): which rooms each state source solved.
-THESIS_SOLVED = {"gt": {"small_square", "l_shape", "large_square"}, "set1": {"small_square"},
-                 "set2": {"small_square", "l_shape"}, "set3": {"small_square", "l_shape", "large_square"},
-                 "set4": {"small_square", "l_shape", "large_square"}}
 
 
 class SweepJobFailed(SrlError):
@@ -218,25 +217,18 @@ def _flat_metrics(record: dict[str, Any]) -> dict[str, Any]:
 
 # ---- the summary of a multirun ----
 
-def read_records(sweep_dir: Path) -> list[dict[str, Any]]:
-    return [json.loads(p.read_text()) for p in sorted(sweep_dir.glob(f"*/{JOB_FILE}"),
-                                                       key=lambda p: int(p.parent.name) if p.parent.name.isdigit()
-                                                       else 0)]
-
-
 def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     """Gathers every job.json under ``sweep_dir`` into summary.csv, summary.md and summary.png."""
     from srlcli.plots.summary import summary_figure
 
-    records = read_records(sweep_dir)
+    records = read_job_records(sweep_dir)
     if not records:
         return None
     rows = []
     for r in records:
         row = {k: r.get(k) for k in ("env", "target", "state", "encoder", "online", "seed", "status")}
         row.update(r.get("metrics", {}))
-        known = r["state"] in THESIS_SOLVED and r["env"] in THESIS_SOLVED["gt"]  # the RQ1 rooms only
-        row["thesis_solved"] = (r["env"] in THESIS_SOLVED[r["state"]]) if known else None
+        row["thesis_solved"] = thesis_result(r["env"], r["target"], r["state"], r.get("encoder", "")).solved
         row["seconds"] = r.get("seconds")
         row["reason"] = r.get("reason", "")
         rows.append(row)
@@ -278,6 +270,19 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
         except SrlError as exc:
             stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {_reason(exc)}")
     return written
+
+
+def report_on(sweep_dir: Path, out_root: str) -> Path | None:
+    """`srl report` on this multirun alone, into <sweep dir>/report/ (IQM and intervals over its seeds).
+    Returns the folder, or None with the reason printed when there is nothing to report."""
+    out = sweep_dir / "report"
+    try:
+        importlib.import_module("srlcli.report").main(compose_config(
+            "report", [f"sweeps=['{sweep_dir}']", f"out='{out}'", f"out_root='{out_root}'"]))
+        return out
+    except SrlError as exc:
+        stderr_console().print(f"sweep: no report: {_reason(exc)}")
+        return None
 
 
 def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
@@ -345,7 +350,8 @@ class SweepSummary(Callback):
             return
         failed = int((frame["status"] != "ok").sum())
         FAILED.append(failed)
-        compare_runs(read_records(sweep_dir), sweep_dir, str(config.out_root))
+        compare_runs(read_job_records(sweep_dir), sweep_dir, str(config.out_root))
+        report_on(sweep_dir, str(config.out_root))
         console.print((sweep_dir / "summary.md").read_text())
         console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
                       f"({len(frame) - failed} ok, {failed} failed)")
@@ -372,12 +378,6 @@ def _write_sweep_record(sweep_dir: Path, record: dict[str, Any]) -> None:
     sweep_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(sweep_dir / SWEEP_FILE) as tmp:
         tmp.write_text(json.dumps(record, indent=2) + "\n")
-
-
-def read_sweep_record(sweep_dir: Path) -> dict[str, Any] | None:
-    """The multirun's sweep.json (command, commit, machine, start, end, wall time), or None."""
-    path = sweep_dir / SWEEP_FILE
-    return json.loads(path.read_text()) if path.exists() else None
 
 
 FAILED: list[int] = []  # failed-job counts of the multiruns that ended in this process (for the exit code)

@@ -144,6 +144,15 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, laun
         assert any((tmp_path / "outputs/small_square" / run / "figures").glob("*.png"))
     assert "summary" in proc.stderr
     assert (tmp_path / "outputs/multirun/sweep/rewards_small_square.png").read_bytes()[:4] == b"\x89PNG"
+    # the multirun records its command, commit and wall time, and reports on itself over seeds
+    record = json.loads((tmp_path / "outputs/multirun/sweep/sweep.json").read_text())
+    assert record["command"].startswith("srl sweep -m priors=set3,set4") and record["wall_seconds"] > 0
+    assert len(record["commit"]) >= 40 and record["ended"]
+    assert json.loads((tmp_path / "outputs/multirun/sweep/0/job.json").read_text())["commit"] == record["commit"]
+    report = pd.read_csv(tmp_path / "outputs/multirun/sweep/report/report.csv")
+    assert report["state"].tolist() == ["set3", "set4"] and report["seeds"].tolist() == [1, 1]
+    assert report["verdict"].tolist() == ["too few seeds"] * 2  # one seed is no claim
+    assert (tmp_path / "outputs/multirun/sweep/report/hits.png").read_bytes()[:4] == b"\x89PNG"
     # the two representations side by side, with tables E.1-E.4 for each
     compare = tmp_path / "outputs/small_square/compare/sweep-target0-seed0"
     assert {"pca.png", "tsne.png", "rewards.png", "pc_correlation.md"} <= {p.name for p in compare.iterdir()}
@@ -174,6 +183,8 @@ def test_a_failing_job_is_reported_and_the_others_finish(tmp_path):
     assert summary["status"].tolist() == ["ok", "failed"]
     assert "env.target=3 is out of range" in summary["reason"].iloc[1]
     assert "Failed jobs" in (tmp_path / "outputs/multirun/sweep/summary.md").read_text()
+    report = (tmp_path / "outputs/multirun/sweep/report/report.md").read_text()
+    assert "## Failed jobs" in report and "env.target=3 is out of range" in report
     assert "env.target=3 is out of range" in proc.stderr
 
 

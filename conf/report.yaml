@@ -1,0 +1,37 @@
+# srl report: results over seeds from sweep folders: per room and state source the target hits in the last
+# 100 episodes (mean, IQM, 95% bootstrap interval), solved-after, GTC and KNN-MSE, the thesis's value and
+# verdict beside them, P(one source beats another), reward curves with 95% bands; the sweeps' commands,
+# commit and wall time. Writes outputs/report/<name>/ (report.md, report.csv, improvement.csv, *.png).
+#   srl report sweeps=[outputs/multirun/rq1,outputs/multirun/gt]
+#   srl report sweeps=[...] out=docs/results markdown=docs/results.md     (the repository's results page)
+defaults:
+  - report_schema
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+sweeps: ???
+name: report
+out: ""                       # "": ${out_root}/report/${name}
+markdown: ""                  # also write the markdown here, its figure links relative to it
+out_root: outputs
+confidence: 0.95
+resamples: 10000
+seed: 0
+solved_hits: 90               # solved: at least this many target hits in the last 100 episodes
+min_seeds: 3                  # fewer seeds: numbers, no verdict
+window: 10                    # reward curves: moving average over this many episodes
+allow_mixed_commits: false    # runs from different commits are refused unless this is true
+
+hydra:
+  help:
+    app_name: srl report
+    header: |
+      srl report: results over seeds (IQM, 95% bootstrap intervals, P(improvement)) from sweep folders, the
+      thesis's values beside them. Usage: srl report sweeps=[outputs/multirun/a,outputs/multirun/b] [name=..]
+  job:
+    name: report
+    chdir: false
+  run:
+    dir: .
+  output_subdir: null

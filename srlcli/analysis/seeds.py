@@ -1,0 +1,139 @@
+"""Results over seeds from sweep job records: one row per room, target and state source (thesis 5.1, 5.2).
+
+Pure functions on the records' dicts (as `srl sweep -m` writes them in <sweep>/<n>/job.json): the report
+stage reads the folders and writes what these return.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from srlcli.analysis.statistics import improvement_interval, iqm_interval
+from srlcli.analysis.thesis import thesis_result
+
+KEY = ("env", "target", "state", "encoder", "online")
+_STATE_ORDER = {"gt": 0, "set1": 1, "set2": 2, "set3": 3, "set4": 4}
+
+
+def source_label(record: dict[str, Any]) -> str:
+    """The state source of a record as the tables name it: gt, or the prior set with its encoder."""
+    if record["state"] == "gt":
+        return "gt"
+    online = ", online" if record.get("online") else ""
+    return f"{record['state']} ({record.get('encoder', '')}{online})"
+
+
+def group_key(record: dict[str, Any]) -> tuple:
+    return tuple(record.get(k, "" if k == "encoder" else False if k == "online" else None) for k in KEY)
+
+
+def _order(key: tuple) -> tuple:
+    env, target, state, encoder, online = key
+    return env, target, _STATE_ORDER.get(state, 9), state, encoder, online
+
+
+def duplicate_seeds(records: list[dict[str, Any]]) -> list[str]:
+    """Runs (room, target, source, seed) that appear in more than one finished record: each would count twice."""
+    seen: dict[tuple, int] = {}
+    for r in records:
+        if r.get("status") == "ok":
+            k = (*group_key(r), r["seed"])
+            seen[k] = seen.get(k, 0) + 1
+    return [f"{k[0]}/target{k[1]}/{k[2]}{'/' + k[3] if k[3] else ''}/seed{k[5]}" for k, n in seen.items() if n > 1]
+
+
+def verdict(low: float, high: float, solved_hits: int) -> str:
+    """solved: the whole interval at or above ``solved_hits``; not solved: the whole interval below; else
+    undecided."""
+    return "solved" if low >= solved_hits else "not solved" if high < solved_hits else "undecided"
+
+
+def agreement(thesis_solved: bool | None, thesis_hits: int | None, low: float, high: float, ours: str) -> str:
+    """Whether our interval agrees with the thesis: with a thesis number, whether the interval holds it; with a
+    verdict alone, whether ours is the same (undecided where our interval straddles the bar)."""
+    if thesis_hits is not None:
+        return "yes" if low <= thesis_hits <= high else "no"
+    if thesis_solved is None:
+        return "-"
+    if ours == "undecided":
+        return "undecided"
+    return "yes" if (ours == "solved") == thesis_solved else "no"
+
+
+def _spread(values: list[float]) -> tuple[float, float]:
+    a = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=np.float64)
+    if not len(a):
+        return float("nan"), float("nan")
+    return float(a.mean()), float(a.std(ddof=1)) if len(a) > 1 else 0.0
+
+
+def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds: int = 3, confidence: float = 0.95,
+                resamples: int = 10000, seed: int = 0) -> pd.DataFrame:
+    """One row per (room, target, state source) over its finished seeds: hits in the last 100 episodes
+    (each seed, mean, IQM and its bootstrap interval), solved-after, GTC and KNN-MSE (mean and sd over
+    seeds), failed seeds, and the thesis's value and verdict with whether ours agrees."""
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    failed: dict[tuple, list[int]] = {}
+    for r in records:
+        if r.get("status") == "ok" and "hits_last100" in r.get("metrics", {}):
+            groups.setdefault(group_key(r), []).append(r)
+        elif r.get("status") != "ok":
+            failed.setdefault(group_key(r), []).append(r["seed"])
+    rows = []
+    for key in sorted(set(groups) | set(failed), key=_order):
+        runs = sorted(groups.get(key, []), key=lambda r: r["seed"])
+        env, target, state, encoder, online = key
+        row: dict[str, Any] = {"env": env, "target": target, "source": source_label(runs[0] if runs else
+                                                                                     dict(zip(KEY, key, strict=True))),
+                               "state": state, "encoder": encoder, "online": online, "seeds": len(runs),
+                               "seed_list": " ".join(str(r["seed"]) for r in runs),
+                               "failed_seeds": " ".join(str(s) for s in sorted(failed.get(key, [])))}
+        thesis = thesis_result(env, target, state, encoder)
+        row.update(thesis_hits=thesis.hits, thesis_solved=thesis.solved, thesis_source=thesis.source)
+        if runs:
+            hits = np.array([r["metrics"]["hits_last100"] for r in runs], dtype=np.float64)
+            est = iqm_interval(hits, confidence, resamples, seed)
+            solved = [r["metrics"].get("solved_after") for r in runs]
+            done = [s for s in solved if s is not None]
+            row.update(hits=" ".join(str(int(h)) for h in hits), hits_mean=float(hits.mean()), hits_iqm=est.point,
+                       ci_low=est.low, ci_high=est.high, solved_seeds=len(done),
+                       solved_after_median=float(np.median(done)) if done else float("nan"))
+            for name in ("gtc_mean", "gtc_x", "gtc_y", "gtc_theta", "knn_mse"):
+                row[name], row[f"{name}_sd"] = _spread([r["metrics"].get(name) for r in runs])
+            enough = len(runs) >= min_seeds
+            ours = verdict(est.low, est.high, solved_hits) if enough else "too few seeds"
+            row.update(verdict=ours, agrees=agreement(thesis.solved, thesis.hits, est.low, est.high, ours)
+                       if enough else "-")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def improvement_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples: int = 10000,
+                     seed: int = 0) -> pd.DataFrame:
+    """Per room and target, for every two state sources: P(X > Y), the probability that a run of X hits the
+    target more often in the last 100 episodes than a run of Y (ties count a half), with its interval."""
+    hits: dict[tuple, list[float]] = {}
+    for r in records:
+        if r.get("status") == "ok" and "hits_last100" in r.get("metrics", {}):
+            hits.setdefault(group_key(r), []).append(float(r["metrics"]["hits_last100"]))
+    rows = []
+    rooms = sorted({k[:2] for k in hits})
+    for room in rooms:
+        keys = sorted((k for k in hits if k[:2] == room), key=_order)
+        for y_key, x_key in combinations(keys, 2):  # the later source against the earlier one
+            est = improvement_interval(np.array(hits[x_key]), np.array(hits[y_key]), confidence, resamples, seed)
+            rows.append({"env": room[0], "target": room[1],
+                         "x": source_label(dict(zip(KEY, x_key, strict=True))),
+                         "y": source_label(dict(zip(KEY, y_key, strict=True))),
+                         "x_seeds": len(hits[x_key]), "y_seeds": len(hits[y_key]),
+                         "p_x_beats_y": est.point, "ci_low": est.low, "ci_high": est.high})
+    return pd.DataFrame(rows)
+
+
+def moving_average(values: np.ndarray, window: int) -> np.ndarray:
+    """The ``window``-episode trailing moving average (shorter at the start), as the thesis's reward plots."""
+    return pd.Series(np.asarray(values, dtype=np.float64)).rolling(window, min_periods=1).mean().to_numpy()

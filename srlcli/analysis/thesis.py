@@ -1,0 +1,36 @@
+"""What the thesis found, to set beside our numbers (5.1, 5.2, 5.3, appendix F).
+
+RQ1 (5.2) gives a verdict per room and state source: ground truth solves all three rooms, set 1 only the
+small square, set 2 the small square and the L-shape, sets 3 and 4 all three. It gives numbers of target
+hits in the last 100 episodes only for the large square (5.3, appendix F): the set-3 encoder reaches target
+1 (our env.target=0) 98 times and target 2 (env.target=1) 56 times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+RQ1_ROOMS = ("small_square", "l_shape", "large_square")
+SOLVED: dict[str, set[str]] = {"gt": set(RQ1_ROOMS), "set1": {"small_square"},
+                               "set2": {"small_square", "l_shape"}, "set3": set(RQ1_ROOMS),
+                               "set4": set(RQ1_ROOMS)}
+# (room, env.target, state source) -> hits in the last 100 episodes the thesis reports
+HITS: dict[tuple[str, int, str], int] = {("large_square", 0, "set3"): 98, ("large_square", 1, "set3"): 56}
+
+
+@dataclass(frozen=True)
+class ThesisResult:
+    solved: bool | None  # None: the thesis ran no such experiment
+    hits: int | None  # target hits in the last 100 episodes, where the thesis gives the number
+    source: str
+
+
+def thesis_result(env: str, target: int, state: str, encoder: str = "") -> ThesisResult:
+    """The thesis's verdict (and number, where it gives one) for a room, target and state source. Only the
+    non-recurrent, offline encoders of RQ1 have one."""
+    if env not in RQ1_ROOMS or state not in SOLVED or "recurrent" in encoder:
+        return ThesisResult(None, None, "")
+    hits = HITS.get((env, target, state))
+    if target != 0:  # RQ1's verdicts are for target 1; target 2 has a number alone (one run in three solved it)
+        return ThesisResult(None, hits, "appendix F, fig. 5.28") if hits is not None else ThesisResult(None, None, "")
+    return ThesisResult(env in SOLVED[state], hits, "5.2; 5.3, fig. 5.22" if hits is not None else "5.2")

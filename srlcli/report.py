@@ -1,0 +1,241 @@
+"""srl report: results over seeds, with intervals, from one or more sweep folders (thesis 5.1, 5.2).
+
+Reads the job records (``<sweep>/<n>/job.json``) and ``sweep.json`` of each folder and writes, into
+``outputs/report/<name>/`` (or ``out``): ``report.md``, ``report.csv`` (one row per room, target and state
+source: hits in the last 100 episodes per seed, mean, IQM and its bootstrap interval, solved-after, GTC,
+KNN-MSE, the thesis's value and verdict, whether ours agrees), ``improvement.csv`` (P(X > Y) for every two
+sources of a room), ``hits.png`` and ``rewards_<env>_target<t>.png``. Runs from different commits, or a
+seed counted twice, are refused: a table must come from one version of the code.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from srlcli.analysis.seeds import duplicate_seeds, improvement_rows, moving_average, result_rows, source_label
+from srlcli.analysis.statistics import mean_band
+from srlcli.errors import ArtefactError
+from srlcli.paths import (
+    REPORT_FILES,
+    RL_FILES,
+    SWEEP_FILES,
+    atomic_write,
+    ensure_writable_dir,
+    read_job_records,
+    read_sweep_record,
+    report_dir,
+    sweep_job_dirs,
+)
+from srlcli.plots.report import hits_figure, reward_bands
+from srlcli.progress import stderr_console
+from srlcli.schema import ReportConfig, to_object, validate_report
+
+
+def command_line(c: ReportConfig) -> str:
+    """The `srl report` command that makes this report: the sweeps and every key not at its default."""
+    default = ReportConfig(sweeps=[])
+    parts = [f"sweeps=[{','.join(c.sweeps)}]"]
+    for f in fields(ReportConfig):
+        value = getattr(c, f.name)
+        if f.name != "sweeps" and value != getattr(default, f.name):
+            parts.append(f"{f.name}={str(value).lower() if isinstance(value, bool) else value}")
+    return "srl report " + " ".join(parts)
+
+
+def load_sweeps(c: ReportConfig) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The job records of every sweep folder (each tagged with its folder) and one line of facts per folder;
+    raises ArtefactError for a folder that is no sweep, mixed commits or a seed counted twice."""
+    records, sweeps = [], []
+    for folder in c.sweeps:
+        path = Path(folder)
+        jobs = sweep_job_dirs(path)
+        if not jobs:
+            raise ArtefactError(f"no sweep at {folder}: it has no job folders <n>/{SWEEP_FILES['job']}; give the "
+                                "folder of an `srl sweep -m` run (its hydra.sweep.dir), e.g. outputs/multirun/sweep")
+        found = read_job_records(path)
+        for r in found:
+            r["sweep"] = folder
+        info = read_sweep_record(path) or {}
+        commits = sorted({r.get("commit", "unknown") for r in found})
+        sweeps.append({"folder": folder, "command": info.get("command", ""),
+                       "commit": info.get("commit") or ", ".join(commits),
+                       "machine": info.get("machine", ""), "started": info.get("started", ""),
+                       "wall_seconds": info.get("wall_seconds"),
+                       "job_seconds": float(sum(r.get("seconds", 0) or 0 for r in found)),
+                       "ok": sum(r.get("status") == "ok" for r in found),
+                       "failed": sum(r.get("status") != "ok" for r in found),
+                       "unfinished": len(jobs) - len(found)})
+        records += found
+    if not any(r.get("status") == "ok" for r in records):
+        raise ArtefactError(f"no finished job in {', '.join(c.sweeps)}: wait for the sweep to finish, or rerun it")
+    commits = sorted({r.get("commit", "unknown") for r in records})
+    if len(commits) > 1 and not c.allow_mixed_commits:
+        raise ArtefactError(f"the sweeps mix runs of {len(commits)} commits ({', '.join(x[:12] for x in commits)}); "
+                            "report the runs of one commit, or pass allow_mixed_commits=true (the report lists them)")
+    twice = duplicate_seeds(records)
+    if twice:
+        raise ArtefactError(f"a seed counted twice: {', '.join(twice[:3])}{' ...' if len(twice) > 3 else ''} is in "
+                            "more than one sweep folder; name each run's folder once")
+    return records, sweeps
+
+
+def reward_curves(records: list[dict[str, Any]], c: ReportConfig) -> tuple[dict, list[str]]:
+    """Per (room, target), per state source: the bootstrap band of the moving-average reward over seeds
+    (cut to the shortest run); and the runs whose episodes.csv is missing."""
+    runs: dict[tuple, dict[str, list[np.ndarray]]] = {}
+    missing = []
+    for r in records:
+        if r.get("status") != "ok" or not r.get("rl_run_dir"):
+            continue
+        episodes = Path(r["rl_run_dir"]) / RL_FILES["episodes"]
+        if not episodes.exists():
+            missing.append(str(episodes))
+            continue
+        reward = pd.read_csv(episodes)["reward"].to_numpy()
+        runs.setdefault((r["env"], r["target"]), {}).setdefault(source_label(r), []).append(
+            moving_average(reward, c.window))
+    bands: dict[tuple, dict] = {}
+    for room, groups in runs.items():
+        for label, curves in groups.items():
+            length = min(len(x) for x in curves)
+            mean, low, high = mean_band(np.stack([x[:length] for x in curves]), c.confidence,
+                                        min(c.resamples, 2000), c.seed)
+            bands.setdefault(room, {})[label] = (mean, low, high, len(curves))
+    return bands, missing
+
+
+def _fmt(value: Any, spec: str = ".0f") -> str:
+    return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else format(value, spec)
+
+
+def _thesis(row: pd.Series) -> str:
+    if pd.notna(row["thesis_hits"]):
+        return f"{int(row['thesis_hits'])} ({row['thesis_source']})"
+    if row["thesis_solved"] is None or pd.isna(row["thesis_solved"]):
+        return "-"
+    return f"{'solved' if row['thesis_solved'] else 'not solved'} ({row['thesis_source']})"
+
+
+def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, sweeps: list[dict[str, Any]],
+             records: list[dict[str, Any]], figures: list[str], missing: list[str], link: str = "") -> str:
+    """The report as markdown; figure links are ``link`` + file name."""
+    commits = sorted({r.get("commit", "unknown") for r in records})
+    lines = ["# Results over seeds", "",
+             f"Made by `{command_line(c)}` from the sweeps below; commit {', '.join(f'`{x}`' for x in commits)}"
+             + (" (mixed commits: allow_mixed_commits=true)" if len(commits) > 1 else "") + ".", "",
+             "## Sweeps", "",
+             "| folder | command | commit | machine | started | wall time | jobs ok / failed / unfinished |",
+             "|---|---|---|---|---|---|---|"]
+    for s in sweeps:
+        wall = (f"{s['wall_seconds'] / 60:.0f} min" if s["wall_seconds"] else
+                f"{s['job_seconds'] / 60:.0f} min of jobs (no sweep.json)")
+        lines.append(f"| {s['folder']} | `{s['command'] or '-'}` | {s['commit'][:12]} | {s['machine'] or '-'} | "
+                     f"{s['started'] or '-'} | {wall} | {s['ok']} / {s['failed']} / {s['unfinished']} |")
+    lines += ["", "## Target hits in the last 100 episodes", "",
+              f"Per room, target and state source over its seeds: the hits of each seed, their mean, the "
+              f"interquartile mean (IQM) with a {c.confidence:.0%} percentile bootstrap interval over seeds "
+              f"({c.resamples} resamples, `scipy.stats.bootstrap`). Our verdict: solved when the whole interval "
+              f"is at least {c.solved_hits}, not solved when it is all below, undecided otherwise; rows with fewer "
+              f"than {c.min_seeds} seeds get none. Agrees: the thesis's number lies in our interval, or its verdict "
+              "is ours. Solved after: the episode after which the 10-episode hit rate stays at or above 0.9 (median "
+              "over the seeds that got there). GTC and KNN-MSE: mean ± sd over seeds, on the training data.", "",
+              "| room | target | state | seeds | hits per seed | mean | IQM [95% CI] | solved after (seeds) | "
+              "GTC mean (x / y / theta) | KNN-MSE | thesis | ours | agrees |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in rows.iterrows():
+        failed = f"; failed: seed {r['failed_seeds']}" if r["failed_seeds"] else ""
+        if not r["seeds"]:
+            lines.append(f"| {r['env']} | {r['target']} | {r['source']} | 0{failed} | - | - | - | - | - | - | "
+                         f"{_thesis(r)} | - | - |")
+            continue
+        gtc = "-" if np.isnan(r["gtc_mean"]) else (f"{r['gtc_mean']:.2f} ± {r['gtc_mean_sd']:.2f} "
+                                                   f"({r['gtc_x']:.2f} / {r['gtc_y']:.2f} / {r['gtc_theta']:.2f})")
+        knn = "-" if np.isnan(r["knn_mse"]) else f"{r['knn_mse']:.4f} ± {r['knn_mse_sd']:.4f}"
+        lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {r['seeds']}{failed} | {r['hits']} | "
+                     f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
+                     f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
+                     f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
+    if len(improvement):
+        lines += ["", "## Which state source beats which", "",
+                  "P(X > Y): the probability that a run of X hits the target more often in the last 100 episodes "
+                  f"than a run of Y (ties count a half), with its {c.confidence:.0%} bootstrap interval; 0.5 is "
+                  "no difference.", "", "| room | target | X | Y | seeds X / Y | P(X > Y) [95% CI] |",
+                  "|---|---|---|---|---|---|"]
+        for _, p in improvement.iterrows():
+            lines.append(f"| {p['env']} | {p['target']} | {p['x']} | {p['y']} | {p['x_seeds']} / {p['y_seeds']} | "
+                         f"{p['p_x_beats_y']:.2f} [{p['ci_low']:.2f}, {p['ci_high']:.2f}] |")
+    lines += ["", "## Figures", ""] + [f"![{Path(f).stem}]({link}{f})" for f in figures]
+    failed = [r for r in records if r.get("status") != "ok"]
+    if failed:
+        lines += ["", "## Failed jobs", ""]
+        lines += [f"- {r['env']}/target{r['target']}/{r['state']}/seed{r['seed']} ({r['sweep']}): "
+                  f"{r.get('reason', 'no reason recorded')}" for r in failed]
+    if missing:
+        lines += ["", f"Reward curves left out: {len(missing)} finished runs have no episodes file "
+                      f"({', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''})."]
+    return "\n".join(lines) + "\n"
+
+
+def _publish(tmp: Path, out: Path) -> None:
+    """Moves the freshly written files from ``tmp`` into ``out``, removing an older report's files first (a
+    room that is no longer reported must not keep its old figure)."""
+    out.mkdir(parents=True, exist_ok=True)
+    for old in [*(out / f for f in REPORT_FILES.values()), *out.glob("rewards_*.png")]:
+        old.unlink(missing_ok=True)
+    for f in tmp.iterdir():
+        os.replace(f, out / f.name)
+    tmp.rmdir()
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    """Writes the report of the sweep folders in a composed ``report`` config; returns its tables and folder."""
+    c: ReportConfig = to_object(cfg, ReportConfig)
+    validate_report(c)
+    console = stderr_console()
+    records, sweeps = load_sweeps(c)
+    rows = result_rows(records, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
+    improvement = improvement_rows(records, c.confidence, c.resamples, c.seed)
+    bands, missing = reward_curves(records, c)
+
+    out = Path(c.out) if c.out else report_dir(c.out_root, c.name)
+    ensure_writable_dir(out.parent)
+    tmp = out.parent / f".{out.name}.tmp-{os.getpid()}"
+    tmp.mkdir(exist_ok=True)
+    try:
+        rows.to_csv(tmp / REPORT_FILES["rows"], index=False, float_format="%.6g")
+        improvement.to_csv(tmp / REPORT_FILES["improvement"], index=False, float_format="%.6g")
+        figures = [REPORT_FILES["hits"]]
+        hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
+        for (env, target), curves in sorted(bands.items()):
+            name = f"rewards_{env}_target{target}.png"
+            reward_bands(curves, c.window, c.confidence, f"{env}, target {target}", tmp / name)
+            figures.append(name)
+        (tmp / REPORT_FILES["markdown"]).write_text(markdown(c, rows, improvement, sweeps, records, figures, missing))
+        if c.markdown:
+            page = Path(c.markdown)
+            link = os.path.relpath(out, page.parent or Path(".")).replace(os.sep, "/") + "/"
+            text = markdown(c, rows, improvement, sweeps, records, figures, missing, link)
+        _publish(tmp, out)
+    except BaseException:
+        for f in tmp.glob("*"):
+            f.unlink()
+        tmp.rmdir()
+        raise
+    if c.markdown:
+        ensure_writable_dir(page.parent)
+        with atomic_write(page) as f:
+            f.write_text(text)
+    for _, r in rows[rows["seeds"] > 0].iterrows():
+        console.print(f"{r['env']}/target{r['target']}/{r['source']}: {r['seeds']} seeds, hits {r['hits']}, "
+                      f"IQM {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}], {r['verdict']}"
+                      + (f", thesis {_thesis(r)}: agrees {r['agrees']}" if r["agrees"] != "-" else ""))
+    console.print(f"wrote [bold]{out}[/]: " + ", ".join(sorted(p.name for p in out.iterdir()))
+                  + (f"; and {c.markdown}" if c.markdown else ""))
+    return {"rows": rows, "improvement": improvement, "out": out}

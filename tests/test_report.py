@@ -1,0 +1,190 @@
+"""`srl report`: IQM, bootstrap intervals and P(X > Y) over seeds from sweep folders, checked by hand."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from srlcli.analysis.statistics import improvement_interval, iqm, iqm_interval, mean_band
+from srlcli.analysis.thesis import thesis_result
+
+SRL = str(Path(sys.executable).parent / "srl")
+THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_9819c1dfdbf11648.txt"
+COMMIT = "0123456789abcdef0123456789abcdef01234567"
+# (room, state, hits of seeds 0..n-1): set 3 in the large square is the thesis's 98 with one seed failing
+LARGE_SET3 = [98, 100, 0, 84, 95]
+LARGE_SET1 = [67, 60, 80]
+SMALL_SET1 = [100, 100, 100]
+
+
+def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str = COMMIT,
+               episodes: bool = False) -> Path:
+    """A sweep folder as `srl sweep -m` leaves it: <n>/job.json per job and sweep.json, with known hits."""
+    n = 0
+    for env, state, hits in runs:
+        for seed, h in enumerate(hits):
+            record = {"env": env, "target": 0, "state": state, "encoder": "" if state == "gt" else "early_fusion",
+                      "online": False, "seed": seed, "status": "ok", "seconds": 60.0, "commit": commit,
+                      "metrics": {"hits_last100": h, "solved_after": 150 + seed if h >= 90 else None,
+                                  "gtc_mean": 0.6 + 0.01 * seed, "gtc_x": 0.7, "gtc_y": 0.7, "gtc_theta": 0.4,
+                                  "knn_mse": 0.01}}
+            if episodes:
+                rl = folder / "rl" / f"{env}-{state}-{seed}"
+                rl.mkdir(parents=True)
+                pd.DataFrame({"episode": np.arange(1, 31), "reward": np.linspace(-50, 10, 30) + seed,
+                              "outcome": "target"}).to_csv(rl / "episodes.csv", index=False)
+                record["rl_run_dir"] = str(rl)
+            (folder / str(n)).mkdir(parents=True)
+            (folder / str(n) / "job.json").write_text(json.dumps(record))
+            n += 1
+    (folder / "sweep.json").write_text(json.dumps({"command": "srl sweep -m seed=0,1,2", "commit": commit,
+                                                   "machine": "test", "started": "2026-12-15T10:00:00+00:00",
+                                                   "ended": None, "wall_seconds": 600.0}))
+    return folder
+
+
+def exact_bootstrap_iqm(values: list[int], confidence: float = 0.95) -> tuple[float, float]:
+    """The percentile interval of the IQM over every one of the n^n equally likely resamples (by enumeration)."""
+    x = np.asarray(values, dtype=float)
+    stats = []
+    for idx in itertools.product(range(len(x)), repeat=len(x)):
+        s = np.sort(x[list(idx)])
+        cut = int(0.25 * len(s))
+        stats.append(s[cut:len(s) - cut].mean())
+    tail = (1 - confidence) / 2
+    return float(np.quantile(stats, tail)), float(np.quantile(stats, 1 - tail))
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    assert iqm([98, 100, 0, 84, 95]) == pytest.approx((84 + 95 + 98) / 3)  # 5 runs: drop the lowest and highest
+    assert iqm([10, 20, 30, 40]) == pytest.approx(25.0)  # 4 runs: the middle two
+    assert iqm([60, 67, 80]) == pytest.approx((60 + 67 + 80) / 3)  # 3 runs: nothing to trim
+
+
+def test_the_bootstrap_interval_matches_the_exact_bootstrap():
+    est = iqm_interval(LARGE_SET3, resamples=20000)
+    low, high = exact_bootstrap_iqm(LARGE_SET3)
+    assert est.low == pytest.approx(low, abs=3) and est.high == pytest.approx(high, abs=3)
+    assert est.low <= est.point <= est.high
+    equal = iqm_interval([90, 90, 90])
+    assert (equal.point, equal.low, equal.high) == (90, 90, 90)
+
+
+def test_the_probability_of_improvement_counts_pairs_and_half_ties():
+    # against 67, 60, 80: 98, 100, 84 and 95 beat all three, 0 none: 12 of 15 pairs
+    assert improvement_interval(LARGE_SET3, LARGE_SET1).point == pytest.approx(12 / 15)
+    assert improvement_interval(LARGE_SET3, [67, 60, 90]).point == pytest.approx(11 / 15)  # 84 < 90
+    assert improvement_interval([5, 5], [5, 5]).point == pytest.approx(0.5)
+    est = improvement_interval([1, 2, 3], [2, 2, 2])  # 3 > 2 once, 2 = 2 once (a half), 1 < 2: (1 + 0.5) / 3
+    assert est.point == pytest.approx(0.5) and 0 <= est.low <= est.high <= 1
+
+
+def test_the_mean_band_holds_the_mean():
+    curves = np.array([[0.0, 1.0, 2.0], [2.0, 3.0, 4.0], [4.0, 5.0, 6.0]])
+    mean, low, high = mean_band(curves)
+    assert np.allclose(mean, [2, 3, 4]) and (low <= mean).all() and (high >= mean).all()
+    assert (low >= curves.min(axis=0)).all() and (high <= curves.max(axis=0)).all()
+
+
+def test_the_thesis_values_are_the_thesis_text():
+    text = THESIS.read_text(encoding="utf-8", errors="replace")
+    assert "the non-recurrent state representation reaches the target 98 times" in text
+    assert thesis_result("large_square", 0, "set3").hits == 98
+    assert "in the standard environment" in text or "56 times for the standard environment" in text
+    assert thesis_result("large_square", 1, "set3").hits == 56
+    # RQ1 (5.2): set 1 solves the small square only, set 2 not the large square, sets 3 and 4 every room
+    assert thesis_result("small_square", 0, "set1").solved and not thesis_result("l_shape", 0, "set1").solved
+    assert not thesis_result("large_square", 0, "set2").solved and thesis_result("l_shape", 0, "set2").solved
+    assert all(thesis_result(room, 0, s).solved for room in ("small_square", "l_shape", "large_square")
+               for s in ("set3", "set4", "gt"))
+    assert thesis_result("large_square", 0, "set3", "recurrent").solved is None  # no RQ1 verdict for it
+
+
+def test_a_report_of_a_sweep_with_known_hits(tmp_path):
+    sweep = make_sweep(tmp_path / "sweep", [("large_square", "set3", LARGE_SET3), ("large_square", "set1", LARGE_SET1),
+                                            ("small_square", "set1", SMALL_SET1)], episodes=True)
+    proc = srl("report", f"sweeps=[{sweep}]", "resamples=20000", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "outputs/report/report"
+    rows = pd.read_csv(out / "report.csv").set_index(["env", "state"])
+    set3 = rows.loc[("large_square", "set3")]
+    assert set3["seeds"] == 5 and set3["hits"] == "98 100 0 84 95"
+    assert set3["hits_mean"] == pytest.approx(np.mean(LARGE_SET3))
+    assert set3["hits_iqm"] == pytest.approx((84 + 95 + 98) / 3)
+    low, high = exact_bootstrap_iqm(LARGE_SET3)
+    assert set3["ci_low"] == pytest.approx(low, abs=3) and set3["ci_high"] == pytest.approx(high, abs=3)
+    assert set3["thesis_hits"] == 98 and set3["agrees"] == "yes"  # 98 lies in the interval
+    assert set3["verdict"] == "undecided"  # a seed with 0 hits stretches the interval below 90
+    assert set3["solved_seeds"] == 3 and set3["solved_after_median"] == 151  # seeds 0, 1, 4: episodes 150, 151, 154
+    set1 = rows.loc[("large_square", "set1")]
+    assert set1["verdict"] == "not solved" and set1["agrees"] == "yes"  # every resample is below 90
+    small = rows.loc[("small_square", "set1")]
+    assert (small["ci_low"], small["ci_high"], small["verdict"], small["agrees"]) == (100, 100, "solved", "yes")
+    assert small["gtc_mean"] == pytest.approx(0.61) and small["gtc_mean_sd"] == pytest.approx(0.01)
+    improvement = pd.read_csv(out / "improvement.csv")
+    pair = improvement[(improvement["x"] == "set3 (early_fusion)") & (improvement["env"] == "large_square")]
+    assert pair["y"].tolist() == ["set1 (early_fusion)"] and pair["p_x_beats_y"].iloc[0] == pytest.approx(12 / 15)
+    for figure in ("hits.png", "rewards_large_square_target0.png", "rewards_small_square_target0.png"):
+        assert (out / figure).read_bytes()[:4] == b"\x89PNG"
+    md = (out / "report.md").read_text()
+    assert md.startswith("# Results over seeds") and f"srl report sweeps=[{sweep}] resamples=20000" in md
+    assert COMMIT in md and "srl sweep -m seed=0,1,2" in md and "10 min" in md
+    assert re.search(r"\| large_square \| 0 \| set3 \(early_fusion\) \| 5 \| 98 100 0 84 95 \| 75\.4 \| 92\.3 \[", md)
+    assert "98 (5.2; 5.3, fig. 5.22)" in md and "| set3 (early_fusion) | set1 (early_fusion) | 5 / 3 | 0.80 [" in md
+    assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
+
+
+def test_the_markdown_page_links_the_figures_of_its_folder(tmp_path):
+    sweep = make_sweep(tmp_path / "sweep", [("small_square", "set1", SMALL_SET1)])
+    proc = srl("report", f"sweeps=[{sweep}]", "out=docs/results", "markdown=docs/results.md", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    page = (tmp_path / "docs/results.md").read_text()
+    assert "![hits](results/hits.png)" in page and (tmp_path / "docs/results/hits.png").exists()
+    assert "markdown=docs/results.md" in page
+
+
+def test_mixed_commits_and_seeds_counted_twice_are_refused(tmp_path):
+    a = make_sweep(tmp_path / "a", [("small_square", "set1", SMALL_SET1)])
+    b = make_sweep(tmp_path / "b", [("large_square", "set1", LARGE_SET1)], commit="f" * 40)
+    proc = srl("report", f"sweeps=[{a},{b}]", cwd=tmp_path)
+    assert proc.returncode == 2 and "mix runs of 2 commits" in proc.stderr and "allow_mixed_commits=true" in proc.stderr
+    assert "\n" not in proc.stderr.strip() and not (tmp_path / "outputs/report").exists()
+    proc = srl("report", f"sweeps=[{a},{b}]", "allow_mixed_commits=true", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    md = (tmp_path / "outputs/report/report/report.md").read_text()
+    assert COMMIT in md and "f" * 40 in md and "mixed commits" in md
+    again = make_sweep(tmp_path / "again", [("small_square", "set1", SMALL_SET1)])
+    proc = srl("report", f"sweeps=[{a},{again}]", "name=twice", cwd=tmp_path)
+    assert proc.returncode == 2 and "a seed counted twice: small_square/target0/set1" in proc.stderr
+    assert not (tmp_path / "outputs/report/twice").exists()
+
+
+def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_shown(tmp_path):
+    (tmp_path / "empty").mkdir()
+    proc = srl("report", f"sweeps=[{tmp_path / 'empty'}]", cwd=tmp_path)
+    assert proc.returncode == 2 and "no sweep at" in proc.stderr and "\n" not in proc.stderr.strip()
+    sweep = make_sweep(tmp_path / "sweep", [("small_square", "set1", SMALL_SET1)])
+    (sweep / "3").mkdir()
+    (sweep / "3" / "job.json").write_text(json.dumps({"env": "small_square", "target": 0, "state": "set1",
+                                                      "encoder": "early_fusion", "online": False, "seed": 3,
+                                                      "status": "failed", "reason": "train-rl diverged",
+                                                      "commit": COMMIT}))
+    (sweep / "4").mkdir()  # still running: a folder without its record
+    proc = srl("report", f"sweeps=[{sweep}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    md = (tmp_path / "outputs/report/report/report.md").read_text()
+    assert "| 3 / 1 / 1 |" in md and "train-rl diverged" in md and "| 3; failed: seed 3 |" in md
+    rows = pd.read_csv(tmp_path / "outputs/report/report/report.csv")
+    assert rows["seeds"].tolist() == [3] and rows["failed_seeds"].astype(str).tolist() == ["3"]
