@@ -8,12 +8,20 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+# Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
+# identity, so those artefacts stay current (and naming the default explicitly names the same run).
+ADDED_KEYS = {("priors", "reward_variation"): "next"}
+
 
 def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
     """Returns the resolved config without Hydra's node and the ``ignore`` keys (where or how to write or
     run, not what is made): two runs with equal identities produce the same artefact."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    return _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
+    identity = _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
+    for (node, key), default in ADDED_KEYS.items():
+        if isinstance(identity.get(node), dict) and identity[node].get(key) == default:
+            identity[node] = {k: v for k, v in identity[node].items() if k != key}
+    return identity
 
 
 def _without_unset(d: dict[str, Any]) -> dict[str, Any]:

@@ -187,6 +187,9 @@ class PriorSetConfig:
     batch_size: int = 256
     epochs: int = 20
     split_size: int = 1000  # memory split scanned per step of the partner search (algorithms 3, 4)
+    # Delta r_t of the reward-variation priors (sets 2, 4): "next" r_{t+2} - r_{t+1} as algorithm 4 indexes
+    # memory entries, "eq3_5" r_{t+1} - r_t as eq. 3.5 defines it
+    reward_variation: str = "next"
 
 
 @dataclass
@@ -583,6 +586,10 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
     _check(p.batch_size >= 2, "priors.batch_size", p.batch_size, "must be >= 2")
     _check(p.epochs >= 1, "priors.epochs", p.epochs, "must be >= 1")
     _check(p.split_size >= 1, "priors.split_size", p.split_size, "must be >= 1")
+    from srlcli.srl.pairing import REWARD_VARIATIONS
+
+    _check(p.reward_variation in REWARD_VARIATIONS, "priors.reward_variation", p.reward_variation,
+           "must be next (r_{t+2} - r_{t+1}, algorithm 4) or eq3_5 (r_{t+1} - r_t, eq. 3.5)")
     validate_encoder(e, cfg.env)
     _check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     _check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")

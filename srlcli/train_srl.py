@@ -99,7 +99,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     if recurrent:
         options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
     encoder = build_encoder(c.encoder.arch, spec, **options).to(device).set_precision(precision.dtype)
-    data = SrlData.from_arrays(arrays, device, length)
+    data = SrlData.from_arrays(arrays, device, length, c.priors.reward_variation)
     meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
             "env": c.env.name, "priors": c.priors.name,
             "dataset": {"path": str(data_file), "sha256": file_sha256(data_file), "samples": len(arrays["reward"])},

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -23,6 +25,49 @@ def test_reward_variation_is_next_reward_minus_reward_and_ends_are_not_candidate
                                     np.array([False, False, True, False, True]))
     np.testing.assert_allclose(memory.reward_variation, [2.0, 3.0, 0.0, -2.0, 0.0])
     np.testing.assert_array_equal(memory.candidates, [0, 1, 3])
+
+
+THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_9819c1dfdbf11648.txt"
+# One episode of stored rewards r_{t+1} for samples t = 0..4 ending in a collision, then a second episode.
+R = np.array([0.1, -0.2, 0.3, 0.0, -10.0, 0.5, 0.2, 0.4])  # reward[t] = r_{t+1}
+END = np.array([False, False, False, False, True, False, False, True])
+
+
+def test_the_two_readings_of_the_reward_variation_follow_their_own_equations():
+    text = THESIS.read_text(encoding="utf-8", errors="replace")
+    assert "Where  $\\Delta r_t = r_{t+1} - r_t$" in text  # eq. 3.5, beside Delta s_t = s_{t+1} - s_t
+    assert "r_{S_{\\gamma}+1} - r_{S_{\\gamma}}" in text  # algorithm 4, over memory entries
+    # algorithm 4 over entries that store r_{t+1}: Delta r_t = reward[t+1] - reward[t] = r_{t+2} - r_{t+1}
+    nxt = PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="next").reward_variation
+    want_next = [R[t + 1] - R[t] if not END[t] else 0.0 for t in range(8)]
+    np.testing.assert_allclose(nxt, want_next, rtol=1e-6)
+    assert nxt[3] == pytest.approx(-10.0)  # the step before the collision carries the terminal jump
+    # eq. 3.5: Delta r_t = r_{t+1} - r_t = reward[t] - reward[t-1]; r_t of an episode's first sample is unknown
+    eq = PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="eq3_5").reward_variation
+    start = np.r_[True, END[:-1]]
+    want_eq = [0.0 if start[t] else R[t] - R[t - 1] for t in range(8)]
+    np.testing.assert_allclose(eq, want_eq, rtol=1e-6)
+    assert eq[3] == pytest.approx(-0.3) and eq[5] == 0.0  # no terminal jump before the end; a new episode starts
+    # the candidates (samples with an o_{t+1}) are the same under both readings
+    np.testing.assert_array_equal(PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="eq3_5")
+                                  .candidates, [0, 1, 2, 3, 5, 6])
+    with pytest.raises(ValueError, match="reward_variation must be one of next, eq3_5"):
+        PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="previous")
+
+
+def test_the_default_reading_keeps_the_identity_of_runs_made_before_it_was_named():
+    from omegaconf import OmegaConf
+
+    from srlcli.config import compose_config
+    from srlcli.provenance import config_identity
+
+    default = config_identity(compose_config("train_srl", ["priors=set2"]), ())
+    named = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=next"]), ())
+    other = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=eq3_5"]), ())
+    assert "reward_variation" not in default["priors"] and default == named
+    assert other["priors"]["reward_variation"] == "eq3_5" and other != default
+    before = OmegaConf.to_container(compose_config("train_srl", ["priors=set2"]).priors)
+    assert before["reward_variation"] == "next"  # shown in the config; only the identity leaves it out
 
 
 @pytest.mark.parametrize("condition", ["action", "action_reward", "reward_variation"])
@@ -352,3 +397,13 @@ def test_lone_matches_and_the_wrapping_last_split_match_the_reference():
         want = reference_find_action_partners(memory, anchors, ref, eps=0.01, mu=1.02, split_size=500)
         np.testing.assert_array_equal(np.stack(got), np.stack(want))
         assert _same_state(rng, ref)
+
+
+def test_an_unknown_reading_of_the_reward_variation_is_refused_naming_the_key():
+    from srlcli.config import compose_config
+    from srlcli.errors import ConfigError
+    from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
+
+    cfg = to_object(compose_config("train_srl", ["priors=set4", "priors.reward_variation=previous"]), TrainSrlConfig)
+    with pytest.raises(ConfigError, match=r"priors.reward_variation.*next .*eq3_5"):
+        validate_train_srl(cfg)

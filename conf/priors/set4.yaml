@@ -17,3 +17,6 @@ lr: 5.0e-4
 batch_size: 256
 epochs: 20
 split_size: 1000
+# Delta r_t: next = r_{t+2} - r_{t+1} (algorithm 4's r_{S+1} - r_S over entries that store r_{t+1}),
+# eq3_5 = r_{t+1} - r_t (eq. 3.5, beside Delta s_t = s_{t+1} - s_t)
+reward_variation: next

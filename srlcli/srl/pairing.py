@@ -40,6 +40,9 @@ CONDITIONS = {
 }
 
 
+REWARD_VARIATIONS = ("next", "eq3_5")  # the two readings of Delta r_t (PairMemory.from_arrays)
+
+
 @dataclass
 class PairMemory:
     """What pair conditions look at, for every sample of a dataset."""
@@ -53,16 +56,30 @@ class PairMemory:
 
     @classmethod
     def from_arrays(cls, action: np.ndarray, reward: np.ndarray, episode_end: np.ndarray,
-                    context: int = 0) -> PairMemory:
-        """Builds the memory. As in algorithm 4, the reward variation of sample t is reward[t+1] - reward[t]
-        (stored rewards are r_{t+1}), defined wherever sample t does not end its episode. Candidates need
-        ``context`` earlier samples in their episode (L - 1 for sequences of length L)."""
+                    context: int = 0, reward_variation: str = "next") -> PairMemory:
+        """Builds the memory. Stored rewards are r_{t+1}. The reward variation Delta r_t of sample t is, with
+        ``reward_variation``:
+
+        - ``next``: reward[t+1] - reward[t] = r_{t+2} - r_{t+1}, as algorithm 4 writes r_{S+1} - r_S over memory
+          entries (the next transition's change: the step before a collision carries the terminal jump);
+          undefined (0) where sample t ends its episode;
+        - ``eq3_5``: reward[t] - reward[t-1] = r_{t+1} - r_t, as eq. 3.5 defines it beside Delta s_t = s_{t+1} -
+          s_t; undefined (0) at the first sample of an episode.
+
+        Candidates need ``context`` earlier samples in their episode (L - 1 for sequences of length L)."""
+        if reward_variation not in REWARD_VARIATIONS:
+            raise ValueError(f"reward_variation must be one of {', '.join(REWARD_VARIATIONS)}, "
+                             f"got {reward_variation!r}")
         reward = reward.astype(np.float32)
         end = episode_end.astype(bool)  # a copy
         end[-1] = True  # whatever the flag says, the memory holds no o_{t+1} for its last sample
         variation = np.zeros_like(reward)
-        variation[:-1] = reward[1:] - reward[:-1]
-        variation[end] = 0.0
+        if reward_variation == "next":
+            variation[:-1] = reward[1:] - reward[:-1]
+            variation[end] = 0.0
+        else:
+            variation[1:] = reward[1:] - reward[:-1]
+            variation[np.r_[True, end[:-1]]] = 0.0  # first samples: r_t is before the episode
         usable = ~end & (steps_in_episode(end) >= context) if context else ~end
         return cls(action.astype(np.float32), reward, variation, np.flatnonzero(usable))
 

@@ -52,12 +52,15 @@ class SrlData:
     sequence_length: int = 0  # L for a recurrent encoder; 0: single observations
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device, sequence_length: int = 0) -> SrlData:
+    def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device, sequence_length: int = 0,
+                    reward_variation: str = "next") -> SrlData:
         """The dataset fields as tensors on ``device``; with ``sequence_length`` L, only samples with L-1
-        earlier steps in their episode are anchors or partners."""
+        earlier steps in their episode are anchors or partners; ``reward_variation``: which Delta r the
+        reward-variation priors see (PairMemory.from_arrays)."""
         end = np.asarray(arrays["episode_end"], bool).copy()
         end[-1] = True
-        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, max(sequence_length - 1, 0))
+        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, max(sequence_length - 1, 0),
+                                        reward_variation)
         as_tensor = lambda a: torch.as_tensor(a).to(device)  # noqa: E731
         return cls(as_tensor(arrays["camera"]), as_tensor(arrays["lidar"].astype(np.float32)),
                    as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory,
