@@ -48,13 +48,13 @@ def main() -> None:
              "recurrent, L = 16": ("recurrent", 16)}
     setups = {}
     for label, (encoder, length) in cases.items():
-        cfg = compose_config("train_srl", [f"env={args.env}", f"encoder={encoder}", "priors.epochs=1"])
+        cfg = compose_config("train_srl", [f"env={args.env}", f"method={encoder}", "priors.epochs=1"])
         options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
         torch.manual_seed(args.seed)
         initial = build_encoder(cfg.encoder.arch, spec, **options)
         priors = to_object(cfg.priors, PriorSetConfig)
         data = SrlData.from_arrays(arrays, torch.device("cpu"), length)
-        epochs = int(compose_config("train_srl", [f"env={args.env}", f"encoder={encoder}"]).priors.epochs)
+        epochs = int(compose_config("train_srl", [f"env={args.env}", f"method={encoder}"]).priors.epochs)
         setups[label] = (initial, priors, data, epochs, length)
     best: dict[str, float] = {}
     steps: dict[str, int] = {}

@@ -7,6 +7,7 @@ defaults:
   - robot: waffle_pi
   - priors: set3
   - encoder: early_fusion
+  - optional method: null
   - state: srl
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none

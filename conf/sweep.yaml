@@ -10,6 +10,7 @@ defaults:
   - robot: waffle_pi
   - priors: set3
   - encoder: early_fusion
+  - optional method: null
   - rl: ddpg
   - state: srl
   - override hydra/job_logging: none

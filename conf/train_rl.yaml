@@ -9,6 +9,7 @@ defaults:
   - state: gt
   - priors: set3          # state=srl: which train-srl run to use (and online retraining's settings)
   - encoder: early_fusion
+  - optional method: null
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
   - _self_

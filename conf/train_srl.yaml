@@ -6,6 +6,7 @@ defaults:
   - robot: waffle_pi
   - priors: set3
   - encoder: early_fusion
+  - optional method: null
   - override hydra/job_logging: none
   - override hydra/hydra_logging: none
   - _self_

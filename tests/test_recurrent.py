@@ -26,7 +26,7 @@ from srlcli.srl.trainer import SrlData, encode_dataset, train_encoder
 SRL = str(Path(sys.executable).parent / "srl")
 SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
 # A small but real recurrent encoder and training: L = 4, batch 16, one epoch.
-SMALL = ("encoder=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=32", "priors.epochs=1",
+SMALL = ("method=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=32", "priors.epochs=1",
          "priors.batch_size=16")
 REC_RUN = "outputs/small_square/srl/set3_recurrent-recurrent-seed0"
 
@@ -168,13 +168,19 @@ def test_every_rl_episode_starts_from_the_zero_hidden_state():
 
 # ---- the checkpoint and the pipeline ----
 
-def test_encoder_recurrent_takes_the_thesis_recurrent_priors_unless_told_otherwise():
-    cfg = compose_config("train_srl", ["encoder=recurrent"])
-    assert cfg.priors.name == "set3_recurrent" and cfg.priors.weights.temporal_coherence_continuous == 0.0
+def test_choosing_an_encoder_never_changes_the_prior_set_and_a_method_chooses_both():
+    # an encoder alone keeps the prior set: set 3 by default, whatever the architecture
+    for encoder in ("recurrent", "recurrent_window", "recurrent_late_fusion", "late_fusion"):
+        for command in ("train_srl", "train_rl", "evaluate", "plot", "sweep"):
+            assert compose_config(command, [f"encoder={encoder}"]).priors.name == "set3", (encoder, command)
+    # method=recurrent: the encoder with the thesis's recurrent training (4.2.3)
+    cfg = compose_config("train_srl", ["method=recurrent"])
+    assert (cfg.encoder.name, cfg.priors.name) == ("recurrent", "set3_recurrent")
+    assert cfg.priors.weights.temporal_coherence_continuous == 0.0
     assert (cfg.priors.lr, cfg.priors.batch_size, cfg.priors.epochs) == (3e-4, 128, 30)
-    assert compose_config("train_srl", ["encoder=recurrent", "priors=set2"]).priors.name == "set2"
+    assert compose_config("train_srl", ["method=recurrent", "priors=set2"]).priors.name == "set2"  # explicit wins
     assert compose_config("train_srl", []).priors.name == "set3"
-    window = compose_config("train_srl", ["encoder=recurrent_window"])  # the same encoder, 10 epochs, window
+    window = compose_config("train_srl", ["method=recurrent_window"])  # the same encoder, 10 epochs, window
     assert (window.encoder.arch, window.encoder.context, window.encoder.lstm_hidden) == ("recurrent", "window", 256)
     assert (window.priors.name, window.priors.epochs, window.priors.lr) == ("set3_recurrent_short", 10, 3e-4)
     assert cfg.encoder.context is None  # the thesis's recurrent encoder carries its state through the episode
@@ -236,7 +242,7 @@ def test_window_context_states_see_exactly_the_last_l_observations(workspace):
     assert not np.allclose(carried, without, atol=1e-5)
 
 
-RL_ARGS = ("state=srl", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
+RL_ARGS = ("state=srl", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
 
 
 def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
@@ -244,8 +250,8 @@ def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
     actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
                        weights_only=True)
     assert actor["encoder"]["path"].endswith("srl/set3_recurrent-recurrent-seed0/encoder.pt")
-    ok(srl("evaluate", "encoder=recurrent", "state=srl", cwd=workspace))
-    ok(srl("plot", "encoder=recurrent", "state=srl", "what=srl", "tsne_samples=200", cwd=workspace))
+    ok(srl("evaluate", "method=recurrent", "state=srl", cwd=workspace))
+    ok(srl("plot", "method=recurrent", "state=srl", "what=srl", "tsne_samples=200", cwd=workspace))
     assert (workspace / REC_RUN / "figures/pca.png").exists()
     assert (workspace / REC_RUN / "pc_correlation.csv").exists()
 
@@ -273,7 +279,7 @@ def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_si
 
 
 def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
-    args = ("state=srl_online", "encoder=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
+    args = ("state=srl_online", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
             "state.online.every=2", "state.online.epochs=1", "state.online.memory=2000", "priors.batch_size=4")
     ok(srl("train-rl", *args, cwd=workspace))
     run = workspace / "outputs/small_square/rl/set3_recurrent-recurrent-online-target0-seed0"

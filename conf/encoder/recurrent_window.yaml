@@ -1,10 +1,9 @@
-# Fig. 4.8's recurrent encoder, trained as `recurrent` but for 10 epochs instead of 30 (priors
+# Fig. 4.8's recurrent encoder (method=recurrent_window trains it 10 epochs instead of 30, priors
 # set3_recurrent_short), whose states see the episode's last L observations from the zero hidden state
 # (context window) instead of carrying the hidden state through the whole episode: every training sample
 # saw exactly that. On the one-colour L-shape its policies hit the target most (README, RQ2).
 defaults:
   - recurrent
-  - override /priors@_global_.priors: set3_recurrent_short
   - _self_
 
 name: recurrent_window

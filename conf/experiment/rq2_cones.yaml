@@ -8,5 +8,5 @@ hydra:
   sweeper:
     params:
       env: large_square_cones
-      encoder: early_fusion,recurrent
+      method: early_fusion,recurrent
       seed: 0

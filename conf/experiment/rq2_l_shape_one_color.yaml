@@ -12,5 +12,5 @@ hydra:
   sweeper:
     params:
       env: l_shape_one_color
-      encoder: early_fusion,late_fusion,recurrent,recurrent_window
+      method: early_fusion,late_fusion,recurrent,recurrent_window
       seed: 0

@@ -10,5 +10,5 @@ hydra:
     params:
       env: large_square
       env.target: 0,1
-      encoder: early_fusion,recurrent
+      method: early_fusion,recurrent
       seed: 0

@@ -7,5 +7,5 @@ hydra:
   sweeper:
     params:
       env: square_obstacle
-      encoder: early_fusion,recurrent
+      method: early_fusion,recurrent
       seed: 0
