@@ -207,3 +207,42 @@ def test_experiment_configs_set_the_thesis_matrices(tmp_path):
     assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1
     gt = ok(srl("sweep", "+experiment=ground_truth", "--cfg", "job", cwd=tmp_path)).stdout
     assert "source: gt" in gt
+    rq2 = ok(srl("sweep", "+experiment=rq2_large_square", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "method: early_fusion,recurrent" in rq2  # each encoder with its own prior set, chosen by the method
+    rq2_thesis = ok(srl("sweep", "+experiment=rq2_thesis", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "method: late_fusion_thesis,recurrent_late_fusion_thesis" in rq2_thesis and "env.target: 0,1" in rq2_thesis
+
+
+THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_9819c1dfdbf11648.txt"
+
+
+def test_the_thesis_experiments_use_the_thesis_encoder_as_its_text_describes_it():
+    """rq1_thesis and rq2_thesis: fig. 4.5's late fusion (4.2.2: 3x3 convolutions of stride 1, batch norm
+    after each, sigma 1e-6 noise on the output, streams concatenated before one final dense layer; the lidar
+    filters fewer than fig. 4.7's 32), and for RQ2 fig. 4.8's LSTMs on those streams with set3_recurrent."""
+    from torch import nn
+
+    from srlcli.config import compose_config
+    from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
+
+    text = THESIS.read_text(encoding="utf-8", errors="replace")
+    assert "Each of the convolutional layers in the network has a kernel size of 3 and a stride of 1" in text
+    assert "gaussian noise is added, with  $\\sigma = 10^{-6}$" in text
+    assert "The number of filters for the lidar sensor data is increased to 32" in text  # fig. 4.7 against 4.5
+    assert "The network architecture presented in Figure 4.5 is used in all experiments" in text
+    cfg = compose_config("sweep", ["+experiment=rq1_thesis"])
+    assert (cfg.encoder.arch, cfg.priors.name) == ("late_fusion", "set3")
+    assert list(cfg.encoder.camera_channels) == [32, 64] and list(cfg.encoder.lidar_channels) == [16]
+    encoder = build_encoder("late_fusion", ObservationSpec((24, 32, 3), 40, 3.5),
+                            **encoder_options(dict(cfg.encoder)))
+    convs = [m for m in encoder.modules() if isinstance(m, nn.Conv1d | nn.Conv2d)]
+    assert len(convs) == 3 and all(c.kernel_size in ((3,), (3, 3)) and c.stride in ((1,), (1, 1)) for c in convs)
+    mods = list(encoder.modules())
+    assert all(isinstance(mods[mods.index(c) + 1], nn.BatchNorm1d | nn.BatchNorm2d) for c in convs)
+    assert isinstance(encoder.fusion, nn.Linear) and encoder.output_noise_std == 1e-6  # one linear layer after
+    for method, (arch, base, priors) in {"late_fusion_thesis": ("late_fusion", None, "set3"),
+                                         "recurrent_late_fusion_thesis": ("recurrent", "late_fusion",
+                                                                          "set3_recurrent")}.items():
+        cfg = compose_config("sweep", ["+experiment=rq2_thesis", f"method={method}"])
+        assert (cfg.encoder.arch, cfg.encoder.get("base"), cfg.priors.name) == (arch, base, priors)
+        assert list(cfg.encoder.camera_channels) == [32, 64] and list(cfg.encoder.lidar_channels) == [16]
