@@ -10,7 +10,7 @@ defaults:
   - override hydra/hydra_logging: none
   - _self_
 
-sweeps: ???
+sweeps: []                    # multirun folders (hydra.sweep.dir), e.g. [outputs/multirun/rq1,outputs/multirun/gt]
 name: report
 out: ""                       # "": ${out_root}/report/${name}
 markdown: ""                  # also write the markdown here, its figure links relative to it

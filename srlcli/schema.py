@@ -356,7 +356,7 @@ class SweepConfig:
 class ReportConfig:
     """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
 
-    sweeps: list[str] = MISSING  # multirun folders (hydra.sweep.dir), each with <n>/job.json
+    sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir), each with <n>/job.json
     name: str = "report"  # outputs/report/<name>/
     out: str = ""  # the report's folder; "": <out_root>/report/<name>
     markdown: str = ""  # also write the report's markdown here (docs/results.md), figure links relative to it

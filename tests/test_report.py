@@ -172,6 +172,8 @@ def test_mixed_commits_and_seeds_counted_twice_are_refused(tmp_path):
 
 
 def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_shown(tmp_path):
+    proc = srl("report", cwd=tmp_path)
+    assert proc.returncode == 2 and "name at least one sweep folder" in proc.stderr and "\n" not in proc.stderr.strip()
     (tmp_path / "empty").mkdir()
     proc = srl("report", f"sweeps=[{tmp_path / 'empty'}]", cwd=tmp_path)
     assert proc.returncode == 2 and "no sweep at" in proc.stderr and "\n" not in proc.stderr.strip()
