@@ -205,6 +205,7 @@ def test_the_shipped_cluster_launcher_configs_compose(tmp_path):
 def test_experiment_configs_set_the_thesis_matrices(tmp_path):
     rq1 = ok(srl("sweep", "+experiment=rq1", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1
+    assert "dir: ${out_root}/multirun/rq1" in rq1  # each experiment in its own folder, for srl report
     gt = ok(srl("sweep", "+experiment=ground_truth", "--cfg", "job", cwd=tmp_path)).stdout
     assert "source: gt" in gt
     rq2 = ok(srl("sweep", "+experiment=rq2_large_square", "--cfg", "hydra", cwd=tmp_path)).stdout

@@ -4,6 +4,8 @@
 defaults:
   - override /state: gt
 hydra:
+  sweep:
+    dir: ${out_root}/multirun/ground_truth
   sweeper:
     params:
       env: small_square,l_shape,large_square

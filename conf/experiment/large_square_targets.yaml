@@ -3,6 +3,8 @@
 # thesis's target 1 near a corner, 1 its target 2 near the middle of a wall).
 #   srl sweep -m +experiment=large_square_targets
 hydra:
+  sweep:
+    dir: ${out_root}/multirun/large_square_targets
   sweeper:
     params:
       env: large_square
