@@ -60,6 +60,12 @@ def _cpu_flags() -> set[str]:
     return {flag for line in text.splitlines() if line.startswith("flags") for flag in line.split(":", 1)[1].split()}
 
 
+def stream_dtype(name: str | None) -> torch.dtype | None:
+    """The conv streams' dtype a recorded precision name stands for (checkpoints store the name): bfloat16
+    for bf16, None (float32) for fp32 or a checkpoint that records none."""
+    return torch.bfloat16 if name == "bf16" else None
+
+
 def resolve_precision(name: str, device: torch.device, one_at_a_time: bool = False) -> Precision:
     """Returns the Precision for ``precision=auto|fp32|bf16`` on ``device``; ``auto`` picks bfloat16 where
     the hardware computes it natively (a CPU with AMX or AVX512-BF16, a CUDA GPU that supports it), else

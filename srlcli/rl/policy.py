@@ -12,6 +12,7 @@ from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import Actor, linear_sigma
 from srlcli.rl.state import EncoderState, GroundTruthState
+from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
 
@@ -39,7 +40,7 @@ class ActorPolicy:
             if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
                 encoder.context = payload["encoder"]["context"]
             if "precision" in payload["encoder"]:  # likewise the precision it ran in at rollout
-                encoder.set_precision(torch.bfloat16 if payload["encoder"]["precision"] == "bf16" else None)
+                encoder.set_precision(stream_dtype(payload["encoder"]["precision"]))
             self.state = EncoderState(encoder)
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])

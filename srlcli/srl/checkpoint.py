@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from srlcli.errors import ArtefactError
+from srlcli.runtime import stream_dtype
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.torchio import load_payload, save_payload
 
@@ -63,6 +64,6 @@ def load_encoder(path: Path, device: torch.device | str = "cpu", recurrent: bool
     encoder.to(device).eval()
     # In the precision it was trained in, so its states match the run's states.npz; a stage that wants
     # another (train-rl at rollout) sets its own.
-    encoder.set_precision(torch.bfloat16 if payload.get("precision", {}).get("name") == "bf16" else None)
+    encoder.set_precision(stream_dtype(payload.get("precision", {}).get("name")))
     meta = {k: v for k, v in payload.items() if k != "state_dict"}
     return encoder, meta
