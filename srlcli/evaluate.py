@@ -127,9 +127,9 @@ def _json(path: Path, payload: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(payload, indent=2, allow_nan=True) + "\n")
 
 
-def evaluate_srl(c: EvaluateConfig) -> dict[str, Any]:
-    """Writes and returns the SRL run's metrics: training set, its near-wall subset, and the test set."""
-    files = srl_run_files(c)
+def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
+    """Writes and returns the SRL run's metrics (its checked ``srl_run_files``): training set, its near-wall
+    subset, and the test set."""
     sets = {"train": training_representation(c, files)}
     if c.test_dataset:
         sets["test"] = test_representation(c, files)
@@ -156,9 +156,8 @@ def evaluate_srl(c: EvaluateConfig) -> dict[str, Any]:
     return metrics
 
 
-def evaluate_rl(c: EvaluateConfig) -> dict[str, Any]:
-    """Writes and returns the RL run's metrics from its episodes.csv."""
-    files = rl_run_files(c)
+def evaluate_rl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
+    """Writes and returns the RL run's metrics from its episodes.csv (its checked ``rl_run_files``)."""
     metrics = {"run": str(files["actor"].parent), **rl_metrics(pd.read_csv(files["episodes"]), c.last_episodes)}
     _json(files["actor"].parent / METRICS_FILE, metrics)
     return metrics
@@ -170,21 +169,19 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     validate_evaluate(c)
     console = stderr_console()
     # Check every input before writing anything.
-    if c.what in ("srl", "all"):
-        srl_run_files(c)
-    if c.what in ("rl", "all"):
-        rl_run_files(c)
+    srl_files = srl_run_files(c) if c.what in ("srl", "all") else None
+    rl_files = rl_run_files(c) if c.what in ("rl", "all") else None
     out: dict[str, Any] = {}
-    if c.what in ("srl", "all"):
-        out["srl"] = m = evaluate_srl(c)
+    if srl_files is not None:
+        out["srl"] = m = evaluate_srl(c, srl_files)
         g, t = m["train"]["gtc"], m["train"]
         console.print(f"SRL {m['run']}: GTC x {g['x']:.2f} y {g['y']:.2f} theta {g['theta']:.2f} "
                       f"(mean {g['mean']:.2f}), "
                       f"KNN-MSE {t['knn_mse_xy']:.3f} m^2, PC1-2 explain "
                       f"{sum(t['explained_variance'][:2]):.0%}" + (
                           f"; test GTC mean {m['test']['gtc']['mean']:.2f}" if "test" in m else ""))
-    if c.what in ("rl", "all"):
-        out["rl"] = m = evaluate_rl(c)
+    if rl_files is not None:
+        out["rl"] = m = evaluate_rl(c, rl_files)
         console.print(f"RL {m['run']}: {m['hits_last']} target hits in the last {m['last']} episodes, mean reward "
                       f"{m['mean_reward_last']:.1f}, " + (
                           f"solved after episode {m['solved_after_episode']}" if m["solved_after_episode"] is not None
