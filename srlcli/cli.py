@@ -160,6 +160,43 @@ def run_command(name: str, args: Sequence[str]) -> int:
     return EXIT_OK
 
 
+# Groups a command takes beyond its defaults list: the sweep's experiments (+experiment=) and launchers.
+_EXTRA_GROUPS = {"sweep": ("+experiment", "hydra/launcher")}
+
+
+def command_help(name: str, args: Sequence[str]) -> str:
+    """`srl <command> --help`: the command's own header, the config groups it composes (each with its options,
+    the chosen one marked) and its composed config with ``args`` applied. Raises Hydra's errors for bad args."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from srlcli.paths import conf_dir
+    from srlcli.schema import register_schemas
+
+    command = COMMANDS[name]
+    register_schemas()
+    overrides = [a for a in args if a not in ("--help", "-h", "-m", "--multirun")]
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
+        cfg = compose(config_name=command.config, overrides=overrides, return_hydra_config=True)
+    choices = {g: v for g, v in cfg.hydra.runtime.choices.items() if not g.startswith("hydra/")}
+    groups = [*reversed(choices), *_EXTRA_GROUPS.get(name, ())]  # Hydra lists them last-composed first
+    lines = [str(cfg.hydra.help.header).rstrip(), "", "== Configuration groups ==",
+             "One option per group (group=option); * marks the one chosen." if groups else "(none)", ""]
+    for group in groups:
+        folder = conf_dir() / group.lstrip("+")
+        options = sorted(p.stem for p in folder.glob("*.yaml") if not p.stem.endswith("_schema"))
+        chosen = choices.get(group, "")
+        if group == "hydra/launcher":
+            options, chosen = sorted({*options, "basic", "joblib", "submitit_local", "submitit_slurm"}), "basic"
+        lines.append(f"{group}: " + ", ".join(f"{o}*" if o == chosen else o for o in options))
+    OmegaConf.set_struct(cfg, False)
+    cfg.pop("hydra")
+    lines += ["", "== Config ==", "Any key: key=value; a new one: +key=value; the composed config without running: "
+              "--cfg job.", "", OmegaConf.to_yaml(cfg, resolve=False).rstrip(), "",
+              "Hydra's own flags (-m, --cfg, -sc, --multirun ...): --hydra-help"]
+    return "\n".join(lines)
+
+
 def _complete(args: list[str]) -> int:
     """Answers a shell-completion query from Hydra's bash script, which runs `srl -sc query=bash`."""
     line = os.environ["COMP_LINE"]
@@ -189,6 +226,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if name not in COMMANDS:
         _err(f"srl: unknown command '{name}'\n\n{usage()}")
         return EXIT_BAD_INPUT
+    if "--help" in args[1:] or "-h" in args[1:]:
+        from hydra.errors import HydraException
+        from omegaconf.errors import OmegaConfBaseException
+
+        try:
+            text = command_help(name, args[1:])
+        except (HydraException, OmegaConfBaseException):  # a bad override: the command's run says it in one line
+            return run_command(name, args[1:])
+        try:
+            print(text)
+        except BrokenPipeError:  # `srl <command> --help | head`: the reader has what it wanted
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     return run_command(name, args[1:])
 
 

@@ -36,8 +36,26 @@ def test_every_registered_command_has_a_primary_config_and_hydra_help(tmp_path: 
         proc = run(name, "--help", cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
         assert f"srl {name}" in proc.stdout
-        assert "== Configuration groups ==" in proc.stdout
-        assert "env: " in proc.stdout
+        assert "== Configuration groups ==" in proc.stdout and "== Config ==" in proc.stdout
+
+
+def group_lines(text: str) -> dict[str, str]:
+    section = text.split("== Configuration groups ==")[1].split("== Config ==")[0]
+    return dict(line.split(": ", 1) for line in section.splitlines() if ": " in line)
+
+
+def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_marked(tmp_path: Path):
+    collect = group_lines(run("collect", "--help", cwd=tmp_path).stdout)
+    assert set(collect) == {"env", "robot"} and "small_square*" in collect["env"]  # no priors, encoder, state
+    train = group_lines(run("train-srl", "priors=set4", "--help", cwd=tmp_path).stdout)
+    assert {"env", "robot", "priors", "encoder", "method"} == set(train) and "set4*" in train["priors"]
+    assert "recurrent" in train["method"] and "state" not in train
+    sweep = group_lines(run("sweep", "--help", cwd=tmp_path).stdout)
+    assert {"state", "rl", "+experiment", "hydra/launcher"} <= set(sweep) and "rq1" in sweep["+experiment"]
+    report = run("report", "--help", cwd=tmp_path).stdout
+    assert group_lines(report) == {} and "sweeps: []" in report
+    bad = run("train-srl", "priors=set9", "--help", cwd=tmp_path)  # a bad override is one line, not a help page
+    assert bad.returncode == 2 and "unknown priors 'set9'" in bad.stderr and not bad.stdout
 
 
 def test_bash_completion_installs_for_srl_and_completes_commands_and_overrides(tmp_path: Path):
