@@ -19,10 +19,10 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
 from srlcli.errors import ArtefactError
-from srlcli.evaluate import test_representation, training_representation
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
 from srlcli.progress import stderr_console
+from srlcli.runs import test_representation, training_representation
 from srlcli.schema import CompareConfig, to_object, validate_compare
 
 SETS = {"train": "training data", "train_near_wall": "training data near the walls", "test": "test data"}

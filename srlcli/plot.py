@@ -16,10 +16,10 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
-from srlcli.evaluate import rl_run_files, srl_run_files, training_representation
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
 from srlcli.progress import progress_bar, stderr_console
+from srlcli.runs import rl_run_files, srl_run_files, training_representation
 from srlcli.schema import PlotConfig, to_object, validate_plot
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
