@@ -3,7 +3,7 @@
 # in <sweep dir>/<n>/job.json and the multirun ends with summary.csv / summary.md / summary.png there.
 #   srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape,large_square seed=0,1,2
 #   srl sweep -m ... hydra/launcher=joblib            (parallel jobs on this machine)
-#   srl sweep -m ... hydra/launcher=submitit_slurm    (a cluster; see the README)
+#   srl sweep -m ... hydra/launcher=submitit_slurm    (a cluster; see docs/guide.md)
 defaults:
   - sweep_schema
   - env: small_square

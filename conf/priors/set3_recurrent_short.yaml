@@ -1,6 +1,7 @@
 # set3_recurrent trained for 10 epochs instead of the thesis's 30 (the same run stopped at epoch 10: there
-# is no lr schedule). On the one-colour L-shape, run with window context, its policies reached the target
-# more than twice as often as the 30-epoch encoder's (README, RQ2); why, we have not found out.
+# is no lr schedule). In an earlier version, on the one-colour L-shape with window context and one encoder
+# seed, its policies reached the target more often than the 30-epoch encoder's (not yet regenerated over
+# seeds); why, we have not found out.
 defaults:
   - set3_recurrent
   - _self_
