@@ -132,9 +132,20 @@ def _summary(sweep_dir: Path) -> pd.DataFrame:
     return pd.read_csv(sweep_dir / "summary.csv")
 
 
+@pytest.fixture(scope="module")
+def two_job_sweeps(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
+    """The same two-job sweep (sets 3 and 4) run with the basic and with the joblib launcher."""
+    out = {}
+    for launcher in ("basic", "joblib"):
+        cwd = tmp_path_factory.mktemp(launcher)
+        out[launcher] = cwd, ok(srl("sweep", "-m", "priors=set3,set4", *SWEEP_TINY, f"hydra/launcher={launcher}",
+                                    cwd=cwd))
+    return out
+
+
 @pytest.mark.parametrize("launcher", ["basic", "joblib"])
-def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, launcher):
-    proc = ok(srl("sweep", "-m", "priors=set3,set4", *SWEEP_TINY, f"hydra/launcher={launcher}", cwd=tmp_path))
+def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(two_job_sweeps, launcher):
+    tmp_path, proc = two_job_sweeps[launcher]
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["state"].tolist() == ["set3", "set4"] and (summary["status"] == "ok").all()
     assert summary["gtc_mean"].between(0, 1).all() and summary["hits_last100"].between(0, 4).all()
@@ -166,13 +177,8 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(tmp_path, laun
     assert "nothing to do" in again.stderr
 
 
-def test_the_basic_and_joblib_launchers_give_the_same_metrics(tmp_path):
-    frames = []
-    for launcher in ("basic", "joblib"):
-        cwd = tmp_path / launcher
-        cwd.mkdir()
-        ok(srl("sweep", "-m", "priors=set3,set4", *SWEEP_TINY, f"hydra/launcher={launcher}", cwd=cwd))
-        frames.append(_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds"))
+def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
+    frames = [_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds") for cwd, _ in two_job_sweeps.values()]
     pd.testing.assert_frame_equal(*frames)
 
 
