@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from srlcli.analysis.metrics import near_wall, representation_metrics, rl_metrics
+from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics
 from srlcli.paths import atomic_write
 from srlcli.progress import stderr_console
 from srlcli.runs import rl_run_files, srl_run_files, test_representation, training_representation
@@ -89,4 +89,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                           f"solved after episode {m['solved_after_episode']}" if m["solved_after_episode"] is not None
                           else "never solved (no 10-episode window of 90% hits to the end)") + "; outcomes "
                       + ", ".join(f"{k} {v}" for k, v in m["outcomes"].items()))
+        warning = crash_warning(m["crash_optimum"])
+        if warning:
+            console.print(f"[yellow]evaluate: warning: {warning}[/]")
     return out

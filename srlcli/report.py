@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
+from srlcli.analysis.metrics import crash_optimum
 from srlcli.analysis.seeds import duplicate_seeds, improvement_rows, moving_average, result_rows, source_label
 from srlcli.analysis.statistics import mean_band
 from srlcli.errors import ArtefactError
@@ -98,7 +99,10 @@ def reward_curves(records: list[dict[str, Any]], c: ReportConfig) -> tuple[dict,
         if not episodes.exists():
             missing.append(str(episodes))
             continue
-        reward = pd.read_csv(episodes)["reward"].to_numpy()
+        frame = pd.read_csv(episodes)
+        # sweeps made before job records held it: the crash-optimum verdict from the episodes themselves
+        r.setdefault("metrics", {}).setdefault("crash_optimum", crash_optimum(frame)["detected"])
+        reward = frame["reward"].to_numpy()
         runs.setdefault((r["env"], r["target"]), {}).setdefault(source_label(r), []).append(
             moving_average(reward, c.window))
     bands: dict[tuple, dict] = {}
@@ -145,7 +149,9 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
               f"is at least {c.solved_hits}, not solved when it is all below, undecided otherwise; rows with fewer "
               f"than {c.min_seeds} seeds get none. Agrees: the thesis's number lies in our interval, or its verdict "
               "is ours. Solved after: the episode after which the 10-episode hit rate stays at or above 0.9 (median "
-              "over the seeds that got there). GTC and KNN-MSE: mean ± sd over seeds, on the training data.", "",
+              "over the seeds that got there). GTC and KNN-MSE: mean ± sd over seeds, on the training data. "
+              "†: the seed's policy learned to crash (at least 80% of its last 50 episodes collisions, at most half "
+              "as long as its first 50).", "",
               "| room | target | state | seeds | hits per seed | mean | IQM [95% CI] | solved after (seeds) | "
               "GTC mean (x / y / theta) | KNN-MSE | thesis | ours | agrees |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -158,7 +164,10 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
         gtc = "-" if np.isnan(r["gtc_mean"]) else (f"{r['gtc_mean']:.2f} ± {r['gtc_mean_sd']:.2f} "
                                                    f"({r['gtc_x']:.2f} / {r['gtc_y']:.2f} / {r['gtc_theta']:.2f})")
         knn = "-" if np.isnan(r["knn_mse"]) else f"{r['knn_mse']:.4f} ± {r['knn_mse_sd']:.4f}"
-        lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {r['seeds']}{failed} | {r['hits']} | "
+        crashed = {int(x) for x in str(r["crash_seeds"]).split()} if r["crash_seeds"] else set()
+        hits = " ".join(f"{h}†" if seed in crashed else h
+                        for seed, h in zip(map(int, str(r["seed_list"]).split()), str(r["hits"]).split(), strict=True))
+        lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {r['seeds']}{failed} | {hits} | "
                      f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
                      f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
@@ -200,9 +209,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     validate_report(c)
     console = stderr_console()
     records, sweeps = load_sweeps(c)
+    bands, missing = reward_curves(records, c)  # first: it adds the crash-optimum verdict where it is missing
     rows = result_rows(records, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
     improvement = improvement_rows(records, c.confidence, c.resamples, c.seed)
-    bands, missing = reward_curves(records, c)
 
     out = Path(c.out) if c.out else report_dir(c.out_root, c.name)
     ensure_writable_dir(out.parent)

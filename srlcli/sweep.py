@@ -204,7 +204,7 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
     if "rl" in metrics:
         rl = metrics["rl"]
         out.update(hits_last100=rl["hits_last"], mean_reward_last100=rl["mean_reward_last"],
-                   solved_after=rl["solved_after_episode"])
+                   solved_after=rl["solved_after_episode"], crash_optimum=rl["crash_optimum"]["detected"])
     if "srl" in metrics:
         train = metrics["srl"]["train"]
         out.update({f"gtc_{k}": v for k, v in train["gtc"].items()}, knn_mse=train["knn_mse_xy"])

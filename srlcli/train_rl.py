@@ -11,6 +11,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from srlcli import __version__
+from srlcli.analysis.metrics import crash_optimum, crash_warning
 from srlcli.data.dataset import file_sha256
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, file_lock, rl_run_dir, srl_run_dir
@@ -217,6 +218,9 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
                   f"({steps / max(seconds, 1e-9):.0f} steps/s this session{precision_note}); target hits in the last "
                   f"{len(last)}: "
                   f"{hits}; outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
+    warning = crash_warning(crash_optimum(pd.DataFrame([log.row() for log in loop.logs])))
+    if warning:
+        console.print(f"[yellow]train-rl: warning: {warning}[/]")
     return run_dir
 
 

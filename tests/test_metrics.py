@@ -26,7 +26,7 @@ def pose() -> np.ndarray:
 
 def episodes(outcomes: str) -> pd.DataFrame:
     names = {"t": "target", "c": "collision", "o": "timeout"}
-    rows = [{"episode": i + 1, "outcome": names[o], "reward": 10.0 if o == "t" else -30.0,
+    rows = [{"episode": i + 1, "outcome": names[o], "reward": 10.0 if o == "t" else -30.0, "steps": 20,
              "terminal_reward": {"t": 20.0, "c": -20.0, "o": -0.5}[o]} for i, o in enumerate(outcomes)]
     return pd.DataFrame(rows)
 
@@ -104,3 +104,29 @@ def test_representation_metrics_gathers_every_number(pose):
                       "neighbour_reward_difference"}
     assert len(m["explained_variance"]) == 5 and m["gtc"]["mean"] == pytest.approx(1)
     assert set(m["pc_correlation"]) == {"x", "y", "theta"}
+
+
+def _episodes(outcomes: list[str], steps: list[int]) -> pd.DataFrame:
+    return pd.DataFrame({"episode": np.arange(1, len(steps) + 1), "steps": steps, "outcome": outcomes,
+                         "reward": np.zeros(len(steps)), "terminal_reward": np.zeros(len(steps))})
+
+
+def test_the_crash_optimum_is_collisions_that_come_ever_sooner():
+    from srlcli.analysis.metrics import crash_optimum, crash_warning
+
+    # the L-shape's failure: a search of about 40 steps collapses into collisions after about 7
+    crashing = _episodes(["collision", "timeout", "collision", "target"] * 25 + ["collision"] * 46 + ["timeout"] * 4,
+                         [40] * 100 + [7] * 46 + [150] * 4)
+    found = crash_optimum(crashing)
+    assert found["detected"] and found["window"] == 50 and found["collisions_last"] == 46
+    assert found["mean_steps_last"] == pytest.approx((46 * 7 + 4 * 150) / 50) and found["mean_steps_first"] == 40
+    assert "46 of the last 50 episodes ended in a collision" in crash_warning(found)
+    # a solved run also gets shorter, but by reaching the target: no crash optimum
+    solved = _episodes(["collision"] * 50 + ["target"] * 50, [40] * 50 + [12] * 50)
+    assert not crash_optimum(solved)["detected"] and crash_warning(crash_optimum(solved)) == ""
+    # collisions that do not come sooner (a room the policy never learns at all) are not the crash optimum
+    assert not crash_optimum(_episodes(["collision"] * 100, [30] * 100))["detected"]
+    # a short run compares its halves; a run of one episode has nothing to compare
+    assert crash_optimum(_episodes(["timeout"] * 4 + ["collision"] * 4, [150] * 4 + [5] * 4))["detected"]
+    assert not crash_optimum(_episodes(["collision"], [5]))["detected"]
+    assert rl_metrics(crashing)["crash_optimum"]["detected"]

@@ -30,7 +30,7 @@ def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str = COMMIT,
-               episodes: bool = False) -> Path:
+               episodes: bool = False, crashing: tuple[tuple[str, str, int], ...] = ()) -> Path:
     """A sweep folder as `srl sweep -m` leaves it: <n>/job.json per job and sweep.json, with known hits."""
     n = 0
     for env, state, hits in runs:
@@ -43,8 +43,11 @@ def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str
             if episodes:
                 rl = folder / "rl" / f"{env}-{state}-{seed}"
                 rl.mkdir(parents=True)
+                crash = (env, state, seed) in crashing  # 30 episodes: searches of 40 steps, then crashes after 5
                 pd.DataFrame({"episode": np.arange(1, 31), "reward": np.linspace(-50, 10, 30) + seed,
-                              "outcome": "target"}).to_csv(rl / "episodes.csv", index=False)
+                              "steps": [40] * 15 + [5 if crash else 20] * 15,
+                              "outcome": ["timeout"] * 15 + ["collision" if crash else "target"] * 15}
+                             ).to_csv(rl / "episodes.csv", index=False)
                 record["rl_run_dir"] = str(rl)
             (folder / str(n)).mkdir(parents=True)
             (folder / str(n) / "job.json").write_text(json.dumps(record))
@@ -114,7 +117,8 @@ def test_the_thesis_values_are_the_thesis_text():
 
 def test_a_report_of_a_sweep_with_known_hits(tmp_path):
     sweep = make_sweep(tmp_path / "sweep", [("large_square", "set3", LARGE_SET3), ("large_square", "set1", LARGE_SET1),
-                                            ("small_square", "set1", SMALL_SET1)], episodes=True)
+                                            ("small_square", "set1", SMALL_SET1)], episodes=True,
+                       crashing=(("large_square", "set3", 2),))
     proc = srl("report", f"sweeps=[{sweep}]", "resamples=20000", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "outputs/report/report"
@@ -141,7 +145,8 @@ def test_a_report_of_a_sweep_with_known_hits(tmp_path):
     md = (out / "report.md").read_text()
     assert md.startswith("# Results over seeds") and f"srl report sweeps=[{sweep}] resamples=20000" in md
     assert COMMIT in md and "srl sweep -m seed=0,1,2" in md and "10 min" in md
-    assert re.search(r"\| large_square \| 0 \| set3 \(early_fusion\) \| 5 \| 98 100 0 84 95 \| 75\.4 \| 92\.3 \[", md)
+    assert set3["crash_seeds"] == 2  # seed 2's episodes collapse into collisions (from its episodes.csv)
+    assert re.search(r"\| large_square \| 0 \| set3 \(early_fusion\) \| 5 \| 98 100 0† 84 95 \| 75\.4 \| 92\.3 \[", md)
     assert "98 (5.2; 5.3, fig. 5.22)" in md and "| set3 (early_fusion) | set1 (early_fusion) | 5 / 3 | 0.80 [" in md
     assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
 

@@ -36,7 +36,39 @@ def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: 
             "mean_reward_last": float(tail["reward"].mean()),
             "mean_terminal_reward_last": float(tail["terminal_reward"].mean()),
             "solved_after_episode": solved_after,
-            "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES}}
+            "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES},
+            "crash_optimum": crash_optimum(episodes)}
+
+
+CRASH_WINDOW, CRASH_SHARE, CRASH_LENGTH = 50, 0.8, 0.5
+
+
+def crash_optimum(episodes: pd.DataFrame, window: int = CRASH_WINDOW, share: float = CRASH_SHARE,
+                  length: float = CRASH_LENGTH) -> dict[str, Any]:
+    """Whether DDPG learned to crash: in the last ``window`` episodes at least ``share`` end in a collision
+    and they last at most ``length`` times as long as the first ``window`` (eq. 4.3 makes an early collision,
+    -r_t, cheaper than a long search, so a room whose target is far along a path invites it). A run shorter
+    than two windows uses half its episodes for each. Returns the verdict and the numbers behind it."""
+    n = min(window, len(episodes) // 2)
+    if n < 1:
+        return {"detected": False, "window": 0, "collisions_last": 0, "mean_steps_first": None,
+                "mean_steps_last": None}
+    first, last = episodes.head(n), episodes.tail(n)
+    collisions = int((last["outcome"] == "collision").sum())
+    steps_first, steps_last = float(first["steps"].mean()), float(last["steps"].mean())
+    detected = collisions >= share * n and steps_last <= length * steps_first
+    return {"detected": bool(detected), "window": int(n), "collisions_last": collisions,
+            "mean_steps_first": steps_first, "mean_steps_last": steps_last}
+
+
+def crash_warning(c: dict[str, Any]) -> str:
+    """One line naming a detected crash optimum (empty when there is none)."""
+    if not c["detected"]:
+        return ""
+    return (f"the policy learned to crash: {c['collisions_last']} of the last {c['window']} episodes ended in a "
+            f"collision after {c['mean_steps_last']:.0f} steps on average (the first {c['window']}: "
+            f"{c['mean_steps_first']:.0f}); with eq. 4.3's reward an early collision is cheaper than a long "
+            "search: try other seeds, or a room whose target is nearer along the path")
 
 
 def pc_correlation(states: np.ndarray, pose: np.ndarray, n_pcs: int = 4) -> pd.DataFrame:

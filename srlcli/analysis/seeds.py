@@ -99,6 +99,7 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             est = iqm_interval(hits, confidence, resamples, seed)
             solved = [r["metrics"].get("solved_after") for r in runs]
             done = [s for s in solved if s is not None]
+            row["crash_seeds"] = " ".join(str(r["seed"]) for r in runs if r["metrics"].get("crash_optimum"))
             row.update(hits=" ".join(str(int(h)) for h in hits), hits_mean=float(hits.mean()), hits_iqm=est.point,
                        ci_low=est.low, ci_high=est.high, solved_seeds=len(done),
                        solved_after_median=float(np.median(done)) if done else float("nan"))
