@@ -263,6 +263,9 @@ class StateConfig:
     encoder_run: str = ""  # state=srl: outputs/<env>/srl/<encoder_run>/encoder.pt
     encoder_path: str = ""  # state=srl: an explicit encoder.pt (wins over encoder_run)
     online: OnlineSrlConfig = field(default_factory=OnlineSrlConfig)
+    # state=srl: DDPG sees (s - mean) / std, per dimension, with the mean and std of the encoder's states on its
+    # own training data (states.npz); off: phi(o) as the thesis feeds it
+    standardize: bool = False
 
 
 @dataclass
@@ -633,6 +636,10 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(noise.sigma_max >= noise.sigma_min, "rl.noise.sigma_max", noise.sigma_max,
            f"must be >= rl.noise.sigma_min={noise.sigma_min}")
     _check(noise.decay_episodes >= 1, "rl.noise.decay_episodes", noise.decay_episodes, "must be >= 1")
+    if cfg.state.standardize:
+        _check(cfg.state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
+        _check(not online.enabled, "state.standardize", True,
+               "not with online retraining (the training states' statistics go stale); use state=srl")
     if online.enabled:
         _check(cfg.state.source == StateSource.srl, "state.online.enabled", True, "needs state=srl (an encoder)")
         _check(online.every >= 1, "state.online.every", online.every, "must be >= 1")

@@ -117,7 +117,7 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
     state = "gt" if c.state.source == StateSource.gt else c.priors.name
     return {"env": c.env.name, "target": c.env.target, "state": state,
             "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
-            "seed": c.seed}
+            "variant": "standardized" if c.state.standardize else "", "seed": c.seed}
 
 
 def _reason(exc: BaseException, limit: int = 300) -> str:

@@ -20,7 +20,7 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import EncoderState, GroundTruthState
+from srlcli.rl.state import EncoderState, GroundTruthState, StandardizedState, training_statistics
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
 from srlcli.sim.env import NavigationEnv
@@ -48,6 +48,16 @@ def _encoder_file(c: TrainRlConfig) -> Path:
         raise ArtefactError(f"no encoder for state=srl at {path}; run `srl train-srl env={c.env.name} "
                             f"priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}{run}` first")
     return path
+
+
+def _training_statistics(encoder_file: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The mean and std of the encoder's states on its training data (states.npz beside encoder.pt)."""
+    states_file = encoder_file.parent / SRL_FILES["states"]
+    if not states_file.exists():
+        raise ArtefactError(f"state.standardize needs the encoder's training states, but {states_file} is missing; "
+                            "name an encoder of a finished train-srl run")
+    with np.load(states_file) as npz:
+        return training_statistics(npz["states"])
 
 
 def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
@@ -176,6 +186,10 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
     state = EncoderState(encoder, device) if srl else GroundTruthState()
+    if c.state.standardize:
+        mean, std = _training_statistics(_encoder_file(c))
+        encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
+        state = StandardizedState(state, mean, std)
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)

@@ -195,3 +195,16 @@ def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_
     assert "| 3 / 1 / 1 |" in md and "train-rl diverged" in md and "| 3; failed: seed 3 |" in md
     rows = pd.read_csv(tmp_path / "outputs/report/report/report.csv")
     assert rows["seeds"].tolist() == [3] and rows["failed_seeds"].astype(str).tolist() == ["3"]
+
+
+def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(tmp_path):
+    plain = make_sweep(tmp_path / "plain", [("large_square", "set3", LARGE_SET3)])
+    variant = make_sweep(tmp_path / "variant", [("large_square", "set3", [100, 100, 99, 98, 97])])
+    for f in variant.glob("*/job.json"):
+        f.write_text(json.dumps({**json.loads(f.read_text()), "variant": "standardized"}))
+    proc = srl("report", f"sweeps=[{plain},{variant}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    rows = pd.read_csv(tmp_path / "outputs/report/report/report.csv")
+    assert rows["source"].tolist() == ["set3 (early_fusion)", "set3 (early_fusion, standardized)"]
+    improvement = pd.read_csv(tmp_path / "outputs/report/report/improvement.csv")
+    assert improvement["x"].tolist() == ["set3 (early_fusion, standardized)"]

@@ -159,6 +159,32 @@ def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(workspac
     assert "nothing to do" in ok(srl("train-rl", *TINY, "priors=set2", cwd=workspace)).stderr
 
 
+def test_a_standardized_state_is_the_learned_state_on_its_training_scale(workspace, monkeypatch):
+    from srlcli.rl.policy import ActorPolicy
+    from srlcli.rl.state import GroundTruthState, StandardizedState, training_statistics
+
+    ok(srl("train-rl", "state=srl_standardized", *TINY, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3-early_fusion-standardized-target0-seed0"
+    actor = load(run / "actor.pt")
+    with np.load(workspace / "outputs/small_square/srl/set3-early_fusion-seed0/states.npz") as npz:
+        states = npz["states"].astype(np.float64)
+    z = actor["encoder"]["standardize"]  # the encoder's training states' mean and std, per dimension
+    assert np.allclose(z["mean"], states.mean(axis=0), atol=1e-6) and np.allclose(z["std"], states.std(axis=0))
+    assert actor["config"]["state"]["standardize"] is True
+    # the plain run keeps its name and identity; the standardized one is another run beside it
+    assert not (workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0/actor.pt").exists() or \
+        "standardize" not in load(workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0/actor.pt")[
+            "config"]["state"]
+    # (s - mean) / std of any source, and the policy replays the states the run saw
+    gt = GroundTruthState()
+    info = {"pose": np.array([1.0, -0.5, 0.3]), "target": np.array([0.8, 0.8])}
+    mean, std = training_statistics(np.array([[0, 0, 0, 0, 0], [2, 2, 2, 2, 2.0]]))
+    np.testing.assert_allclose(StandardizedState(gt, mean, std)({}, info), (gt({}, info) - 1.0) / 1.0, rtol=1e-6)
+    monkeypatch.chdir(workspace)  # the actor names its encoder relative to where train-rl ran
+    policy = ActorPolicy(run / "actor.pt", "small_square", np.random.default_rng(0))
+    assert isinstance(policy.state, StandardizedState) and np.allclose(policy.state.mean, z["mean"])
+
+
 def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(workspace):
     args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
             "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
@@ -185,6 +211,8 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("env.target=3",), "env.target=3 is out of range: room 'small_square' has targets 0..0"),
     (("env=large_square", "env.target=2"), "room 'large_square' has targets 0..1"),
     (("state=gt", "state.online.enabled=true"), "state.online.enabled=True is out of range: needs state=srl"),
+    (("state=gt", "state.standardize=true"), "state.standardize=True is out of range: needs state=srl"),
+    (("state=srl_online", "state.standardize=true"), "state.standardize=True is out of range: not with online"),
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
     (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
 ])

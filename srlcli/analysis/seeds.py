@@ -15,7 +15,8 @@ import pandas as pd
 from srlcli.analysis.statistics import improvement_interval, iqm_interval
 from srlcli.analysis.thesis import thesis_result
 
-KEY = ("env", "target", "state", "encoder", "online")
+KEY = ("env", "target", "state", "encoder", "online", "variant")  # variant: "standardized" or "" (state.standardize)
+_KEY_DEFAULTS = {"encoder": "", "online": False, "variant": ""}  # records made before a field existed
 _STATE_ORDER = {"gt": 0, "set1": 1, "set2": 2, "set3": 3, "set4": 4}
 
 
@@ -24,16 +25,17 @@ def source_label(record: dict[str, Any]) -> str:
     if record["state"] == "gt":
         return "gt"
     online = ", online" if record.get("online") else ""
-    return f"{record['state']} ({record.get('encoder', '')}{online})"
+    variant = f", {record['variant']}" if record.get("variant") else ""
+    return f"{record['state']} ({record.get('encoder', '')}{online}{variant})"
 
 
 def group_key(record: dict[str, Any]) -> tuple:
-    return tuple(record.get(k, "" if k == "encoder" else False if k == "online" else None) for k in KEY)
+    return tuple(record.get(k, _KEY_DEFAULTS.get(k)) for k in KEY)
 
 
 def _order(key: tuple) -> tuple:
-    env, target, state, encoder, online = key
-    return env, target, _STATE_ORDER.get(state, 9), state, encoder, online
+    env, target, state, encoder, online, variant = key
+    return env, target, _STATE_ORDER.get(state, 9), state, encoder, online, variant
 
 
 def duplicate_seeds(records: list[dict[str, Any]]) -> list[str]:
@@ -43,7 +45,8 @@ def duplicate_seeds(records: list[dict[str, Any]]) -> list[str]:
         if r.get("status") == "ok":
             k = (*group_key(r), r["seed"])
             seen[k] = seen.get(k, 0) + 1
-    return [f"{k[0]}/target{k[1]}/{k[2]}{'/' + k[3] if k[3] else ''}/seed{k[5]}" for k, n in seen.items() if n > 1]
+    return [f"{k[0]}/target{k[1]}/{k[2]}{'/' + k[3] if k[3] else ''}{'/' + k[5] if k[5] else ''}/seed{k[-1]}"
+            for k, n in seen.items() if n > 1]
 
 
 def verdict(low: float, high: float, solved_hits: int) -> str:
@@ -86,10 +89,11 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
     rows = []
     for key in sorted(set(groups) | set(failed), key=_order):
         runs = sorted(groups.get(key, []), key=lambda r: r["seed"])
-        env, target, state, encoder, online = key
+        env, target, state, encoder, online, variant = key
         row: dict[str, Any] = {"env": env, "target": target, "source": source_label(runs[0] if runs else
                                                                                      dict(zip(KEY, key, strict=True))),
-                               "state": state, "encoder": encoder, "online": online, "seeds": len(runs),
+                               "state": state, "encoder": encoder, "online": online, "variant": variant,
+                               "seeds": len(runs),
                                "seed_list": " ".join(str(r["seed"]) for r in runs),
                                "failed_seeds": " ".join(str(s) for s in sorted(failed.get(key, [])))}
         thesis = thesis_result(env, target, state, encoder)

@@ -11,7 +11,7 @@ import torch
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import Actor, linear_sigma
-from srlcli.rl.state import EncoderState, GroundTruthState
+from srlcli.rl.state import EncoderState, GroundTruthState, StandardizedState
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
@@ -42,6 +42,9 @@ class ActorPolicy:
             if "precision" in payload["encoder"]:  # likewise the precision it ran in at rollout
                 encoder.set_precision(stream_dtype(payload["encoder"]["precision"]))
             self.state = EncoderState(encoder)
+            if "standardize" in payload["encoder"]:  # the states as the RL run saw them
+                z = payload["encoder"]["standardize"]
+                self.state = StandardizedState(self.state, np.asarray(z["mean"]), np.asarray(z["std"]))
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
         self.noise = OrnsteinUhlenbeckNoise(2, n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])

@@ -69,3 +69,30 @@ class EncoderState:
             return states[0, -1].float().cpu().numpy()
         states, self.hidden = self.encoder({k: v.unsqueeze(1) for k, v in batch.items()}, self.hidden)  # T = 1
         return states[0, 0].float().cpu().numpy()
+
+
+class StandardizedState:
+    """(s - mean) / std of another state source, per dimension: the encoder's states put on one scale before
+    the actor and critic see them (``state.standardize``; the statistics come from its training states)."""
+
+    def __init__(self, source: StateProvider, mean: np.ndarray, std: np.ndarray):
+        self.source = source
+        self.mean = np.asarray(mean, np.float32)
+        self.std = np.asarray(std, np.float32)
+        if self.mean.shape != (source.dim,) or self.std.shape != (source.dim,) or not (self.std > 0).all():
+            raise ValueError(f"need a mean and a positive std per state dimension ({source.dim}), got "
+                             f"{self.mean.shape} and {self.std.shape}")
+        self.dim, self.needs_camera = source.dim, source.needs_camera
+
+    def reset(self) -> None:
+        self.source.reset()
+
+    def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
+        return (self.source(obs, info) - self.mean) / self.std
+
+
+def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The per-dimension mean and std of an encoder's training states (a constant dimension gets std 1)."""
+    s = np.asarray(states, np.float64)
+    std = s.std(axis=0)
+    return s.mean(axis=0).astype(np.float32), np.where(std > 1e-8, std, 1.0).astype(np.float32)
