@@ -10,7 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
-ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False}
+ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): []}
 
 
 def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:

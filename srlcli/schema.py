@@ -266,6 +266,8 @@ class StateConfig:
     # state=srl: DDPG sees (s - mean) / std, per dimension, with the mean and std of the encoder's states on its
     # own training data (states.npz); off: phi(o) as the thesis feeds it
     standardize: bool = False
+    # extras after the state, from the env: "target" (x_t, y_t), "previous_action" (v, w); []: the state alone
+    append: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -636,6 +638,13 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(noise.sigma_max >= noise.sigma_min, "rl.noise.sigma_max", noise.sigma_max,
            f"must be >= rl.noise.sigma_min={noise.sigma_min}")
     _check(noise.decay_episodes >= 1, "rl.noise.decay_episodes", noise.decay_episodes, "must be >= 1")
+    from srlcli.rl.state import APPENDABLE
+
+    for extra in cfg.state.append:
+        _check(extra in APPENDABLE, "state.append", list(cfg.state.append), f"each one of {', '.join(APPENDABLE)}")
+    _check(len(set(cfg.state.append)) == len(cfg.state.append), "state.append", list(cfg.state.append), "each once")
+    _check(not (cfg.state.source == StateSource.gt and "target" in cfg.state.append), "state.append",
+           list(cfg.state.append), "the ground-truth state already holds the target")
     if cfg.state.standardize:
         _check(cfg.state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
         _check(not online.enabled, "state.standardize", True,

@@ -117,7 +117,12 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
     state = "gt" if c.state.source == StateSource.gt else c.priors.name
     return {"env": c.env.name, "target": c.env.target, "state": state,
             "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
-            "variant": "standardized" if c.state.standardize else "", "seed": c.seed}
+            "variant": _variant(c), "seed": c.seed}
+
+
+def _variant(c: SweepConfig) -> str:
+    """What the state adds to the thesis's: "standardized", "+target+previous_action", both, or ""."""
+    return "".join((["standardized"] if c.state.standardize else []) + [f"+{x}" for x in c.state.append])
 
 
 def _reason(exc: BaseException, limit: int = 300) -> str:

@@ -20,7 +20,7 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import EncoderState, GroundTruthState, StandardizedState, training_statistics
+from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState, training_statistics
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
 from srlcli.sim.env import NavigationEnv
@@ -190,6 +190,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
         state = StandardizedState(state, mean, std)
+    if c.state.append:
+        state = AugmentedState(state, list(c.state.append))
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)

@@ -185,6 +185,26 @@ def test_a_standardized_state_is_the_learned_state_on_its_training_scale(workspa
     assert isinstance(policy.state, StandardizedState) and np.allclose(policy.state.mean, z["mean"])
 
 
+def test_target_and_previous_action_follow_the_learned_state(workspace, monkeypatch, make_env):
+    from srlcli.rl.policy import ActorPolicy
+    from srlcli.rl.state import AugmentedState, GroundTruthState
+
+    ok(srl("train-rl", "state=srl_target_action", *TINY, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3-early_fusion-target-action-target0-seed0"
+    actor = load(run / "actor.pt")
+    assert actor["state_dim"] == 5 + 2 + 2 and actor["config"]["state"]["append"] == ["target", "previous_action"]
+    monkeypatch.chdir(workspace)
+    assert isinstance(ActorPolicy(run / "actor.pt", "small_square", np.random.default_rng(0)).state, AugmentedState)
+    # the env reports the (v, w) it applied, clipped, and zeros before the first step
+    env = make_env("small_square")
+    _, info = env.reset()
+    state = AugmentedState(GroundTruthState(), ["previous_action"])
+    np.testing.assert_array_equal(state({}, info)[5:], [0.0, 0.0])
+    _, _, _, _, info = env.step(np.array([0.5, -0.1]))  # v above the room's 0.15 m/s limit
+    np.testing.assert_allclose(info["action"], [0.15, -0.1], rtol=1e-6)
+    np.testing.assert_allclose(state({}, info), [*info["pose"], *info["target"], 0.15, -0.1], rtol=1e-6)
+
+
 def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(workspace):
     args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
             "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
@@ -213,6 +233,8 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("state=gt", "state.online.enabled=true"), "state.online.enabled=True is out of range: needs state=srl"),
     (("state=gt", "state.standardize=true"), "state.standardize=True is out of range: needs state=srl"),
     (("state=srl_online", "state.standardize=true"), "state.standardize=True is out of range: not with online"),
+    (("state=gt", "state.append=[target]"), "the ground-truth state already holds the target"),
+    (("state=srl", "state.append=[speed]"), "each one of target, previous_action"),
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
     (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
 ])

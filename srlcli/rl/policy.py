@@ -11,7 +11,7 @@ import torch
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import Actor, linear_sigma
-from srlcli.rl.state import EncoderState, GroundTruthState, StandardizedState
+from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
@@ -45,6 +45,8 @@ class ActorPolicy:
             if "standardize" in payload["encoder"]:  # the states as the RL run saw them
                 z = payload["encoder"]["standardize"]
                 self.state = StandardizedState(self.state, np.asarray(z["mean"]), np.asarray(z["std"]))
+        if config["state"].get("append"):  # the extras the RL run's DDPG saw after its state
+            self.state = AugmentedState(self.state, list(config["state"]["append"]))
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
         self.noise = OrnsteinUhlenbeckNoise(2, n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])

@@ -14,6 +14,8 @@ import torch
 from torch import nn
 
 GT_STATE = ("x_r", "y_r", "theta_r", "x_t", "y_t")
+# What state.append can add after a state source's own state, from the env's info.
+APPENDABLE = {"target": ("x_t", "y_t"), "previous_action": ("v_prev", "w_prev")}
 
 
 class StateProvider(Protocol):
@@ -96,3 +98,25 @@ def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     s = np.asarray(states, np.float64)
     std = s.std(axis=0)
     return s.mean(axis=0).astype(np.float32), np.where(std > 1e-8, std, 1.0).astype(np.float32)
+
+
+class AugmentedState:
+    """Another state source's state followed by ``extras`` from the env's info: the target position (x_t, y_t)
+    and the previous action (v, w), zeros at an episode's start (``state.append``). The thesis's public code
+    gave its DDPG the learned state with these; the thesis's text gives it the learned state alone."""
+
+    def __init__(self, source: StateProvider, extras: list[str]):
+        unknown = [x for x in extras if x not in APPENDABLE]
+        if unknown or len(set(extras)) != len(extras):
+            raise ValueError(f"extras must be distinct names among {', '.join(APPENDABLE)}, got {extras}")
+        self.source, self.extras = source, list(extras)
+        self.dim = source.dim + sum(len(APPENDABLE[x]) for x in extras)
+        self.needs_camera = source.needs_camera
+
+    def reset(self) -> None:
+        self.source.reset()
+
+    def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
+        parts = [self.source(obs, info)]
+        parts += [np.asarray(info["target"] if x == "target" else info["action"], np.float32) for x in self.extras]
+        return np.concatenate(parts).astype(np.float32)

@@ -30,7 +30,8 @@ class NavigationEnv(gym.Env):
     Action: (v, w) in ``Box([0, -w_max], [v_max, w_max])``; actions outside are clipped.
     The episode terminates on a collision (any lidar reading below the collision distance, reward
     -r_t) or on reaching the target (reward +r_t), and is truncated after ``max_steps`` steps.
-    ``info`` carries the ground-truth pose, the target and the outcome.
+    ``info`` carries the ground-truth pose, the target, the outcome, the step count and the (v, w) applied
+    last (zeros at the start).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 1}
@@ -50,6 +51,7 @@ class NavigationEnv(gym.Env):
                                        np.array([act.v_max_mps, act.w_max_radps], dtype=np.float32))
         self.target = np.asarray(room.targets[room.target], dtype=np.float64)
         self._steps = 0
+        self._action = np.zeros(2)
         self._camera: np.ndarray | None = None
 
     def _observe(self) -> dict[str, np.ndarray]:
@@ -61,13 +63,14 @@ class NavigationEnv(gym.Env):
     def _info(self, outcome: int) -> dict[str, Any]:
         p = self.world.pose
         return {"pose": np.array([p.x, p.y, p.theta]), "target": self.target.copy(),
-                "outcome": OUTCOMES[outcome], "steps": self._steps}
+                "outcome": OUTCOMES[outcome], "steps": self._steps, "action": self._action.copy()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         start = self.room.start
         self.world.reset_robot(Pose(start.x, start.y, start.theta_rad))
         self._steps = 0
+        self._action = np.zeros(2)  # the (v, w) applied last, after clipping: none yet
         return self._observe(), self._info(RUNNING)
 
     def step(self, action):
@@ -76,6 +79,7 @@ class NavigationEnv(gym.Env):
             # clipping would turn NaN into a limit and drive on as if the policy had chosen it
             raise ValueError(f"action must be two finite numbers (v, w), got {action.tolist()}")
         v, w = np.clip(action, self.action_space.low, self.action_space.high)
+        self._action = np.array([v, w])
         pose = self.world.drive(float(v), float(w), self.room.control_dt_s)
         self._steps += 1
         obs = self._observe()
