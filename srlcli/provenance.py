@@ -10,7 +10,8 @@ from omegaconf import DictConfig, OmegaConf
 
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
-ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): []}
+ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
+              ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}
 
 
 def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:

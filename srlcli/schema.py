@@ -227,6 +227,14 @@ class DdpgNoiseConfig:
 
 
 @dataclass
+class RlRewardConfig:
+    """What DDPG learns from beside eq. 4.3 (srlcli/rl/reward.py); the defaults are the thesis's reward."""
+
+    collision: str = "thesis"  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
+    shaping: float = 0.0  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
+
+
+@dataclass
 class DdpgConfig:
     """conf/rl/: DDPG's networks and hyperparameters (4.2.1)."""
 
@@ -241,6 +249,7 @@ class DdpgConfig:
     lr_actor: float = 1e-4
     updates_per_step: int = 1  # minibatch updates per env step, all taken when the episode ends
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
+    reward: RlRewardConfig = field(default_factory=RlRewardConfig)
 
 
 @dataclass
@@ -638,6 +647,9 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(noise.sigma_max >= noise.sigma_min, "rl.noise.sigma_max", noise.sigma_max,
            f"must be >= rl.noise.sigma_min={noise.sigma_min}")
     _check(noise.decay_episodes >= 1, "rl.noise.decay_episodes", noise.decay_episodes, "must be >= 1")
+    _check(rl.reward.collision in ("thesis", "timeout"), "rl.reward.collision", rl.reward.collision,
+           "must be thesis (-r_t, eq. 4.3) or timeout (at least what a time-out from there collects)")
+    _check(rl.reward.shaping >= 0, "rl.reward.shaping", rl.reward.shaping, "must be >= 0 (0: no shaping)")
     from srlcli.rl.state import APPENDABLE
 
     for extra in cfg.state.append:

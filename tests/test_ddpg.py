@@ -72,10 +72,11 @@ def test_the_critic_target_masks_terminal_transitions_only():
     assert not torch.allclose(bootstrap[[0, 3]], torch.zeros(2))
 
 
-def _loop(room, robot, start, max_steps, seed=0):
+def _loop(room, robot, start, max_steps, seed=0, *rl_overrides):
     env = NavigationEnv(room("small_square", f"start.x={start[0]}", f"start.y={start[1]}",
                              f"start.theta_rad={start[2]}", f"max_steps={max_steps}"), robot(), camera=False)
-    return RlLoop(env, GroundTruthState(), 5, ddpg_config("rl.batch_size=4"), seed, torch.device("cpu"))
+    return RlLoop(env, GroundTruthState(), 5, ddpg_config("rl.batch_size=4", *rl_overrides), seed,
+                  torch.device("cpu"))
 
 
 def test_a_time_out_is_stored_as_not_terminal_and_bootstraps(room, robot):
@@ -99,6 +100,45 @@ def test_a_collision_is_stored_as_terminal(room, robot):
     n = log.steps
     assert loop.replay.terminal[n - 1] == 1.0 and not loop.replay.terminal[: n - 1].any()
     assert loop.replay.r[n - 1] == -20.0
+
+
+def test_a_timeout_priced_collision_costs_what_waiting_would_and_the_episode_keeps_eq_4_3(room, robot):
+    # the same collision as above, with rl.reward.collision=timeout
+    loop = _loop(room, robot, (0.85, 0.0, 0.0), 150, 0, "rl.reward.collision=timeout")
+    try:
+        log = loop.run_episode()
+        end = loop.env.world.pose  # where the collision happened
+    finally:
+        loop.env.close()
+    n = log.steps
+    assert log.outcome == "collision" and log.terminal_reward == -20.0  # the episode's own reward is eq. 4.3's
+    d = np.hypot(end.x - loop.env.target[0], end.y - loop.env.target[1])
+    # -r_t plus the (max_steps - n) step rewards 1 - exp(a * d) a time-out from there would have collected
+    assert loop.replay.r[n - 1] == pytest.approx(-20.0 + (150 - n) * (1 - np.exp(0.5 * d)), rel=1e-6)
+    assert loop.replay.r[n - 1] < -20.0
+    assert np.array_equal(loop.replay.r[: n - 1], loop.trajectories["reward"][0][: n - 1])  # other steps unchanged
+
+
+def test_potential_based_shaping_adds_gamma_phi_next_minus_phi_and_nothing_after_the_end(room, robot):
+    from srlcli.rl.reward import RewardForLearning, target_distance
+    from srlcli.schema import RlRewardConfig
+
+    small = room("small_square")
+    shaping = RewardForLearning(RlRewardConfig(shaping=2.0), small, gamma=0.9)
+    before = {"pose": np.array([0.0, 0.0, 0.0]), "target": np.array([3.0, 4.0]), "outcome": "running", "steps": 1}
+    after = {"pose": np.array([0.0, 1.0, 0.0]), "target": np.array([3.0, 4.0]), "outcome": "running", "steps": 2}
+    assert target_distance(before) == 5.0 and target_distance(after) == pytest.approx(np.hypot(3, 3))
+    assert shaping(-1.0, before, after, False) == pytest.approx(-1.0 + 0.9 * -2.0 * np.hypot(3, 3) + 2.0 * 5.0)
+    assert shaping(20.0, before, {**after, "outcome": "target"}, True) == pytest.approx(20.0 + 2.0 * 5.0)
+    # with gamma 1 the shaping terms of an episode sum to Phi(end) - Phi(start) = k * d_start: no new optimum
+    telescoping = RewardForLearning(RlRewardConfig(shaping=2.0), small, gamma=1.0)
+    infos = [{"pose": np.array([x, 0.0, 0.0]), "target": np.array([3.0, 0.0]), "outcome": "running", "steps": i}
+             for i, x in enumerate([0.0, 0.5, 1.5, 2.0])]
+    total = sum(telescoping(0.0, a, b, i == 2) for i, (a, b) in enumerate(zip(infos, infos[1:], strict=False)))
+    assert total == pytest.approx(2.0 * 3.0)
+    # the defaults are the thesis's reward, untouched
+    thesis = RewardForLearning(RlRewardConfig(), small, gamma=0.99)
+    assert thesis.identity and thesis(-0.37, before, after, False) == -0.37
 
 
 def test_target_networks_move_by_exactly_one_minus_rho():

@@ -66,6 +66,11 @@ def test_the_default_reading_keeps_the_identity_of_runs_made_before_it_was_named
     other = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=eq3_5"]), ())
     assert "reward_variation" not in default["priors"] and default == named
     assert other["priors"]["reward_variation"] == "eq3_5" and other != default
+    # likewise the DDPG and state options added since: at their defaults, no key in a train-rl identity
+    rl = config_identity(compose_config("train_rl", ["state=srl"]), ())
+    assert "reward" not in rl["rl"] and "standardize" not in rl["state"] and "append" not in rl["state"]
+    shaped = config_identity(compose_config("train_rl", ["state=srl", "rl.reward.shaping=1"]), ())
+    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0}
     before = OmegaConf.to_container(compose_config("train_srl", ["priors=set2"]).priors)
     assert before["reward_variation"] == "next"  # shown in the config; only the identity leaves it out
 

@@ -235,6 +235,8 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("state=srl_online", "state.standardize=true"), "state.standardize=True is out of range: not with online"),
     (("state=gt", "state.append=[target]"), "the ground-truth state already holds the target"),
     (("state=srl", "state.append=[speed]"), "each one of target, previous_action"),
+    (("rl.reward.collision=never",), "rl.reward.collision='never' is out of range: must be thesis"),
+    (("rl.reward.shaping=-1",), "rl.reward.shaping=-1.0 is out of range: must be >= 0"),
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
     (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
 ])

@@ -17,3 +17,7 @@ noise:
   sigma_max: 0.15
   sigma_min: 0.02
   decay_episodes: ${rl.episodes}
+# What DDPG learns from; the env, the episode rewards, the hits and the SRL data keep eq. 4.3 (rl/reward.py).
+reward:
+  collision: thesis   # thesis: -r_t; timeout: -r_t plus the step rewards a time-out from there would collect
+  shaping: 0.0        # k > 0: potential-based shaping, Phi = -k * distance to the target (policy-invariant)

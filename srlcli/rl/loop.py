@@ -19,6 +19,7 @@ from srlcli.errors import SrlError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
+from srlcli.rl.reward import RewardForLearning
 from srlcli.rl.state import StateProvider
 from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
@@ -69,6 +70,7 @@ class RlLoop:
         self.agent = DDPG(state_dim, rl.hidden, act.v_max_mps, act.w_max_radps, rl.gamma, rl.rho,
                           rl.lr_critic, rl.lr_actor, device)
         self.replay = ReplayMemory(rl.replay_size, state_dim)
+        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma)
         self.rng = np.random.default_rng(seed)
         n = rl.noise
         self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
@@ -98,9 +100,11 @@ class RlLoop:
                                       f"{len(rewards) + 1} (state {np.asarray(s).tolist()})")
             poses.append(info["pose"])
             qs.append(q)
-            next_obs, reward, terminated, truncated, info = env.step(action)
-            s2 = self.state(next_obs, info)
-            self.replay.add(s, action, reward, s2, terminated)  # a time-out is not terminal: it bootstraps
+            next_obs, reward, terminated, truncated, next_info = env.step(action)
+            s2 = self.state(next_obs, next_info)
+            learned = self.learning_reward(reward, info, next_info, terminated)  # eq. 4.3 unless rl.reward says
+            self.replay.add(s, action, learned, s2, terminated)  # a time-out is not terminal: it bootstraps
+            info = next_info
             if self.online is not None:
                 self.online.memory.add(obs, action, reward, terminated or truncated)
             actions.append(action)

@@ -1,0 +1,49 @@
+"""What DDPG learns from beside the thesis's reward (eq. 4.3), which the env keeps computing.
+
+Eq. 4.3 charges -r_t for a collision and 1 - exp(a * distance) < 0 for every other step, so where the target is
+far along a path an early collision is cheaper than a long search, and DDPG can learn to crash (the crash
+optimum). Two options change only the rewards stored in DDPG's replay memory; the episode rewards, target
+hits and the SRL data keep eq. 4.3, so runs stay comparable:
+
+- ``collision: timeout``: a collision costs -r_t plus the step rewards a time-out from there would still
+  collect (``max_steps - t`` steps at the collision's distance): crashing is never cheaper than waiting.
+- ``shaping: k > 0``: potential-based shaping (Ng, Harada and Russell 1999) with Phi = -k * distance to the
+  target: + gamma * Phi(s') - Phi(s), with Phi = 0 after a terminal step; it leaves the optimal policy as it is.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from srlcli.schema import EnvConfig, RlRewardConfig
+from srlcli.sim.env import distance_reward
+
+COLLISION_OPTIONS = ("thesis", "timeout")
+
+
+def target_distance(info: dict[str, Any]) -> float:
+    pose, target = info["pose"], info["target"]
+    return math.hypot(float(pose[0] - target[0]), float(pose[1] - target[1]))
+
+
+class RewardForLearning:
+    """Maps the env's reward of one step to the reward DDPG stores; the identity with the defaults."""
+
+    def __init__(self, cfg: RlRewardConfig, room: EnvConfig, gamma: float):
+        if cfg.collision not in COLLISION_OPTIONS:
+            raise ValueError(f"collision must be one of {', '.join(COLLISION_OPTIONS)}, got {cfg.collision!r}")
+        self.cfg, self.room, self.gamma = cfg, room, gamma
+        self.identity = cfg.collision == "thesis" and cfg.shaping == 0
+
+    def __call__(self, reward: float, before: dict[str, Any], after: dict[str, Any], terminated: bool) -> float:
+        if self.identity:
+            return reward
+        r = reward
+        if self.cfg.collision == "timeout" and after["outcome"] == "collision":
+            remaining = max(self.room.max_steps - int(after["steps"]), 0)
+            r += remaining * distance_reward(target_distance(after), self.room.reward.a)
+        if self.cfg.shaping:
+            phi_after = 0.0 if terminated else -self.cfg.shaping * target_distance(after)
+            r += self.gamma * phi_after + self.cfg.shaping * target_distance(before)
+        return r
