@@ -35,6 +35,9 @@ COMMANDS: dict[str, Command] = {
     "plot": Command("srlcli.plot", "plot", "figures of an SRL run and an RL run, like the thesis's"),
     "compare": Command("srlcli.compare", "compare",
                        "SRL runs of one room side by side with their RL runs (recurrent vs not, tables E.1-E.4)"),
+    "calibrate": Command("srlcli.calibrate", "calibrate",
+                         "does DDPG on the ground truth solve a room? a verdict per seed (solved, learning to crash, "
+                         "timing out, still improving)"),
     "report": Command("srlcli.report", "report",
                       "results over seeds from sweep folders: IQM, 95% bootstrap intervals, the thesis beside them"),
     "sweep": Command("srlcli.sweep", "sweep",
@@ -56,6 +59,7 @@ def usage() -> str:
               "  srl sweep +experiment=quick          (the whole pipeline, small sizes: make run)",
               "  srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape hydra/launcher=joblib",
               "  srl report sweeps=[outputs/multirun/sweep]   (IQM and intervals over seeds)",
+              "  srl calibrate env=l_shape     (does DDPG on ground truth solve the room?)",
               "  srl collect --help          (the command's config groups and keys)",
               "  srl collect --cfg job       (the composed config, without running)"]
     return "\n".join(lines)

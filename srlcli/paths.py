@@ -109,6 +109,15 @@ def read_sweep_record(sweep_dir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def calibrate_dir(out_root: str | Path, env_name: str, name: str) -> Path:
+    """outputs/<env>/calibrate/<name>/ : calibration.md, calibration.csv, episode_lengths.png, runs/"""
+    return env_dir(out_root, env_name) / "calibrate" / name
+
+
+CALIBRATE_FILES = {"markdown": "calibration.md", "rows": "calibration.csv", "lengths": "episode_lengths.png",
+                   "runs": "runs"}
+
+
 def report_dir(out_root: str | Path, name: str) -> Path:
     """outputs/report/<name>/ : report.md, report.csv, improvement.csv, hits.png, rewards_<env>_target<t>.png"""
     return Path(out_root) / "report" / name

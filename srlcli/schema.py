@@ -367,6 +367,21 @@ class SweepConfig:
 
 
 @dataclass
+class CalibrateConfig:
+    """DDPG on the ground-truth state over seeds in one room, and a verdict per seed (srl calibrate)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    rl: DdpgConfig = MISSING
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    name: str = "default"  # outputs/<env>/calibrate/<name>/ (its RL runs in runs/ there)
+    solved_hits: int = 90  # solved: at least this many target hits in the last 100 episodes
+    threads: int = 1
+    overwrite: bool = False  # replace this calibration's RL runs made with another config
+    out_root: str = "outputs"
+
+
+@dataclass
 class ReportConfig:
     """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
 
@@ -396,6 +411,7 @@ def register_schemas() -> None:
     cs.store(name="plot_schema", node=PlotConfig)
     cs.store(name="compare_schema", node=CompareConfig)
     cs.store(name="report_schema", node=ReportConfig)
+    cs.store(name="calibrate_schema", node=CalibrateConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:
@@ -733,3 +749,13 @@ def validate_report(cfg: ReportConfig) -> None:
     _check(cfg.min_seeds >= 1, "min_seeds", cfg.min_seeds, "must be >= 1")
     _check(cfg.window >= 1, "window", cfg.window, "must be >= 1")
     _check(not cfg.markdown or cfg.markdown.endswith(".md"), "markdown", cfg.markdown, "must end in .md, or be empty")
+
+
+def validate_calibrate(cfg: CalibrateConfig) -> None:
+    """Raises ConfigError naming the first calibrate key outside its range (train-rl checks the rest)."""
+    _check(len(cfg.seeds) >= 1, "seeds", list(cfg.seeds), "name at least one seed, e.g. seeds=[0,1,2]")
+    _check(len(set(cfg.seeds)) == len(cfg.seeds) and all(x >= 0 for x in cfg.seeds), "seeds", list(cfg.seeds),
+           "distinct seeds >= 0")
+    _check_run_name(cfg.name)
+    _check(0 <= cfg.solved_hits <= 100, "solved_hits", cfg.solved_hits, "must be in 0..100")
+    _check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0")

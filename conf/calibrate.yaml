@@ -1,0 +1,37 @@
+# srl calibrate: DDPG on the ground-truth state in one room over seeds, with the room's settings, and a
+# verdict per seed and overall (solved, learning to crash, timing out, still improving, not learned) with what
+# fixed comparable rooms. Writes outputs/<env>/calibrate/<name>/ (its RL runs under runs/).
+#   srl calibrate env=l_shape
+#   srl calibrate env=my_room hydra.searchpath=[file:///path/to/rooms] seeds=[0,1,2,3,4]
+#   srl calibrate -m env=l_shape,large_square                   (each room a job)
+defaults:
+  - calibrate_schema
+  - env: small_square
+  - robot: waffle_pi
+  - rl: ddpg
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+  - _self_
+
+seeds: [0, 1, 2]
+name: default                 # outputs/<env>/calibrate/<name>/
+solved_hits: 90               # solved: at least this many target hits in the last 100 episodes
+threads: 1
+overwrite: false              # replace this calibration's runs made with another config
+out_root: outputs
+
+hydra:
+  help:
+    app_name: srl calibrate
+    header: |
+      srl calibrate: does DDPG on the ground truth solve this room? A verdict per seed (solved, learning to crash,
+      timing out, still improving) and a suggestion. Usage: srl calibrate [env=..] [seeds=[0,1,2]] [env.key=..]
+  job:
+    name: calibrate
+    chdir: false
+  run:
+    dir: .
+  sweep:
+    dir: ${out_root}/multirun/calibrate
+    subdir: ${hydra.job.num}
+  output_subdir: null

@@ -1,0 +1,66 @@
+"""Whether DDPG on the ground-truth state solves a room, and if not, how it fails (srl calibrate).
+
+A room is data, and a room nobody calibrated can defeat DDPG with the thesis's reward (eq. 4.3) in ways that
+say nothing about state representations. Each seed's run gets one verdict from its episodes:
+
+- ``solved``: at least ``solved_hits`` target hits in the last 100 episodes;
+- ``learning to crash``: the crash optimum (``crash_optimum``: the last 50 episodes mostly collisions, and
+  at most half as long as the first 50);
+- ``timing out``: at least half of the last 50 episodes end in a time-out (the target is seldom found);
+- ``still improving``: the last 50 episodes hit the target at least 10 times more than the 50 before them;
+- ``not learned``: none of these.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+import pandas as pd
+
+from srlcli.analysis.metrics import crash_optimum
+
+VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "not learned")
+# What fixed comparable rooms (the room YAMLs record each case), per failing verdict.
+SUGGESTIONS = {
+    "learning to crash": "an early collision costs less than the search: try rl.reward.collision=timeout or "
+                         "rl.reward.shaping=1, or move start and target so that the straight line between them "
+                         "clears the inner corners (what solved the shipped L-shape)",
+    "timing out": "the target is seldom found: a larger env.target_radius_m, a longer noise schedule "
+                  "(rl.noise.decay_episodes) or rl.reward.shaping=1",
+    "still improving": "still learning at the end: more episodes (rl.episodes), the noise schedule with them",
+    "not learned": "neither crashing nor timing out: check that the start and target are reachable; try "
+                   "rl.reward.shaping=1 or other seeds",
+}
+
+
+def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90) -> dict[str, Any]:
+    """The verdict of one run and the numbers behind it."""
+    last100, last50, before = episodes.tail(100), episodes.tail(50), episodes.iloc[-100:-50]
+    hits = int((last100["outcome"] == "target").sum())
+    crash = crash_optimum(episodes)
+    timeouts = float((last50["outcome"] == "timeout").mean()) if len(last50) else 0.0
+    trend = int((last50["outcome"] == "target").sum()) - int((before["outcome"] == "target").sum())
+    if hits >= solved_hits:
+        verdict = "solved"
+    elif crash["detected"]:
+        verdict = "learning to crash"
+    elif timeouts >= 0.5:
+        verdict = "timing out"
+    elif trend >= 10:
+        verdict = "still improving"
+    else:
+        verdict = "not learned"
+    counts = episodes["outcome"].value_counts()
+    return {"verdict": verdict, "hits_last100": hits, "episodes": int(len(episodes)),
+            "collisions": int(counts.get("collision", 0)), "timeouts": int(counts.get("timeout", 0)),
+            "targets": int(counts.get("target", 0)), "timeout_share_last50": timeouts, "hit_trend_last50": trend,
+            "mean_steps_first50": crash["mean_steps_first"], "mean_steps_last50": crash["mean_steps_last"]}
+
+
+def overall_verdict(verdicts: list[str]) -> str:
+    """solved when every seed is; otherwise the most common failure (ties: the order of VERDICTS)."""
+    if verdicts and all(v == "solved" for v in verdicts):
+        return "solved"
+    failures = Counter(v for v in verdicts if v != "solved")
+    return max(failures, key=lambda v: (failures[v], -VERDICTS.index(v))) if failures else "not learned"

@@ -1,0 +1,84 @@
+"""srl calibrate: does DDPG on the ground-truth state solve this room, and if not, how does it fail?
+
+For every seed, `srl train-rl state=gt` with the room's settings (its runs kept under the calibration's
+folder, so a changed room never clashes with the shipped one's runs), then a verdict per seed and overall
+(srlcli/analysis/calibration.py) with what fixed comparable rooms. Writes ``outputs/<env>/calibrate/<name>/``:
+``calibration.md``, ``calibration.csv``, ``episode_lengths.png`` and each run's figures under ``runs/``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+
+from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_verdict
+from srlcli.config import compose_config
+from srlcli.paths import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir
+from srlcli.plots.calibration import episode_lengths
+from srlcli.plots.figures import visited_positions
+from srlcli.progress import stderr_console
+from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
+
+
+def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
+    """The `srl train-rl state=gt` config of one seed with this calibration's room, robot and DDPG."""
+    resolved = OmegaConf.to_container(cfg, resolve=True)
+    out = OmegaConf.to_container(compose_config("train_rl", ["state=gt"]), resolve=False)
+    out.update(env=resolved["env"], robot=resolved["robot"], rl=resolved["rl"], seed=seed,
+               threads=resolved["threads"], overwrite=resolved["overwrite"], out_root=str(runs_root))
+    return OmegaConf.create(out)
+
+
+def main(cfg: DictConfig) -> dict[str, Any]:
+    """Calibrates one room; returns {"overall": verdict, "seeds": {seed: verdict numbers}, "out": folder}."""
+    c: CalibrateConfig = to_object(cfg, CalibrateConfig)
+    validate_calibrate(c)
+    console = stderr_console()
+    out = calibrate_dir(c.out_root, c.env.name, c.name)
+    ensure_writable_dir(out)
+    runs_root = out / CALIBRATE_FILES["runs"]
+    train_rl = importlib.import_module("srlcli.train_rl")
+    episodes: dict[int, pd.DataFrame] = {}
+    results: dict[int, dict[str, Any]] = {}
+    for seed in c.seeds:
+        console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
+        run_dir = Path(train_rl.main(train_rl_config(cfg, seed, runs_root)))
+        episodes[seed] = pd.read_csv(run_dir / RL_FILES["episodes"])
+        results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits)}
+        with np.load(run_dir / RL_FILES["trajectories"]) as traj:
+            visited_positions(traj["pose"], traj["episode"], c.env, f"{c.env.name}, seed {seed}: visited positions",
+                              out / f"visited_seed{seed}.png")
+    overall = overall_verdict([r["verdict"] for r in results.values()])
+    verdicts = {seed: r["verdict"] for seed, r in results.items()}
+    episode_lengths(episodes, verdicts, f"{c.env.name} on ground truth: {overall}", out / CALIBRATE_FILES["lengths"])
+    rows = pd.DataFrame([{"seed": seed, **r} for seed, r in results.items()])
+    with atomic_write(out / CALIBRATE_FILES["rows"]) as tmp:
+        rows.to_csv(tmp, index=False, float_format="%.4g")
+    suggestion = SUGGESTIONS.get(overall, "")
+    lines = [f"# Calibration of {c.env.name} on ground truth", "",
+             f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
+             f"{', '.join(map(str, c.seeds))}. Overall: **{overall}**." + (f" Suggestion: {suggestion}." if suggestion
+                                                                        else ""), "",
+             "| seed | verdict | hits in the last 100 | collisions / time-outs / targets | mean steps, first 50 / "
+             "last 50 | time-outs in the last 50 | hits, last 50 minus the 50 before |",
+             "|---|---|---|---|---|---|---|"]
+    for seed, r in results.items():
+        steps = (f"{r['mean_steps_first50']:.0f} / {r['mean_steps_last50']:.0f}"
+                 if r["mean_steps_first50"] is not None else "-")
+        lines.append(f"| {seed} | {r['verdict']} | {r['hits_last100']} | {r['collisions']} / {r['timeouts']} / "
+                     f"{r['targets']} | {steps} | {r['timeout_share_last50']:.0%} | {r['hit_trend_last50']:+d} |")
+    lines += ["", f"![episode lengths]({CALIBRATE_FILES['lengths']})"]
+    lines += [f"![seed {seed}](visited_seed{seed}.png)" for seed in c.seeds]
+    with atomic_write(out / CALIBRATE_FILES["markdown"]) as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    for seed, r in results.items():
+        console.print(f"calibrate {c.env.name}: seed {seed}: {r['verdict']} ({r['hits_last100']} hits in the last "
+                      f"100)")
+    console.print(f"calibrate {c.env.name}: [bold]{overall}[/]" + (f"; {suggestion}" if suggestion else "")
+                  + f"; wrote [bold]{out}[/]")
+    return {"overall": overall, "seeds": results, "out": out}

@@ -1,0 +1,63 @@
+"""`srl calibrate`: a verdict per seed from the episodes of real ground-truth DDPG runs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from srlcli.analysis.calibration import overall_verdict, seed_verdict
+
+SRL = str(Path(sys.executable).parent / "srl")
+TINY = ("rl.episodes=6", "env.max_steps=20", "rl.batch_size=16")
+
+
+def episodes(outcomes: list[str], steps: list[int]) -> pd.DataFrame:
+    return pd.DataFrame({"episode": np.arange(1, len(steps) + 1), "outcome": outcomes, "steps": steps})
+
+
+def test_each_way_of_failing_gets_its_verdict():
+    assert seed_verdict(episodes(["timeout"] * 100 + ["target"] * 150, [150] * 100 + [30] * 150))["verdict"] == \
+        "solved"
+    # the shipped L-shape's first version: searches of ~40 steps became collisions after ~7
+    crash = seed_verdict(episodes(["timeout", "collision"] * 50 + ["collision"] * 150, [40] * 100 + [7] * 150))
+    assert crash["verdict"] == "learning to crash" and crash["hits_last100"] == 0
+    assert crash["mean_steps_first50"] == 40 and crash["mean_steps_last50"] == 7
+    wandering = seed_verdict(episodes(["collision"] * 150 + ["timeout"] * 100, [60] * 150 + [150] * 100))
+    assert wandering["verdict"] == "timing out" and wandering["timeout_share_last50"] == 1.0
+    # 5 hits in episodes 151-200, 40 in 201-250: learning, too late for 90 in the last 100
+    late = ["collision"] * 150 + ["target"] * 5 + ["collision"] * 45 + ["target"] * 40 + ["collision"] * 10
+    improving = seed_verdict(episodes(late, [60] * 250))
+    assert improving["verdict"] == "still improving" and improving["hit_trend_last50"] == 35
+    assert seed_verdict(episodes(["collision"] * 250, [60] * 250))["verdict"] == "not learned"
+    assert overall_verdict(["solved", "solved"]) == "solved"
+    assert overall_verdict(["solved", "learning to crash", "learning to crash", "timing out"]) == "learning to crash"
+    assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
+
+
+def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(tmp_path):
+    proc = subprocess.run([SRL, "calibrate", "seeds=[0,1]", *TINY], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "outputs/small_square/calibrate/default"
+    rows = pd.read_csv(out / "calibration.csv")
+    assert rows["seed"].tolist() == [0, 1] and rows["episodes"].tolist() == [6, 6]
+    for _, r in rows.iterrows():  # each verdict agrees with the run's own episodes
+        run = pd.read_csv(tmp_path / r["run"] / "episodes.csv")
+        assert r["verdict"] == seed_verdict(run)["verdict"]
+        assert r["collisions"] + r["timeouts"] + r["targets"] == 6
+    md = (out / "calibration.md").read_text()
+    assert md.startswith("# Calibration of small_square on ground truth") and "| 0 | " in md and "| 1 | " in md
+    for figure in ("episode_lengths.png", "visited_seed0.png", "visited_seed1.png"):
+        assert (out / figure).read_bytes()[:4] == b"\x89PNG"
+    assert "calibrate small_square: seed 1:" in proc.stderr
+    # the runs live with the calibration: a changed room is another calibration, never a clash with the first
+    other = subprocess.run([SRL, "calibrate", "seeds=[0]", *TINY, "env.target_radius_m=0.4", "name=radius"],
+                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert other.returncode == 0, other.stderr
+    assert (tmp_path / "outputs/small_square/calibrate/radius/calibration.csv").exists()
+    bad = subprocess.run([SRL, "calibrate", "seeds=[]"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "name at least one seed" in bad.stderr and "\n" not in bad.stderr.strip()
