@@ -37,7 +37,7 @@ COMMANDS: dict[str, Command] = {
                        "SRL runs of one room side by side with their RL runs (recurrent vs not, tables E.1-E.4)"),
     "calibrate": Command("srlcli.calibrate", "calibrate",
                          "does DDPG on the ground truth solve a room? a verdict per seed (solved, learning to crash, "
-                         "timing out, still improving)"),
+                         "timing out, still improving, unreliable)"),
     "report": Command("srlcli.report", "report",
                       "results over seeds from sweep folders: IQM, 95% bootstrap intervals, the thesis beside them"),
     "sweep": Command("srlcli.sweep", "sweep",

@@ -33,6 +33,9 @@ def test_each_way_of_failing_gets_its_verdict():
     improving = seed_verdict(episodes(late, [60] * 250))
     assert improving["verdict"] == "still improving" and improving["hit_trend_last50"] == 35
     assert seed_verdict(episodes(["collision"] * 250, [60] * 250))["verdict"] == "not learned"
+    # 88 of the last 100, no better than the 50 before: the way is known but not held
+    held = ["collision"] * 150 + (["target"] * 22 + ["collision"] * 3) * 4
+    assert seed_verdict(episodes(held, [60] * 250))["verdict"] == "unreliable"
     assert overall_verdict(["solved", "solved"]) == "solved"
     assert overall_verdict(["solved", "learning to crash", "learning to crash", "timing out"]) == "learning to crash"
     assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first

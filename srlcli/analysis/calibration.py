@@ -8,6 +8,7 @@ say nothing about state representations. Each seed's run gets one verdict from i
   at most half as long as the first 50);
 - ``timing out``: at least half of the last 50 episodes end in a time-out (the target is seldom found);
 - ``still improving``: the last 50 episodes hit the target at least 10 times more than the 50 before them;
+- ``unreliable``: the way is learned (at least half the last 100 episodes hit) but not held;
 - ``not learned``: none of these.
 """
 
@@ -20,7 +21,7 @@ import pandas as pd
 
 from srlcli.analysis.metrics import crash_optimum
 
-VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "not learned")
+VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "unreliable", "not learned")
 # What fixed comparable rooms (the room YAMLs record each case), per failing verdict.
 SUGGESTIONS = {
     "learning to crash": "an early collision costs less than the search: try rl.reward.collision=timeout or "
@@ -29,6 +30,7 @@ SUGGESTIONS = {
     "timing out": "the target is seldom found: a larger env.target_radius_m, a longer noise schedule "
                   "(rl.noise.decay_episodes) or rl.reward.shaping=1",
     "still improving": "still learning at the end: more episodes (rl.episodes), the noise schedule with them",
+    "unreliable": "the way is learned but not held: other seeds, more episodes, or rl.reward.shaping=1",
     "not learned": "neither crashing nor timing out: check that the start and target are reachable; try "
                    "rl.reward.shaping=1 or other seeds",
 }
@@ -49,6 +51,8 @@ def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90) -> dict[str, Any
         verdict = "timing out"
     elif trend >= 10:
         verdict = "still improving"
+    elif hits >= 50:
+        verdict = "unreliable"
     else:
         verdict = "not learned"
     counts = episodes["outcome"].value_counts()
