@@ -117,12 +117,17 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
     state = "gt" if c.state.source == StateSource.gt else c.priors.name
     return {"env": c.env.name, "target": c.env.target, "state": state,
             "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
-            "variant": _variant(c), "seed": c.seed}
+            "variant": job_variant(c), "seed": c.seed}
 
 
-def _variant(c: SweepConfig) -> str:
-    """What the state adds to the thesis's: "standardized", "+target+previous_action", both, or ""."""
-    return "".join((["standardized"] if c.state.standardize else []) + [f"+{x}" for x in c.state.append])
+def job_variant(c: SweepConfig) -> str:
+    """How the job departs from the thesis's state and reward: "standardized", "+target+previous_action",
+    "collision=timeout", "shaping=1", several of them joined by spaces, or ""."""
+    parts = (["standardized"] if c.state.standardize else []) + (
+        ["".join(f"+{x}" for x in c.state.append)] if c.state.append else [])
+    parts += ([f"collision={c.rl.reward.collision}"] if c.rl.reward.collision != "thesis" else []) + (
+        [f"shaping={c.rl.reward.shaping:g}"] if c.rl.reward.shaping else [])
+    return " ".join(parts)
 
 
 def _reason(exc: BaseException, limit: int = 300) -> str:

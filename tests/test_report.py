@@ -208,3 +208,17 @@ def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(tmp_path
     assert rows["source"].tolist() == ["set3 (early_fusion)", "set3 (early_fusion, standardized)"]
     improvement = pd.read_csv(tmp_path / "outputs/report/report/improvement.csv")
     assert improvement["x"].tolist() == ["set3 (early_fusion, standardized)"]
+
+
+def test_a_sweep_job_names_how_it_departs_from_the_thesis_so_the_report_keeps_it_apart():
+    from srlcli.config import compose_config
+    from srlcli.schema import SweepConfig, to_object
+    from srlcli.sweep import job_variant
+
+    def variant(*overrides: str) -> str:
+        return job_variant(to_object(compose_config("sweep", list(overrides)), SweepConfig))
+
+    assert variant() == "" and variant("state=gt") == ""
+    assert variant("state=srl_standardized") == "standardized"
+    assert variant("state=srl_target_action", "rl.reward.shaping=1") == "+target+previous_action shaping=1"
+    assert variant("state=gt", "rl.reward.collision=timeout") == "collision=timeout"
