@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from srlcli.analysis.statistics import improvement_interval, iqm_interval
-from srlcli.analysis.thesis import thesis_result
+from srlcli.analysis.thesis import RQ1_ROOMS, thesis_result
 
 KEY = ("env", "target", "state", "encoder", "online", "variant")  # variant: "standardized" or "" (state.standardize)
 _KEY_DEFAULTS = {"encoder": "", "online": False, "variant": ""}  # records made before a field existed
@@ -35,7 +35,8 @@ def group_key(record: dict[str, Any]) -> tuple:
 
 def _order(key: tuple) -> tuple:
     env, target, state, encoder, online, variant = key
-    return env, target, _STATE_ORDER.get(state, 9), state, encoder, online, variant
+    room = RQ1_ROOMS.index(env) if env in RQ1_ROOMS else len(RQ1_ROOMS)  # the thesis's order, then the others
+    return room, env, target, _STATE_ORDER.get(state, 9), state, encoder, online, variant
 
 
 def duplicate_seeds(records: list[dict[str, Any]]) -> list[str]:
@@ -126,7 +127,7 @@ def improvement_rows(records: list[dict[str, Any]], confidence: float = 0.95, re
         if r.get("status") == "ok" and "hits_last100" in r.get("metrics", {}):
             hits.setdefault(group_key(r), []).append(float(r["metrics"]["hits_last100"]))
     rows = []
-    rooms = sorted({k[:2] for k in hits})
+    rooms = sorted({k[:2] for k in hits}, key=lambda room: _order((*room, "", "", False, "")))
     for room in rooms:
         keys = sorted((k for k in hits if k[:2] == room), key=_order)
         for y_key, x_key in combinations(keys, 2):  # the later source against the earlier one

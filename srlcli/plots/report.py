@@ -12,38 +12,37 @@ from srlcli.plots import save_figure
 
 
 def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: Path) -> None:
-    """One panel per room and target: each state source's IQM of target hits in the last 100 episodes with its
-    interval, every seed as a dot, the thesis's number as a star and the solved bar as a dashed line."""
+    """One panel per room and target, one line per state source: its IQM of target hits in the last 100
+    episodes with its interval, every seed as a dot, the thesis's number as a star, the solved bar dashed."""
     rows = rows[rows["seeds"] > 0]
     rooms = list(dict.fromkeys(zip(rows["env"], rows["target"], strict=True)))
     if not rooms:
         raise ValueError("nothing to plot: no finished runs")
-    fig = Figure(figsize=(max(4.5, 3.2 * len(rooms)), 4.8))
-    axes = fig.subplots(1, len(rooms), squeeze=False, sharey=True)[0]
+    sizes = [int(((rows["env"] == env) & (rows["target"] == target)).sum()) for env, target in rooms]
+    fig = Figure(figsize=(8.0, 1.0 + sum(0.42 * n + 0.7 for n in sizes)))
+    axes = fig.subplots(len(rooms), 1, squeeze=False, sharex=True, gridspec_kw={"height_ratios": sizes})[:, 0]
     for ax, (env, target) in zip(axes, rooms, strict=True):
         g = rows[(rows["env"] == env) & (rows["target"] == target)].reset_index(drop=True)
-        x = np.arange(len(g))
+        y = np.arange(len(g))[::-1]  # the first row on top
         err = np.stack([g["hits_iqm"] - g["ci_low"], g["ci_high"] - g["hits_iqm"]])
-        ax.errorbar(x, g["hits_iqm"], yerr=err, fmt="o", ms=7, capsize=5, lw=2, color="C0",
+        ax.errorbar(g["hits_iqm"], y, xerr=err, fmt="o", ms=7, capsize=4, lw=2, color="C0",
                     label=f"IQM, {confidence:.0%} interval")
         for i, seeds in enumerate(g["hits"]):
             values = [float(v) for v in str(seeds).split()]
-            ax.scatter(np.full(len(values), i + 0.18), values, s=12, color="0.45", zorder=3,
+            ax.scatter(values, np.full(len(values), y[i] - 0.22), s=12, color="0.45", zorder=3,
                        label="one seed" if i == 0 else None)
-        known = g["thesis_hits"].notna()
+        known = g["thesis_hits"].notna().to_numpy()
         if known.any():
-            ax.scatter(x[known], g.loc[known, "thesis_hits"], marker="*", s=140, color="C3", zorder=4,
-                       label="thesis")
-        ax.axhline(solved_hits, ls="--", color="0.5", lw=1)
-        ax.set_xticks(x, [f"{s}\n({n} seeds)" for s, n in zip(g["source"], g["seeds"], strict=True)],
-                      fontsize=7, rotation=30, ha="right")
-        ax.set_title(f"{env}, target {target}", fontsize=10)
-        ax.set_ylim(-3, 103)
-        ax.set_xlim(-0.6, len(g) - 0.4)
-        ax.grid(alpha=0.3, axis="y")
-    axes[0].set_ylabel("target hits in the last 100 episodes")
+            ax.scatter(g.loc[known, "thesis_hits"], y[known], marker="*", s=150, color="C3", zorder=4, label="thesis")
+        ax.axvline(solved_hits, ls="--", color="0.5", lw=1)
+        ax.set_yticks(y, [f"{src} ({n} seeds)" for src, n in zip(g["source"], g["seeds"], strict=True)], fontsize=8)
+        ax.set_ylim(-0.7, len(g) - 0.4)
+        ax.set_title(f"{env}, target {target}", fontsize=10, loc="left")
+        ax.grid(alpha=0.3, axis="x")
+    axes[-1].set_xlim(-3, 103)
+    axes[-1].set_xlabel("target hits in the last 100 episodes")
     axes[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved)")
+    fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved; star: the thesis)")
     save_figure(fig, path)
 
 
