@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -27,16 +25,14 @@ def test_reward_variation_is_next_reward_minus_reward_and_ends_are_not_candidate
     np.testing.assert_array_equal(memory.candidates, [0, 1, 3])
 
 
-THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_9819c1dfdbf11648.txt"
 # One episode of stored rewards r_{t+1} for samples t = 0..4 ending in a collision, then a second episode.
 R = np.array([0.1, -0.2, 0.3, 0.0, -10.0, 0.5, 0.2, 0.4])  # reward[t] = r_{t+1}
 END = np.array([False, False, False, False, True, False, False, True])
 
 
 def test_the_two_readings_of_the_reward_variation_follow_their_own_equations():
-    text = THESIS.read_text(encoding="utf-8", errors="replace")
-    assert "Where  $\\Delta r_t = r_{t+1} - r_t$" in text  # eq. 3.5, beside Delta s_t = s_{t+1} - s_t
-    assert "r_{S_{\\gamma}+1} - r_{S_{\\gamma}}" in text  # algorithm 4, over memory entries
+    # The thesis, 3.2: eq. 3.5 and 3.6 "Where  $\\Delta r_t = r_{t+1} - r_t$" (beside Delta s_t = s_{t+1} - s_t);
+    # algorithm 4: "$\\Delta r_{\\gamma} = ||r_{S_{\\gamma}+1} - r_{S_{\\gamma}}||$" over memory entries.
     # algorithm 4 over entries that store r_{t+1}: Delta r_t = reward[t+1] - reward[t] = r_{t+2} - r_{t+1}
     nxt = PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="next").reward_variation
     want_next = [R[t + 1] - R[t] if not END[t] else 0.0 for t in range(8)]

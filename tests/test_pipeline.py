@@ -220,9 +220,6 @@ def test_experiment_configs_set_the_thesis_matrices(tmp_path):
     assert "method: late_fusion_thesis,recurrent_late_fusion_thesis" in rq2_thesis and "env.target: 0,1" in rq2_thesis
 
 
-THESIS = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_9819c1dfdbf11648.txt"
-
-
 def test_the_thesis_experiments_use_the_thesis_encoder_as_its_text_describes_it():
     """rq1_thesis and rq2_thesis: fig. 4.5's late fusion (4.2.2: 3x3 convolutions of stride 1, batch norm
     after each, sigma 1e-6 noise on the output, streams concatenated before one final dense layer; the lidar
@@ -232,11 +229,11 @@ def test_the_thesis_experiments_use_the_thesis_encoder_as_its_text_describes_it(
     from srlcli.config import compose_config
     from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
-    text = THESIS.read_text(encoding="utf-8", errors="replace")
-    assert "Each of the convolutional layers in the network has a kernel size of 3 and a stride of 1" in text
-    assert "gaussian noise is added, with  $\\sigma = 10^{-6}$" in text
-    assert "The number of filters for the lidar sensor data is increased to 32" in text  # fig. 4.7 against 4.5
-    assert "The network architecture presented in Figure 4.5 is used in all experiments" in text
+    # 4.2.2: "Each of the convolutional layers in the network has a kernel size of 3 and a stride of 1", "After
+    # each convolutional layer, a batch normalisation layer ... is added", "At the output of the network, gaussian
+    # noise is added, with sigma = 10^-6", "The two streams are concatenated before going into the final Dense
+    # layer"; of fig. 4.7 against 4.5: "The number of filters for the lidar sensor data is increased to 32";
+    # "The network architecture presented in Figure 4.5 is used in all experiments unless specified otherwise".
     cfg = compose_config("sweep", ["+experiment=rq1_thesis"])
     assert (cfg.encoder.arch, cfg.priors.name) == ("late_fusion", "set3")
     assert list(cfg.encoder.camera_channels) == [32, 64] and list(cfg.encoder.lidar_channels) == [16]
