@@ -221,3 +221,9 @@ def test_a_sweep_job_names_how_it_departs_from_the_thesis_so_the_report_keeps_it
     assert variant("state=srl_standardized") == "standardized"
     assert variant("state=srl_target_action", "rl.reward.shaping=1") == "+target+previous_action shaping=1"
     assert variant("state=gt", "rl.reward.collision=timeout") == "collision=timeout"
+    from srlcli.analysis.seeds import source_label
+
+    assert source_label({"state": "gt", "variant": "shaping=1"}) == "gt (shaping=1)"
+    assert source_label({"state": "gt"}) == "gt"
+    assert source_label({"state": "set3", "encoder": "early_fusion", "variant": "standardized"}) == \
+        "set3 (early_fusion, standardized)"

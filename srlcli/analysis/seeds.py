@@ -22,11 +22,11 @@ _STATE_ORDER = {"gt": 0, "set1": 1, "set2": 2, "set3": 3, "set4": 4}
 
 def source_label(record: dict[str, Any]) -> str:
     """The state source of a record as the tables name it: gt, or the prior set with its encoder."""
+    variant = record.get("variant") or ""
     if record["state"] == "gt":
-        return "gt"
+        return f"gt ({variant})" if variant else "gt"
     online = ", online" if record.get("online") else ""
-    variant = f", {record['variant']}" if record.get("variant") else ""
-    return f"{record['state']} ({record.get('encoder', '')}{online}{variant})"
+    return f"{record['state']} ({record.get('encoder', '')}{online}{', ' + variant if variant else ''})"
 
 
 def group_key(record: dict[str, Any]) -> tuple:
