@@ -260,13 +260,11 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
     Returns the folders written; a comparison that cannot be made is reported, not raised."""
     from srlcli import compare
 
-    groups: dict[tuple[str, int, int], list[str]] = {}
+    groups: dict[tuple[str, int, int], dict[str, str]] = {}  # SRL run -> the RL run this multirun made on it
     for r in records:
-        if r.get("status") == "ok" and r["state"] != "gt" and not r.get("online"):
-            runs = groups.setdefault((r["env"], r["target"], r["seed"]), [])
-            name = f"{r['state']}-{r['encoder']}-seed{r['seed']}"
-            if name not in runs:
-                runs.append(name)
+        if r.get("status") == "ok" and r["state"] != "gt" and not r.get("online") and r.get("rl_run_dir"):
+            runs = groups.setdefault((r["env"], r["target"], r["seed"]), {})
+            runs.setdefault(f"{r['state']}-{r['encoder']}-seed{r['seed']}", Path(r["rl_run_dir"]).name)
     written = []
     for (env, target, seed), runs in groups.items():
         if len(runs) < 2:
@@ -274,8 +272,8 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
         name = f"{sweep_dir.name}-target{target}-seed{seed}"
         try:
             compare.main(compose_config("compare", [f"env={env}", f"env.target={target}", f"seed={seed}",
-                                                    f"runs=[{','.join(runs)}]", f"name={name}",
-                                                    f"out_root={out_root}"]))
+                                                    f"runs=[{','.join(runs)}]", f"rl_runs=[{','.join(runs.values())}]",
+                                                    f"name={name}", f"out_root={out_root}"]))
             written.append(Path(out_root) / env / "compare" / name)
         except SrlError as exc:
             stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {_reason(exc)}")

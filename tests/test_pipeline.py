@@ -169,8 +169,10 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(two_job_sweeps
     assert {"pca.png", "tsne.png", "rewards.png", "pc_correlation.md"} <= {p.name for p in compare.iterdir()}
     tables = (compare / "pc_correlation.md").read_text()
     assert "### set3-early_fusion-seed0: training data" in tables and "### set4-early_fusion-seed0" in tables
-    assert pd.read_csv(compare / "summary.csv")["run"].tolist() == ["set3-early_fusion-seed0",
-                                                                     "set4-early_fusion-seed0"]
+    compared = pd.read_csv(compare / "summary.csv")
+    assert compared["run"].tolist() == ["set3-early_fusion-seed0", "set4-early_fusion-seed0"]
+    # each representation beside the RL run this multirun made on it
+    assert compared["rl_run"].tolist() == ["set3-early_fusion-target0-seed0", "set4-early_fusion-target0-seed0"]
     # both jobs shared one dataset; a direct command with the same choices finds every artefact made
     assert len(list((tmp_path / "outputs/small_square/data").glob("*.npz"))) == 1
     again = ok(srl("train-srl", "priors=set4", *SRL_TINY, "env.max_steps=20", cwd=tmp_path))
