@@ -11,6 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
 ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
+              ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default
               ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}
 
 
@@ -19,10 +20,19 @@ def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
     run, not what is made): two runs with equal identities produce the same artefact."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     identity = _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
-    for (node, key), default in ADDED_KEYS.items():
-        if isinstance(identity.get(node), dict) and identity[node].get(key) == default:
-            identity[node] = {k: v for k, v in identity[node].items() if k != key}
+    for (*nodes, key), default in ADDED_KEYS.items():
+        identity = _without_default(identity, nodes, key, default)
     return identity
+
+
+def _without_default(d: dict[str, Any], nodes: list[str], key: str, default: Any) -> dict[str, Any]:
+    """``d`` without ``key`` under the nested ``nodes`` where it holds ``default`` (copies, never mutates)."""
+    if not nodes:
+        return {k: v for k, v in d.items() if not (k == key and v == default)}
+    head, *rest = nodes
+    if not isinstance(d.get(head), dict):
+        return d
+    return {**d, head: _without_default(d[head], rest, key, default)}
 
 
 def _without_unset(d: dict[str, Any]) -> dict[str, Any]:

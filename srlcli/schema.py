@@ -232,6 +232,7 @@ class RlRewardConfig:
 
     collision: str = "thesis"  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
     shaping: float = 0.0  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
+    distance: str = "euclidean"  # shaping's distance: euclidean (straight line) or path (around walls and blocks)
 
 
 @dataclass
@@ -666,6 +667,8 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     _check(rl.reward.collision in ("thesis", "timeout"), "rl.reward.collision", rl.reward.collision,
            "must be thesis (-r_t, eq. 4.3) or timeout (at least what a time-out from there collects)")
     _check(rl.reward.shaping >= 0, "rl.reward.shaping", rl.reward.shaping, "must be >= 0 (0: no shaping)")
+    _check(rl.reward.distance in ("euclidean", "path"), "rl.reward.distance", rl.reward.distance,
+           "must be euclidean (the straight line to the target) or path (the shortest way around walls)")
     from srlcli.rl.state import APPENDABLE
 
     for extra in cfg.state.append:

@@ -70,7 +70,7 @@ class RlLoop:
         self.agent = DDPG(state_dim, rl.hidden, act.v_max_mps, act.w_max_radps, rl.gamma, rl.rho,
                           rl.lr_critic, rl.lr_actor, device)
         self.replay = ReplayMemory(rl.replay_size, state_dim)
-        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma)
+        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, env.robot_cfg.collision_distance_m)
         self.rng = np.random.default_rng(seed)
         n = rl.noise
         self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)

@@ -9,6 +9,8 @@ hits and the SRL data keep eq. 4.3, so runs stay comparable:
   collect (``max_steps - t`` steps at the collision's distance): crashing is never cheaper than waiting.
 - ``shaping: k > 0``: potential-based shaping (Ng, Harada and Russell 1999) with Phi = -k * distance to the
   target: + gamma * Phi(s') - Phi(s), with Phi = 0 after a terminal step; it leaves the optimal policy as it is.
+  ``distance: euclidean`` (default) takes the straight line; ``distance: path`` the shortest collision-free path
+  around walls and blocks (sim/geodesic.py), for rooms where the straight line to the target runs into a wall.
 """
 
 from __future__ import annotations
@@ -18,8 +20,10 @@ from typing import Any
 
 from srlcli.schema import EnvConfig, RlRewardConfig
 from srlcli.sim.env import distance_reward
+from srlcli.sim.geodesic import PathDistance
 
 COLLISION_OPTIONS = ("thesis", "timeout")
+DISTANCE_OPTIONS = ("euclidean", "path")
 
 
 def target_distance(info: dict[str, Any]) -> float:
@@ -30,11 +34,20 @@ def target_distance(info: dict[str, Any]) -> float:
 class RewardForLearning:
     """Maps the env's reward of one step to the reward DDPG stores; the identity with the defaults."""
 
-    def __init__(self, cfg: RlRewardConfig, room: EnvConfig, gamma: float):
+    def __init__(self, cfg: RlRewardConfig, room: EnvConfig, gamma: float, clearance_m: float):
         if cfg.collision not in COLLISION_OPTIONS:
             raise ValueError(f"collision must be one of {', '.join(COLLISION_OPTIONS)}, got {cfg.collision!r}")
+        if cfg.distance not in DISTANCE_OPTIONS:
+            raise ValueError(f"distance must be one of {', '.join(DISTANCE_OPTIONS)}, got {cfg.distance!r}")
         self.cfg, self.room, self.gamma = cfg, room, gamma
         self.identity = cfg.collision == "thesis" and cfg.shaping == 0
+        self.path = PathDistance(room, clearance_m) if cfg.shaping and cfg.distance == "path" else None
+
+    def potential_distance(self, info: dict[str, Any]) -> float:
+        """The distance shaping's potential is built on: straight-line or along the room's free paths."""
+        if self.path is None:
+            return target_distance(info)
+        return self.path(float(info["pose"][0]), float(info["pose"][1]), info["target"])
 
     def __call__(self, reward: float, before: dict[str, Any], after: dict[str, Any], terminated: bool) -> float:
         if self.identity:
@@ -44,6 +57,6 @@ class RewardForLearning:
             remaining = max(self.room.max_steps - int(after["steps"]), 0)
             r += remaining * distance_reward(target_distance(after), self.room.reward.a)
         if self.cfg.shaping:
-            phi_after = 0.0 if terminated else -self.cfg.shaping * target_distance(after)
-            r += self.gamma * phi_after + self.cfg.shaping * target_distance(before)
+            phi_after = 0.0 if terminated else -self.cfg.shaping * self.potential_distance(after)
+            r += self.gamma * phi_after + self.cfg.shaping * self.potential_distance(before)
         return r

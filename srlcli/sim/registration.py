@@ -7,10 +7,10 @@ from collections.abc import Sequence
 import gymnasium
 
 from srlcli.config import load_robot, load_room
+from srlcli.paths import conf_dir
 from srlcli.sim.env import NavigationEnv
 
-ROOMS = ("small_square", "l_shape", "large_square", "l_shape_one_color", "large_square_cones",
-         "large_square_feature", "square_obstacle")
+ROOMS = tuple(sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml")))  # every shipped room file
 
 
 def env_id(room: str) -> str:

@@ -1,0 +1,90 @@
+"""The long-path rooms and the path distance that shaping can follow around their walls."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from srlcli.config import load_robot, load_room
+from srlcli.rl.reward import RewardForLearning
+from srlcli.schema import RlRewardConfig
+from srlcli.sim.geodesic import PathDistance
+
+CLEARANCE = load_robot().collision_distance_m
+
+
+def _info(x: float, y: float, target) -> dict:
+    return {"pose": np.array([x, y, 0.0]), "target": np.asarray(target, dtype=float), "outcome": "running",
+            "steps": 1}
+
+
+def test_in_an_open_room_the_path_distance_is_the_straight_line_within_three_percent():
+    room = load_room("large_square")
+    path = PathDistance(room, CLEARANCE)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        a, b = rng.uniform(-2.6, 2.6, 2), rng.uniform(-2.6, 2.6, 2)
+        straight = math.hypot(*(a - b))
+        if straight > 0.3:
+            assert straight * (1 - 1e-6) <= path(a[0], a[1], b) <= straight * 1.03
+    assert path(2.0, 2.0, (2.0, 2.0)) == pytest.approx(0.0, abs=1e-9)
+
+
+def _polyline(*points) -> float:
+    return sum(math.dist(p, q) for p, q in zip(points, points[1:], strict=False))
+
+
+def test_the_u_shape_path_goes_below_the_inner_block():
+    room = load_room("u_shape")
+    start, target = (room.start.x, room.start.y), room.targets[0]
+    d = PathDistance(room, CLEARANCE)(*start, target)
+    # Lower bound: every way from the west arm to the east arm crosses x = 2.05 below the inner block, whose
+    # south face is at y = 1.55, with the robot's clearance.
+    below = (2.05, 1.55 - CLEARANCE)
+    # Upper bound: a collision-free polyline round the block's two lower corners (1.40, 1.55), (2.70, 1.55),
+    # 0.35 m off each, plus the grid's 3%.
+    assert _polyline(start, below, target) <= d <= 1.03 * _polyline(start, (1.15, 1.30), (2.95, 1.30), target)
+    assert d > 2 * math.dist(start, target) == pytest.approx(5.4)
+
+
+def test_the_detour_path_goes_round_the_end_of_the_divider():
+    room = load_room("detour")
+    start, target = (room.start.x, room.start.y), room.targets[0]
+    (block,) = room.blocks
+    end = block.center[0] + block.size_m[0] / 2  # the divider's east end, x = 0.85
+    d = PathDistance(room, CLEARANCE)(*start, target)
+    # Lower bound: the way crosses y = 0 east of the divider's end with the clearance; upper bound: a
+    # collision-free polyline round the end, plus the grid's 3%.
+    lower = _polyline(start, (end + CLEARANCE, 0.0), target)
+    assert lower <= d <= 1.03 * _polyline(start, (1.2, -0.2), (1.2, 0.2), target)
+    assert d > 2 * math.dist(start, target) == pytest.approx(4.4)
+
+
+def test_path_shaping_rewards_driving_down_the_u_shapes_first_arm_where_the_straight_line_punishes_it():
+    room = load_room("u_shape")
+    target = room.targets[0]
+    before, after = _info(0.7, 3.3, target), _info(0.7, 3.1, target)  # 0.2 m down the west arm, away from it
+    straight = RewardForLearning(RlRewardConfig(shaping=1.0), room, gamma=1.0, clearance_m=CLEARANCE)
+    path = RewardForLearning(RlRewardConfig(shaping=1.0, distance="path"), room, gamma=1.0, clearance_m=CLEARANCE)
+    assert straight(0.0, before, after, False) < 0 < path(0.0, before, after, False)
+    # the path's shaping term is the drop in path distance: about the 0.2 m driven
+    assert path(0.0, before, after, False) == pytest.approx(0.2, abs=0.02)
+
+
+def test_a_shaping_distance_that_does_not_exist_is_refused():
+    with pytest.raises(ValueError, match="distance must be one of euclidean, path"):
+        RewardForLearning(RlRewardConfig(shaping=1.0, distance="manhattan"), load_room("u_shape"), 0.99, CLEARANCE)
+
+
+def test_the_shaping_distance_at_its_default_leaves_run_identities_as_they_were():
+    from srlcli.config import compose_config
+    from srlcli.provenance import config_identity
+
+    plain = config_identity(compose_config("train_rl", ["state=gt"]), ())
+    assert "reward" not in plain["rl"]  # the identity of a run made before rl.reward existed
+    shaped = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1"]), ())
+    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0}  # as before rl.reward.distance existed
+    path = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1", "rl.reward.distance=path"]), ())
+    assert path["rl"]["reward"]["distance"] == "path"
