@@ -86,5 +86,6 @@ def test_the_shaping_distance_at_its_default_leaves_run_identities_as_they_were(
     assert "reward" not in plain["rl"]  # the identity of a run made before rl.reward existed
     shaped = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1"]), ())
     assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0}  # as before rl.reward.distance existed
-    path = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1", "rl.reward.distance=path"]), ())
+    path = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1",
+                                                       "rl.reward.distance=path"]), ())
     assert path["rl"]["reward"]["distance"] == "path"
