@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_verdict
-from srlcli.config import compose_config
+from srlcli.config import compose_stage
 from srlcli.paths import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
@@ -27,11 +27,8 @@ from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 
 def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
     """The `srl train-rl state=gt` config of one seed with this calibration's room, robot and DDPG."""
-    resolved = OmegaConf.to_container(cfg, resolve=True)
-    out = OmegaConf.to_container(compose_config("train_rl", ["state=gt"]), resolve=False)
-    out.update(env=resolved["env"], robot=resolved["robot"], rl=resolved["rl"], seed=seed,
-               threads=resolved["threads"], overwrite=resolved["overwrite"], out_root=str(runs_root))
-    return OmegaConf.create(out)
+    return compose_stage("train_rl", cfg, ("env", "robot", "rl", "threads", "overwrite"), ["state=gt"], seed=seed,
+                         out_root=str(runs_root))
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:

@@ -22,7 +22,7 @@ from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
 from srlcli.progress import stderr_console
-from srlcli.runs import test_representation, training_representation
+from srlcli.runs import finished_srl_files, test_representation, training_representation
 from srlcli.schema import CompareConfig, to_object, validate_compare
 
 SETS = {"train": "training data", "train_near_wall": "training data near the walls", "test": "test data"}
@@ -31,12 +31,10 @@ SETS = {"train": "training data", "train_near_wall": "training data near the wal
 def srl_files(c: CompareConfig, run: str) -> dict[str, Path]:
     """A finished SRL run's files; raises ArtefactError naming the run if it is missing or unfinished."""
     run_dir = srl_run_dir(c.out_root, c.env.name, run)
-    files = {k: run_dir / v for k, v in SRL_FILES.items()}
-    if not files["encoder"].exists() or not files["states"].exists():
-        have = sorted(p.parent.name for p in run_dir.parent.glob(f"*/{SRL_FILES['states']}"))
-        raise ArtefactError(f"no finished SRL run '{run}' at {run_dir}; finished runs in {c.env.name}: "
-                            f"{', '.join(have) or 'none'} (train it with `srl train-srl env={c.env.name} ...`)")
-    return files
+    have = sorted(p.parent.name for p in run_dir.parent.glob(f"*/{SRL_FILES['states']}"))
+    return finished_srl_files(c.out_root, c.env.name, run,
+                              f"no finished SRL run '{run}' at {run_dir}; finished runs in {c.env.name}: "
+                              f"{', '.join(have) or 'none'} (train it with `srl train-srl env={c.env.name} ...`)")
 
 
 def rl_run_for(run: str, target: int) -> str:

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from srlcli.paths import conf_dir
 from srlcli.schema import EnvConfig, RobotConfig, register_schemas, to_object
@@ -19,6 +20,17 @@ def compose_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfi
         return compose(config_name=config_name, overrides=list(overrides))
     with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
         return compose(config_name=config_name, overrides=list(overrides))
+
+
+def compose_stage(config_name: str, cfg: DictConfig, keys: Sequence[str], overrides: Sequence[str] = (),
+                  **values: Any) -> DictConfig:
+    """The config `srl <config_name>` composes (with ``overrides``), its ``keys`` nodes replaced by ``cfg``'s
+    resolved ones and top-level ``values`` set: how an orchestrator (sweep, calibrate) runs a stage with its
+    own choices. The stage's own ${...} interpolations stay unresolved, as in the stage's own run."""
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    out = OmegaConf.to_container(compose_config(config_name, overrides), resolve=False, enum_to_str=True)
+    out.update({key: resolved[key] for key in keys}, **values)
+    return OmegaConf.create(out)
 
 
 def load_room(name: str, overrides: Sequence[str] = ()) -> EnvConfig:

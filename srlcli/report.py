@@ -50,8 +50,10 @@ def command_line(c: ReportConfig) -> str:
     return "srl report " + " ".join(parts)
 
 
-def load_sweeps(c: ReportConfig) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """The job records of every sweep folder (each tagged with its folder) and one line of facts per folder;
+def load_sweeps(c: ReportConfig) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, pd.DataFrame],
+                                          list[str]]:
+    """The job records of every sweep folder (each tagged with its folder, each with its crash-optimum verdict),
+    one line of facts per folder, the finished RL runs' episodes by run folder and the episode files missing;
     raises ArtefactError for a folder that is no sweep, mixed commits or a seed counted twice."""
     records, sweeps = [], []
     for folder in c.sweeps:
@@ -84,27 +86,29 @@ def load_sweeps(c: ReportConfig) -> tuple[list[dict[str, Any]], list[dict[str, A
     if twice:
         raise ArtefactError(f"a seed counted twice: {', '.join(twice[:3])}{' ...' if len(twice) > 3 else ''} is in "
                             "more than one sweep folder; name each run's folder once")
-    return records, sweeps
-
-
-def reward_curves(records: list[dict[str, Any]], c: ReportConfig) -> tuple[dict, list[str]]:
-    """Per (room, target), per state source: the bootstrap band of the moving-average reward over seeds
-    (cut to the shortest run); and the runs whose episodes.csv is missing."""
-    runs: dict[tuple, dict[str, list[np.ndarray]]] = {}
-    missing = []
+    episodes, missing = {}, []
     for r in records:
         if r.get("status") != "ok" or not r.get("rl_run_dir"):
             continue
-        episodes = Path(r["rl_run_dir"]) / RL_FILES["episodes"]
-        if not episodes.exists():
-            missing.append(str(episodes))
+        path = Path(r["rl_run_dir"]) / RL_FILES["episodes"]
+        if not path.exists():
+            missing.append(str(path))
             continue
-        frame = pd.read_csv(episodes)
+        episodes[r["rl_run_dir"]] = frame = pd.read_csv(path)
         # sweeps made before job records held it: the crash-optimum verdict from the episodes themselves
         r.setdefault("metrics", {}).setdefault("crash_optimum", crash_optimum(frame)["detected"])
-        reward = frame["reward"].to_numpy()
-        runs.setdefault((r["env"], r["target"]), {}).setdefault(source_label(r), []).append(
-            moving_average(reward, c.window))
+    return records, sweeps, episodes, missing
+
+
+def reward_curves(records: list[dict[str, Any]], episodes: dict[str, pd.DataFrame], c: ReportConfig) -> dict:
+    """Per (room, target), per state source: the bootstrap band of the moving-average reward over seeds
+    (cut to the shortest run)."""
+    runs: dict[tuple, dict[str, list[np.ndarray]]] = {}
+    for r in records:
+        if r.get("status") == "ok" and r.get("rl_run_dir") in episodes:
+            reward = episodes[r["rl_run_dir"]]["reward"].to_numpy()
+            runs.setdefault((r["env"], r["target"]), {}).setdefault(source_label(r), []).append(
+                moving_average(reward, c.window))
     bands: dict[tuple, dict] = {}
     for room, groups in runs.items():
         for label, curves in groups.items():
@@ -112,7 +116,7 @@ def reward_curves(records: list[dict[str, Any]], c: ReportConfig) -> tuple[dict,
             mean, low, high = mean_band(np.stack([x[:length] for x in curves]), c.confidence,
                                         min(c.resamples, 2000), c.seed)
             bands.setdefault(room, {})[label] = (mean, low, high, len(curves))
-    return bands, missing
+    return bands
 
 
 def _fmt(value: Any, spec: str = ".0f") -> str:
@@ -208,8 +212,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     c: ReportConfig = to_object(cfg, ReportConfig)
     validate_report(c)
     console = stderr_console()
-    records, sweeps = load_sweeps(c)
-    bands, missing = reward_curves(records, c)  # first: it adds the crash-optimum verdict where it is missing
+    records, sweeps, episodes, missing = load_sweeps(c)
+    bands = reward_curves(records, episodes, c)
     rows = result_rows(records, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
     improvement = improvement_rows(records, c.confidence, c.resamples, c.seed)
 

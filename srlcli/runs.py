@@ -23,11 +23,18 @@ from srlcli.srl.trainer import SrlData, encode_dataset
 
 def srl_run_files(c: EvaluateConfig) -> dict[str, Path]:
     """The SRL run's files; raises ArtefactError if the run is missing or unfinished."""
-    run_dir = srl_run_dir(c.out_root, c.env.name, c.srl_run)
+    return finished_srl_files(c.out_root, c.env.name, c.srl_run,
+                              f"no SRL run at {srl_run_dir(c.out_root, c.env.name, c.srl_run)}; run `srl train-srl "
+                              f"env={c.env.name} priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}` first")
+
+
+def finished_srl_files(out_root: str, env: str, run: str, missing: str) -> dict[str, Path]:
+    """A finished SRL run's files; raises ArtefactError with ``missing`` when the run does not exist, and
+    names the epoch it stopped after when it is unfinished."""
+    run_dir = srl_run_dir(out_root, env, run)
     files = {k: run_dir / v for k, v in SRL_FILES.items()}
     if not files["encoder"].exists():
-        raise ArtefactError(f"no SRL run at {run_dir}; run `srl train-srl env={c.env.name} priors={c.priors.name} "
-                            f"encoder={c.encoder.name} seed={c.seed}` first")
+        raise ArtefactError(missing)
     if not files["states"].exists():
         epoch = read_checkpoint(files["encoder"]).get("epoch")
         raise ArtefactError(f"the SRL run at {run_dir} is incomplete (stopped after epoch {epoch}, no states.npz); "

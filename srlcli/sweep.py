@@ -29,7 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 from threadpoolctl import threadpool_limits
 
 from srlcli.analysis.thesis import thesis_result
-from srlcli.config import compose_config
+from srlcli.config import compose_config, compose_stage
 from srlcli.errors import SrlError
 from srlcli.paths import (
     RL_FILES,
@@ -74,16 +74,14 @@ def stages_for(c: SweepConfig) -> list[str]:
 def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
     """The config `srl <stage>` would compose with this job's choices and the sweep's ``<stage>.*`` keys."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    out = OmegaConf.to_container(compose_config(stage), resolve=False, enum_to_str=True)  # keeps ${...}
-    for key in _SHARED[stage]:
-        out[key] = resolved[key]
+    values: dict[str, Any] = {}
     if stage == "collect":
-        out["name"] = resolved["dataset"]
+        values["name"] = resolved["dataset"]
     if stage == "train_srl":
-        out["dataset"] = resolved["dataset"]
+        values["dataset"] = resolved["dataset"]
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
-        out["what"] = "rl"
-    return OmegaConf.merge(OmegaConf.create(out), resolved.get(stage) or {})
+        values["what"] = "rl"
+    return OmegaConf.merge(compose_stage(stage, cfg, _SHARED[stage], **values), resolved.get(stage) or {})
 
 
 def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:

@@ -213,9 +213,11 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     traj = loop.trajectory_arrays()
     with atomic_write(files["trajectories"]) as tmp, open(tmp, "wb") as f:
         np.savez(f, **traj)
-    _write_csv(files["episodes"], [log.row() for log in loop.logs])
+    episodes = pd.DataFrame([log.row() for log in loop.logs])
+    with atomic_write(files["episodes"]) as tmp:
+        episodes.to_csv(tmp, index=False, float_format="%.6g")
     target = c.env.targets[c.env.target]
-    episode_rewards(pd.DataFrame([log.row() for log in loop.logs]),
+    episode_rewards(episodes,
                     f"{c.env.name}, target {c.env.target} ({target[0]:g}, {target[1]:g}): state {c.state.tag}, "
                     f"seed {c.seed}", files["episodes_plot"])
     save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
@@ -234,7 +236,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
                   f"({steps / max(seconds, 1e-9):.0f} steps/s this session{precision_note}); target hits in the last "
                   f"{len(last)}: "
                   f"{hits}; outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
-    warning = crash_warning(crash_optimum(pd.DataFrame([log.row() for log in loop.logs])))
+    warning = crash_warning(crash_optimum(episodes))
     if warning:
         console.print(f"[yellow]train-rl: warning: {warning}[/]")
     return run_dir
