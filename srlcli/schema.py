@@ -232,7 +232,7 @@ class RlRewardConfig:
 
     collision: str = "thesis"  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
     shaping: float = 0.0  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
-    distance: str = "euclidean"  # shaping's distance: euclidean (straight line) or path (around walls and blocks)
+    distance: str = "euclidean"  # euclidean (eq. 4.3) or path: the step reward, time-out charge and shaping on the path
 
 
 @dataclass

@@ -40,13 +40,13 @@ def test_the_u_shape_path_goes_below_the_inner_block():
     room = load_room("u_shape")
     start, target = (room.start.x, room.start.y), room.targets[0]
     d = PathDistance(room, CLEARANCE)(*start, target)
-    # Lower bound: every way from the west arm to the east arm crosses x = 2.05 below the inner block, whose
-    # south face is at y = 1.55, with the robot's clearance.
-    below = (2.05, 1.55 - CLEARANCE)
-    # Upper bound: a collision-free polyline round the block's two lower corners (1.40, 1.55), (2.70, 1.55),
+    # Lower bound: every way from the west arm to the east arm crosses x = 2.55 below the inner block, whose
+    # south face is at y = 2.0, with the robot's clearance.
+    below = (2.55, 2.0 - CLEARANCE)
+    # Upper bound: a collision-free polyline round the block's two lower corners (2.0, 2.0), (3.1, 2.0),
     # 0.35 m off each, plus the grid's 3%.
-    assert _polyline(start, below, target) <= d <= 1.03 * _polyline(start, (1.15, 1.30), (2.95, 1.30), target)
-    assert d > 2 * math.dist(start, target) == pytest.approx(5.4)
+    assert _polyline(start, below, target) <= d <= 1.03 * _polyline(start, (1.75, 1.75), (3.35, 1.75), target)
+    assert d > 1.5 * math.dist(start, target) == pytest.approx(5.25)
 
 
 def test_the_detour_path_goes_round_the_end_of_the_divider():
@@ -65,12 +65,16 @@ def test_the_detour_path_goes_round_the_end_of_the_divider():
 def test_path_shaping_rewards_driving_down_the_u_shapes_first_arm_where_the_straight_line_punishes_it():
     room = load_room("u_shape")
     target = room.targets[0]
-    before, after = _info(0.7, 3.3, target), _info(0.7, 3.1, target)  # 0.2 m down the west arm, away from it
+    before, after = _info(0.8, 3.5, target), _info(0.8, 3.3, target)  # 0.2 m down the west arm, away from it
     straight = RewardForLearning(RlRewardConfig(shaping=1.0), room, gamma=1.0, clearance_m=CLEARANCE)
-    path = RewardForLearning(RlRewardConfig(shaping=1.0, distance="path"), room, gamma=1.0, clearance_m=CLEARANCE)
-    assert straight(0.0, before, after, False) < 0 < path(0.0, before, after, False)
-    # the path's shaping term is the drop in path distance: about the 0.2 m driven
-    assert path(0.0, before, after, False) == pytest.approx(0.2, abs=0.02)
+    path_shaped = RewardForLearning(RlRewardConfig(shaping=1.0, distance="path"), room, 1.0, CLEARANCE)
+    path = RewardForLearning(RlRewardConfig(distance="path"), room, gamma=1.0, clearance_m=CLEARANCE)
+    shaping_term = path_shaped(0.0, before, after, False) - path(0.0, before, after, False)
+    assert straight(0.0, before, after, False) < 0 < shaping_term
+    # the path's shaping term is the drop in path distance: the 0.2 m driven, projected on the way to the inner
+    # block's corner, where the shortest path turns
+    toward_corner = (3.5 - 1.75) / math.dist((0.8, 3.5), (1.75, 1.75))
+    assert shaping_term == pytest.approx(0.2 * toward_corner, abs=0.02)
 
 
 def test_a_shaping_distance_that_does_not_exist_is_refused():
@@ -89,3 +93,19 @@ def test_the_shaping_distance_at_its_default_leaves_run_identities_as_they_were(
     path = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1",
                                                        "rl.reward.distance=path"]), ())
     assert path["rl"]["reward"]["distance"] == "path"
+
+
+def test_the_path_distance_replaces_the_straight_line_in_eq_4_3s_step_reward_and_leaves_the_ends_alone():
+    room = load_room("detour")
+    target, a = room.targets[0], room.reward.a
+    learn = RewardForLearning(RlRewardConfig(distance="path"), room, gamma=0.99, clearance_m=CLEARANCE)
+    path = PathDistance(room, CLEARANCE)
+    start, near_wall = _info(-1.3, -1.1, target), _info(-1.8, -0.35, target)  # the divider's near side, west
+    for info in (start, near_wall, {**near_wall, "outcome": "timeout"}):
+        x, y = info["pose"][:2]
+        assert learn(-9.0, start, info, False) == pytest.approx(1 - math.exp(a * path(x, y, target)))
+    # eq. 4.3's straight line makes the divider's near side better than the start; along the path it is worse
+    assert 1 - math.exp(a * math.dist((-1.8, -0.35), target)) > 1 - math.exp(a * math.dist((-1.3, -1.1), target))
+    assert learn(0.0, start, near_wall, False) < learn(0.0, start, start, False)
+    assert learn(-20.0, start, {**near_wall, "outcome": "collision"}, True) == -20.0  # -r_t as in eq. 4.3
+    assert learn(20.0, start, {**near_wall, "outcome": "target"}, True) == 20.0

@@ -1,23 +1,24 @@
-# A long-path room: a U-shaped corridor 1.5 m wide (wall centres) around a 1.2 m inner block, eight walls
-# of eight colours. The robot starts near the top of the west arm facing down it; the target (radius 0.4 m)
-# sits near the top of the east arm, 2.7 m away in a straight line through the inner block and about 6 m
-# along the corridor, with two 90-degree turns. From the start every greedy heading meets the inner block.
+# A long-path room: a U-shaped corridor, arms 2.1 m wide (wall centres, as the L-shape's) around a 1.0 m inner
+# block, eight walls of eight colours. The robot starts near the top of the west arm facing down it; the
+# target (radius 0.4 m) sits near the top of the east arm, 3.5 m away in a straight line through the inner
+# block and about 5.5 m along the corridor, with two 90-degree turns. Every greedy heading from the start
+# meets the inner block.
 # Calibration: see the comment block at the end of this file.
 name: u_shape
 description: "U-shaped corridor, eight colours (a long path around an inner block)"
 walls:
-  - {start: [-0.05, -0.05], end: [4.15, -0.05], color: [0.80, 0.10, 0.10]}   # south, red
-  - {start: [4.15, -0.05], end: [4.15, 4.05], color: [0.10, 0.65, 0.15]}     # east, green
-  - {start: [4.15, 4.05], end: [2.65, 4.05], color: [0.10, 0.25, 0.85]}      # east arm's end, blue
-  - {start: [2.65, 4.05], end: [2.65, 1.60], color: [0.90, 0.80, 0.10]}      # inner east, yellow
-  - {start: [2.65, 1.60], end: [1.45, 1.60], color: [0.80, 0.15, 0.75]}      # inner south, magenta
-  - {start: [1.45, 1.60], end: [1.45, 4.05], color: [0.10, 0.75, 0.80]}      # inner west, cyan
-  - {start: [1.45, 4.05], end: [-0.05, 4.05], color: [0.95, 0.50, 0.10]}     # west arm's end, orange
-  - {start: [-0.05, 4.05], end: [-0.05, -0.05], color: [0.95, 0.95, 0.95]}   # west, white
+  - {start: [-0.05, -0.05], end: [5.15, -0.05], color: [0.80, 0.10, 0.10]}   # south, red
+  - {start: [5.15, -0.05], end: [5.15, 4.15], color: [0.10, 0.65, 0.15]}     # east, green
+  - {start: [5.15, 4.15], end: [3.05, 4.15], color: [0.10, 0.25, 0.85]}      # east arm's end, blue
+  - {start: [3.05, 4.15], end: [3.05, 2.05], color: [0.90, 0.80, 0.10]}      # inner east, yellow
+  - {start: [3.05, 2.05], end: [2.05, 2.05], color: [0.80, 0.15, 0.75]}      # inner south, magenta
+  - {start: [2.05, 2.05], end: [2.05, 4.15], color: [0.10, 0.75, 0.80]}      # inner west, cyan
+  - {start: [2.05, 4.15], end: [-0.05, 4.15], color: [0.95, 0.50, 0.10]}     # west arm's end, orange
+  - {start: [-0.05, 4.15], end: [-0.05, -0.05], color: [0.95, 0.95, 0.95]}   # west, white
 shading: true
-start: {x: 0.7, y: 3.3, theta_rad: -1.5707963267948966}
+start: {x: 0.8, y: 3.5, theta_rad: -1.5707963267948966}
 targets:
-  - [3.4, 3.3]
+  - [4.3, 3.5]
 target: 0
 target_radius_m: 0.4
 reward: {terminal: 20.0, a: 0.2}

@@ -21,4 +21,4 @@ noise:
 reward:
   collision: thesis   # thesis: -r_t; timeout: -r_t plus the step rewards a time-out from there would collect
   shaping: 0.0        # k > 0: potential-based shaping, Phi = -k * distance to the target (policy-invariant)
-  distance: euclidean # shaping's distance: euclidean (straight line) or path (shortest path around walls)
+  distance: euclidean # euclidean (eq. 4.3) | path: step reward, time-out charge and shaping on the shortest path

@@ -2,15 +2,18 @@
 
 Eq. 4.3 charges -r_t for a collision and 1 - exp(a * distance) < 0 for every other step, so where the target is
 far along a path an early collision is cheaper than a long search, and DDPG can learn to crash (the crash
-optimum). Two options change only the rewards stored in DDPG's replay memory; the episode rewards, target
+optimum). The options below change only the rewards stored in DDPG's replay memory; the episode rewards, target
 hits and the SRL data keep eq. 4.3, so runs stay comparable:
 
 - ``collision: timeout``: a collision costs -r_t plus the step rewards a time-out from there would still
   collect (``max_steps - t`` steps at the collision's distance): crashing is never cheaper than waiting.
 - ``shaping: k > 0``: potential-based shaping (Ng, Harada and Russell 1999) with Phi = -k * distance to the
   target: + gamma * Phi(s') - Phi(s), with Phi = 0 after a terminal step; it leaves the optimal policy as it is.
-  ``distance: euclidean`` (default) takes the straight line; ``distance: path`` the shortest collision-free path
-  around walls and blocks (sim/geodesic.py), for rooms where the straight line to the target runs into a wall.
+- ``distance: path``: every distance above, and the step reward 1 - exp(a * distance) itself, measured along
+  the shortest collision-free path around walls and blocks (sim/geodesic.py) instead of the straight line.
+  Where a wall stands between start and target, eq. 4.3's straight line makes the wall's near side a local
+  optimum that no potential-based shaping can remove; the path distance decreases all along the way. It is
+  not policy-invariant: it is another reward, of eq. 4.3's form. ``euclidean`` (default) is eq. 4.3's own.
 """
 
 from __future__ import annotations
@@ -40,11 +43,11 @@ class RewardForLearning:
         if cfg.distance not in DISTANCE_OPTIONS:
             raise ValueError(f"distance must be one of {', '.join(DISTANCE_OPTIONS)}, got {cfg.distance!r}")
         self.cfg, self.room, self.gamma = cfg, room, gamma
-        self.identity = cfg.collision == "thesis" and cfg.shaping == 0
-        self.path = PathDistance(room, clearance_m) if cfg.shaping and cfg.distance == "path" else None
+        self.identity = cfg.collision == "thesis" and cfg.shaping == 0 and cfg.distance == "euclidean"
+        self.path = PathDistance(room, clearance_m) if cfg.distance == "path" else None
 
-    def potential_distance(self, info: dict[str, Any]) -> float:
-        """The distance shaping's potential is built on: straight-line or along the room's free paths."""
+    def distance(self, info: dict[str, Any]) -> float:
+        """The distance to the target the options use: the straight line, or along the room's free paths."""
         if self.path is None:
             return target_distance(info)
         return self.path(float(info["pose"][0]), float(info["pose"][1]), info["target"])
@@ -53,10 +56,12 @@ class RewardForLearning:
         if self.identity:
             return reward
         r = reward
+        if self.path is not None and after["outcome"] in ("running", "timeout"):  # eq. 4.3 on the path distance
+            r = distance_reward(self.distance(after), self.room.reward.a)
         if self.cfg.collision == "timeout" and after["outcome"] == "collision":
             remaining = max(self.room.max_steps - int(after["steps"]), 0)
-            r += remaining * distance_reward(target_distance(after), self.room.reward.a)
+            r += remaining * distance_reward(self.distance(after), self.room.reward.a)
         if self.cfg.shaping:
-            phi_after = 0.0 if terminated else -self.cfg.shaping * self.potential_distance(after)
-            r += self.gamma * phi_after + self.cfg.shaping * self.potential_distance(before)
+            phi_after = 0.0 if terminated else -self.cfg.shaping * self.distance(after)
+            r += self.gamma * phi_after + self.cfg.shaping * self.distance(before)
         return r
