@@ -9,8 +9,7 @@ defaults:
   - env: small_square
   - robot: waffle_pi
   - rl: ddpg
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 seeds: [0, 1, 2]
@@ -28,10 +27,3 @@ hydra:
       timing out, still improving) and a suggestion. Usage: srl calibrate [env=..] [seeds=[0,1,2]] [env.key=..]
   job:
     name: calibrate
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/calibrate
-    subdir: ${hydra.job.num}
-  output_subdir: null

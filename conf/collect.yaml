@@ -4,8 +4,7 @@ defaults:
   - collect_schema
   - env: small_square
   - robot: waffle_pi
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 samples: 30000        # transitions to store (thesis: 30000 per room)
@@ -36,10 +35,3 @@ hydra:
       Writes outputs/<env>/data/<name>.npz (+ .yaml, .preview.png). Usage: srl collect [key=value ...]
   job:
     name: collect
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/collect
-    subdir: ${hydra.job.num}
-  output_subdir: null

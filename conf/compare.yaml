@@ -4,8 +4,7 @@ defaults:
   - compare_schema
   - env: large_square
   - robot: waffle_pi
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 seed: 0
@@ -25,10 +24,3 @@ hydra:
       RL runs' rewards and hits. Usage: srl compare [env=..] [runs=[a,b]] [test_dataset=..] [env.target=i]
   job:
     name: compare
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/compare
-    subdir: ${hydra.job.num}
-  output_subdir: null

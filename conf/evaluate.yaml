@@ -9,8 +9,7 @@ defaults:
   - encoder: early_fusion
   - optional method: null
   - state: srl
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 what: all                     # srl | rl | all
@@ -33,10 +32,3 @@ hydra:
       Usage: srl evaluate [env=..] [priors=..] [encoder=..] [state=gt|srl] [what=srl|rl|all] [test_dataset=..]
   job:
     name: evaluate
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/evaluate
-    subdir: ${hydra.job.num}
-  output_subdir: null

@@ -6,8 +6,7 @@
 #   srl report sweeps=[...] out=docs/results markdown=docs/results.md     (the repository's results page)
 defaults:
   - report_schema
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 sweeps: []                    # multirun folders (hydra.sweep.dir), e.g. [outputs/multirun/rq1,outputs/multirun/gt]
@@ -31,7 +30,3 @@ hydra:
       thesis's values beside them. Usage: srl report sweeps=[outputs/multirun/a,outputs/multirun/b] [name=..]
   job:
     name: report
-    chdir: false
-  run:
-    dir: .
-  output_subdir: null

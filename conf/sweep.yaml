@@ -13,8 +13,7 @@ defaults:
   - optional method: null
   - rl: ddpg
   - state: srl
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 seed: 0
@@ -39,16 +38,9 @@ hydra:
       Usage: srl sweep [-m] [env=..] [priors=..] [state=..] [seed=..] [collect.samples=..] [hydra/launcher=joblib]
   job:
     name: sweep
-    chdir: false
     env_set:                  # one thread per job for the libraries that read these
       OMP_NUM_THREADS: "1"
       MKL_NUM_THREADS: "1"
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/sweep
-    subdir: ${hydra.job.num}
-  output_subdir: null
   callbacks:
     summary:
       _target_: srlcli.sweep.SweepSummary

@@ -10,8 +10,7 @@ defaults:
   - priors: set3          # state=srl: which train-srl run to use (and online retraining's settings)
   - encoder: early_fusion
   - optional method: null
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 seed: 0
@@ -33,10 +32,3 @@ hydra:
       Usage: srl train-rl [env=..] [state=gt|srl|srl_online] [priors=..] [encoder=..] [env.target=i] [key=value ...]
   job:
     name: train-rl
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/train-rl
-    subdir: ${hydra.job.num}
-  output_subdir: null

@@ -7,8 +7,7 @@ defaults:
   - priors: set3
   - encoder: early_fusion
   - optional method: null
-  - override hydra/job_logging: none
-  - override hydra/hydra_logging: none
+  - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
 dataset: train                # outputs/<env>/data/<dataset>.npz
@@ -29,10 +28,3 @@ hydra:
       Writes outputs/<env>/srl/<run>/. Usage: srl train-srl [env=..] [priors=set1..set4] [encoder=..] [key=value ...]
   job:
     name: train-srl
-    chdir: false
-  run:
-    dir: .
-  sweep:
-    dir: ${out_root}/multirun/train-srl
-    subdir: ${hydra.job.num}
-  output_subdir: null
