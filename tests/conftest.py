@@ -1,9 +1,16 @@
-"""Shared fixtures: typed room and robot configs composed by Hydra, and real pybullet envs and worlds."""
+"""Shared fixtures: the `srl` command run as a user runs it, typed room and robot configs composed by Hydra,
+and real pybullet envs and worlds.
+"""
 
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Iterator
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -11,6 +18,44 @@ from srlcli.config import load_robot, load_room
 from srlcli.schema import EnvConfig, RobotConfig
 from srlcli.sim.env import NavigationEnv
 from srlcli.sim.world import World
+
+
+class SrlRunner:
+    """``srl(*args, cwd=path)`` runs the installed `srl` command in ``cwd`` and returns the finished
+    process (exit code, stdout and stderr as text); ``srl.start(*args, cwd=path, **popen)`` returns it
+    still running, for tests that signal or kill it."""
+
+    executable = str(Path(sys.executable).parent / "srl")  # the venv's entry point, whatever PATH says
+
+    def __call__(self, *args: str, cwd: Path, timeout: float = 600,
+                 env: Mapping[str, str] | None = None) -> subprocess.CompletedProcess:
+        """Returns the finished `srl *args`; ``env`` adds variables to this process's environment.
+
+        The timeout (s) only stops a hung run: a whole tiny sweep takes about a minute on a quiet machine,
+        several on a busy one with both workers running.
+        """
+        return subprocess.run([self.executable, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                              env=None if env is None else {**os.environ, **env})
+
+    def start(self, *args: str, cwd: Path, **popen: Any) -> subprocess.Popen:
+        """Returns `srl *args` started in ``cwd``; ``popen`` goes to subprocess.Popen (pipes, sessions)."""
+        return subprocess.Popen([self.executable, *args], cwd=cwd, **popen)
+
+
+@pytest.fixture(scope="session")
+def srl() -> SrlRunner:
+    """The `srl` command: ``srl("collect", "samples=300", cwd=tmp_path).returncode == 0``."""
+    return SrlRunner()
+
+
+@pytest.fixture(scope="session")
+def dataset_workspace(tmp_path_factory, srl) -> Path:
+    """A folder with a real 800-sample small-square dataset, as `srl collect` writes it: test_train_srl and
+    test_precision train encoders in it."""
+    cwd = tmp_path_factory.mktemp("train_srl")
+    proc = srl("collect", "samples=800", "preview_frames=2", cwd=cwd)
+    assert proc.returncode == 0, proc.stderr
+    return cwd
 
 
 @pytest.fixture(scope="session")

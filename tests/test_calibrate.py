@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
 from srlcli.analysis.calibration import overall_verdict, seed_verdict
 
-SRL = str(Path(sys.executable).parent / "srl")
 TINY = ("rl.episodes=6", "env.max_steps=20", "rl.batch_size=16")
 
 
@@ -41,9 +36,8 @@ def test_each_way_of_failing_gets_its_verdict():
     assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
 
 
-def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(tmp_path):
-    proc = subprocess.run([SRL, "calibrate", "seeds=[0,1]", *TINY], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=600)
+def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, tmp_path):
+    proc = srl("calibrate", "seeds=[0,1]", *TINY, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "outputs/small_square/calibrate/default"
     rows = pd.read_csv(out / "calibration.csv")
@@ -58,9 +52,8 @@ def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(tmp_p
         assert (out / figure).read_bytes()[:4] == b"\x89PNG"
     assert "calibrate small_square: seed 1:" in proc.stderr
     # the runs live with the calibration: a changed room is another calibration, never a clash with the first
-    other = subprocess.run([SRL, "calibrate", "seeds=[0]", *TINY, "env.target_radius_m=0.4", "name=radius"],
-                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    other = srl("calibrate", "seeds=[0]", *TINY, "env.target_radius_m=0.4", "name=radius", cwd=tmp_path)
     assert other.returncode == 0, other.stderr
     assert (tmp_path / "outputs/small_square/calibrate/radius/calibration.csv").exists()
-    bad = subprocess.run([SRL, "calibrate", "seeds=[]"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    bad = srl("calibrate", "seeds=[]", cwd=tmp_path)
     assert bad.returncode == 2 and "name at least one seed" in bad.stderr and "\n" not in bad.stderr.strip()

@@ -2,38 +2,29 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 from srlcli.cli import COMMANDS
 
-SRL = str(Path(sys.executable).parent / "srl")
 
-
-def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
-
-
-def test_srl_alone_and_help_list_every_command(tmp_path: Path):
+def test_srl_alone_and_help_list_every_command(srl, tmp_path: Path):
     for args in ((), ("--help",)):
-        proc = run(*args, cwd=tmp_path)
+        proc = srl(*args, cwd=tmp_path)
         assert proc.returncode == 0
         for name in COMMANDS:
             assert name in proc.stdout
 
 
-def test_unknown_command_prints_the_list_and_exits_2(tmp_path: Path):
-    proc = run("trian-srl", cwd=tmp_path)
+def test_unknown_command_prints_the_list_and_exits_2(srl, tmp_path: Path):
+    proc = srl("trian-srl", cwd=tmp_path)
     assert proc.returncode == 2
     assert "unknown command 'trian-srl'" in proc.stderr
     assert "collect" in proc.stderr
 
 
-def test_every_registered_command_has_a_primary_config_and_hydra_help(tmp_path: Path):
+def test_every_registered_command_has_a_primary_config_and_hydra_help(srl, tmp_path: Path):
     for name in COMMANDS:
-        proc = run(name, "--help", cwd=tmp_path)
+        proc = srl(name, "--help", cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
         assert f"srl {name}" in proc.stdout
         assert "== Configuration groups ==" in proc.stdout and "== Config ==" in proc.stdout
@@ -44,28 +35,27 @@ def group_lines(text: str) -> dict[str, str]:
     return dict(line.split(": ", 1) for line in section.splitlines() if ": " in line)
 
 
-def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_marked(tmp_path: Path):
-    collect = group_lines(run("collect", "--help", cwd=tmp_path).stdout)
+def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_marked(srl, tmp_path: Path):
+    collect = group_lines(srl("collect", "--help", cwd=tmp_path).stdout)
     assert set(collect) == {"env", "robot"} and "small_square*" in collect["env"]  # no priors, encoder, state
-    train = group_lines(run("train-srl", "priors=set4", "--help", cwd=tmp_path).stdout)
+    train = group_lines(srl("train-srl", "priors=set4", "--help", cwd=tmp_path).stdout)
     assert {"env", "robot", "priors", "encoder", "method"} == set(train) and "set4*" in train["priors"]
     assert "recurrent" in train["method"] and "state" not in train
-    sweep = group_lines(run("sweep", "--help", cwd=tmp_path).stdout)
+    sweep = group_lines(srl("sweep", "--help", cwd=tmp_path).stdout)
     assert {"state", "rl", "+experiment", "hydra/launcher"} <= set(sweep) and "rq1" in sweep["+experiment"]
-    report = run("report", "--help", cwd=tmp_path).stdout
+    report = srl("report", "--help", cwd=tmp_path).stdout
     assert group_lines(report) == {} and "sweeps: []" in report
-    bad = run("train-srl", "priors=set9", "--help", cwd=tmp_path)  # a bad override is one line, not a help page
+    bad = srl("train-srl", "priors=set9", "--help", cwd=tmp_path)  # a bad override is one line, not a help page
     assert bad.returncode == 2 and "unknown priors 'set9'" in bad.stderr and not bad.stdout
 
 
-def test_bash_completion_installs_for_srl_and_completes_commands_and_overrides(tmp_path: Path):
-    proc = run("collect", "-sc", "install=bash", cwd=tmp_path)
+def test_bash_completion_installs_for_srl_and_completes_commands_and_overrides(srl, tmp_path: Path):
+    proc = srl("collect", "-sc", "install=bash", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().endswith("-F hydra_bash_completion srl")
 
     def query(line: str) -> list[str]:
-        out = subprocess.run([SRL, "-sc", "query=bash"], cwd=tmp_path, capture_output=True, text=True,
-                             env={**os.environ, "COMP_LINE": line}, timeout=120)
+        out = srl("-sc", "query=bash", cwd=tmp_path, env={"COMP_LINE": line})
         assert out.returncode == 0, out.stderr
         return out.stdout.split()
 

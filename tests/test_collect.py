@@ -17,12 +17,7 @@ import pytest
 from srlcli.data.dataset import FIELDS, SCHEMA_VERSION, load_dataset, save_dataset
 from srlcli.errors import ArtefactError
 
-SRL = str(Path(sys.executable).parent / "srl")
 SMALL = ("samples=300", "preview_frames=3")
-
-
-def srl(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 
 def data_dir(tmp_path: Path, room: str = "small_square") -> Path:
@@ -30,7 +25,7 @@ def data_dir(tmp_path: Path, room: str = "small_square") -> Path:
 
 
 @pytest.fixture(scope="module")
-def collected(tmp_path_factory) -> Path:
+def collected(tmp_path_factory, srl) -> Path:
     """One small dataset shared by the read-only tests below."""
     cwd = tmp_path_factory.mktemp("collect")
     proc = srl("collect", *SMALL, cwd=cwd)
@@ -92,7 +87,7 @@ def test_dataset_round_trips_through_save_and_load(collected: Path, tmp_path: Pa
     assert not list(tmp_path.glob(".*tmp*")), "temporary file left behind"
 
 
-def test_same_seed_gives_same_dataset_and_other_seed_differs(collected: Path, tmp_path: Path):
+def test_same_seed_gives_same_dataset_and_other_seed_differs(srl, collected: Path, tmp_path: Path):
     assert srl("collect", *SMALL, "name=again", cwd=tmp_path).returncode == 0
     assert srl("collect", *SMALL, "name=other", "seed=1", cwd=tmp_path).returncode == 0
     first, again = load_dataset(collected), load_dataset(data_dir(tmp_path) / "again.npz")
@@ -102,7 +97,7 @@ def test_same_seed_gives_same_dataset_and_other_seed_differs(collected: Path, tm
     assert not np.array_equal(other["action"], first["action"])
 
 
-def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(tmp_path: Path):
+def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(srl, tmp_path: Path):
     assert srl("collect", *SMALL, cwd=tmp_path).returncode == 0
     npz = data_dir(tmp_path) / "train.npz"
     before = (npz.stat().st_mtime_ns, npz.read_bytes())
@@ -117,10 +112,10 @@ def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(tmp_path
     assert len(load_dataset(npz)) == 200
 
 
-def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(tmp_path: Path):
-    first = subprocess.Popen([SRL, "collect", "samples=30000", "seed=0"], cwd=tmp_path, stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True,
-                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(srl, tmp_path: Path):
+    first = srl.start("collect", "samples=30000", "seed=0", cwd=tmp_path, stdout=subprocess.PIPE,
+                      stderr=subprocess.PIPE, text=True,
+                      preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 60
         while not (tmp_path / "outputs/small_square/data/.train.npz.lock").exists():
@@ -136,14 +131,14 @@ def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(
     assert not (data_dir(tmp_path) / "train.npz").exists()  # neither wrote a dataset
 
 
-def test_multirun_collects_one_dataset_per_job(tmp_path: Path):
+def test_multirun_collects_one_dataset_per_job(srl, tmp_path: Path):
     proc = srl("collect", "-m", "env=small_square,square_obstacle", "samples=100", "preview_frames=2", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert len(load_dataset(data_dir(tmp_path) / "train.npz")) == 100
     assert len(load_dataset(data_dir(tmp_path, "square_obstacle") / "train.npz")) == 100
 
 
-def test_cfg_job_prints_config_without_collecting(tmp_path: Path):
+def test_cfg_job_prints_config_without_collecting(srl, tmp_path: Path):
     proc = srl("collect", "env=large_square", "--cfg", "job", cwd=tmp_path)
     assert proc.returncode == 0
     assert "name: large_square" in proc.stdout and "v_max_mps: 0.25" in proc.stdout
@@ -167,7 +162,7 @@ def test_cfg_job_prints_config_without_collecting(tmp_path: Path):
     (("env.targets=[[10.0,10.0]]",), "env.targets[0]=(10, 10) is outside the walls"),
     (("env=large_square_cones", "env.start.x=-1.0", "env.start.y=1.7"), "is inside env.blocks[0]"),
 ])
-def test_bad_input_is_one_line_naming_the_key_with_exit_2(tmp_path: Path, args, needle):
+def test_bad_input_is_one_line_naming_the_key_with_exit_2(srl, tmp_path: Path, args, needle):
     proc = srl("collect", *args, cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
     message = proc.stderr.strip()
@@ -176,7 +171,7 @@ def test_bad_input_is_one_line_naming_the_key_with_exit_2(tmp_path: Path, args, 
     assert not (tmp_path / "outputs").exists()
 
 
-def test_integer_coordinates_are_taken_and_non_numbers_refused(tmp_path: Path):
+def test_integer_coordinates_are_taken_and_non_numbers_refused(srl, tmp_path: Path):
     ok = srl("collect", "env.targets=[[1,1]]", "samples=50", "preview_frames=1", cwd=tmp_path)
     assert ok.returncode == 0, ok.stderr
     assert load_dataset(data_dir(tmp_path) / "train.npz")["target"][0].tolist() == [1.0, 1.0]
@@ -184,7 +179,7 @@ def test_integer_coordinates_are_taken_and_non_numbers_refused(tmp_path: Path):
     assert bad.returncode == 2 and "env.targets[0]" in bad.stderr and "need [x, y]" in bad.stderr, bad.stderr
 
 
-def test_misspelt_key_in_a_user_room_file_is_named(tmp_path: Path):
+def test_misspelt_key_in_a_user_room_file_is_named(srl, tmp_path: Path):
     rooms = tmp_path / "myconf" / "env"
     rooms.mkdir(parents=True)
     (rooms / "my_room.yaml").write_text(
@@ -195,7 +190,7 @@ def test_misspelt_key_in_a_user_room_file_is_named(tmp_path: Path):
     assert "colour" in proc.stderr and "\n" not in proc.stderr.strip()
 
 
-def test_user_room_file_is_found_through_the_search_path(tmp_path: Path):
+def test_user_room_file_is_found_through_the_search_path(srl, tmp_path: Path):
     rooms = tmp_path / "myconf" / "env"
     rooms.mkdir(parents=True)
     (rooms / "my_room.yaml").write_text("defaults:\n  - small_square\n  - _self_\nname: my_room\n"
@@ -207,7 +202,7 @@ def test_user_room_file_is_found_through_the_search_path(tmp_path: Path):
     np.testing.assert_allclose(ds["pose"][0], [0.0, 0.0, 1.0], atol=1e-6)
 
 
-def test_unwritable_output_folder_is_reported_before_collecting(tmp_path: Path):
+def test_unwritable_output_folder_is_reported_before_collecting(srl, tmp_path: Path):
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
     start = time.perf_counter()
@@ -218,11 +213,10 @@ def test_unwritable_output_folder_is_reported_before_collecting(tmp_path: Path):
     assert time.perf_counter() - start < 30, "it should fail before collecting 30000 samples"
 
 
-def test_ctrl_c_leaves_no_partial_dataset(tmp_path: Path):
+def test_ctrl_c_leaves_no_partial_dataset(srl, tmp_path: Path):
     # A child started from a background job may inherit SIGINT as ignored; a user's Ctrl-C never is.
-    proc = subprocess.Popen([SRL, "collect", "samples=30000"], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = srl.start("collect", "samples=30000", cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                     text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     folder = data_dir(tmp_path)
     deadline = time.monotonic() + 60
     while not folder.exists() and time.monotonic() < deadline:
@@ -249,7 +243,7 @@ def test_reading_a_dataset_of_another_schema_is_refused(tmp_path: Path, collecte
         load_dataset(tmp_path / "missing.npz")
 
 
-def test_conf_and_urdf_ship_inside_the_wheel(tmp_path: Path):
+def test_conf_and_urdf_ship_inside_the_wheel(srl, tmp_path: Path):
     repo = Path(__file__).resolve().parents[1]
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
                             "-w", str(tmp_path / "dist"), str(repo)], capture_output=True, text=True, timeout=300)
@@ -275,7 +269,5 @@ def test_conf_and_urdf_ship_inside_the_wheel(tmp_path: Path):
     folder, v_max = out.stdout.split()
     assert Path(folder) == site / "srlcli" / "conf"
     assert math.isclose(float(v_max), 0.25)
-    srl = str(Path(sys.executable).parent / "srl")
-    slurm = subprocess.run([srl, "sweep", "hydra/launcher=slurm", "--cfg", "hydra"], cwd=tmp_path, env=env,
-                           capture_output=True, text=True, timeout=120)
+    slurm = srl("sweep", "hydra/launcher=slurm", "--cfg", "hydra", cwd=tmp_path, env={"PYTHONPATH": str(site)})
     assert slurm.returncode == 0 and "SlurmLauncher" in slurm.stdout, slurm.stderr

@@ -4,23 +4,17 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-SRL = str(Path(sys.executable).parent / "srl")
 SRL_TINY = ("priors.epochs=1", "priors.batch_size=64")
 RL_TINY = ("rl.episodes=4", "env.max_steps=20", "rl.batch_size=16")
 SRL_RUN = "outputs/small_square/srl/set3-early_fusion-seed0"
 RL_RUN = "outputs/small_square/rl/set3-early_fusion-target0-seed0"
 # A sweep job small enough for a test: every stage runs for real on a few hundred samples.
 SWEEP_TINY = ("collect.samples=400", "collect.preview_frames=2", *SRL_TINY, *RL_TINY, "plot.tsne_samples=100")
-
-
-def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -35,7 +29,7 @@ def refused(proc: subprocess.CompletedProcess, needle: str) -> None:
 
 
 @pytest.fixture(scope="module")
-def workspace(tmp_path_factory) -> Path:
+def workspace(tmp_path_factory, srl) -> Path:
     """A dataset, a set-3 encoder and an RL run on it, and a ground-truth RL run, all tiny and real."""
     cwd = tmp_path_factory.mktemp("pipeline")
     ok(srl("collect", "samples=600", "preview_frames=2", cwd=cwd))
@@ -45,7 +39,7 @@ def workspace(tmp_path_factory) -> Path:
     return cwd
 
 
-def test_evaluate_writes_the_representation_and_rl_metrics(workspace):
+def test_evaluate_writes_the_representation_and_rl_metrics(srl, workspace):
     proc = ok(srl("evaluate", cwd=workspace))
     srl_metrics = json.loads((workspace / SRL_RUN / "metrics.json").read_text())
     assert {"train", "train_near_wall"} <= set(srl_metrics)
@@ -64,7 +58,7 @@ def test_evaluate_writes_the_representation_and_rl_metrics(workspace):
     assert "gt-target0-seed0" in gt.stderr
 
 
-def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(workspace, tmp_path):
+def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(srl, workspace, tmp_path):
     refused(srl("evaluate", "priors=set1", "what=srl", cwd=workspace),
             "no SRL run at outputs/small_square/srl/set1-early_fusion-seed0; run `srl train-srl env=small_square "
             "priors=set1 encoder=early_fusion seed=0` first")
@@ -80,7 +74,7 @@ def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(workspace, tmp_path
     assert not (unfinished / "metrics.json").exists()
 
 
-def test_evaluate_refuses_a_run_with_non_finite_values(workspace):
+def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
     import shutil
 
     import numpy as np
@@ -100,7 +94,7 @@ def test_evaluate_refuses_a_run_with_non_finite_values(workspace):
     assert not (diverged / "metrics.json").exists()
 
 
-def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(workspace):
+def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspace):
     ok(srl("plot", "tsne_samples=100", cwd=workspace))
     srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}
     assert srl_figs == {"positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
@@ -113,7 +107,7 @@ def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(workspace):
     assert again.stderr.count("up to date; nothing to do") == 2
 
 
-def test_a_test_set_gathered_by_the_actor_generalisation(workspace):
+def test_a_test_set_gathered_by_the_actor_generalisation(srl, workspace):
     proc = ok(srl("collect", "name=test", "samples=300", "preview_frames=2", "policy=actor",
                   "actor_run=set3-early_fusion-target0-seed0", cwd=workspace))
     assert "300 samples" in proc.stderr
@@ -133,7 +127,7 @@ def _summary(sweep_dir: Path) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def two_job_sweeps(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
+def two_job_sweeps(tmp_path_factory, srl) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
     """The same two-job sweep (sets 3 and 4) run with the basic and with the joblib launcher."""
     out = {}
     for launcher in ("basic", "joblib"):
@@ -144,7 +138,7 @@ def two_job_sweeps(tmp_path_factory) -> dict[str, tuple[Path, subprocess.Complet
 
 
 @pytest.mark.parametrize("launcher", ["basic", "joblib"])
-def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(two_job_sweeps, launcher):
+def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_sweeps, launcher):
     tmp_path, proc = two_job_sweeps[launcher]
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["state"].tolist() == ["set3", "set4"] and (summary["status"] == "ok").all()
@@ -184,7 +178,7 @@ def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
     pd.testing.assert_frame_equal(*frames)
 
 
-def test_a_failing_job_is_reported_and_the_others_finish(tmp_path):
+def test_a_failing_job_is_reported_and_the_others_finish(srl, tmp_path):
     proc = srl("sweep", "-m", "env.target=0,3", *SWEEP_TINY, cwd=tmp_path)
     assert proc.returncode == 2
     summary = _summary(tmp_path / "outputs/multirun/sweep")
@@ -196,21 +190,21 @@ def test_a_failing_job_is_reported_and_the_others_finish(tmp_path):
     assert "env.target=3 is out of range" in proc.stderr
 
 
-def test_submitit_local_runs_a_sweep_job(tmp_path):
+def test_submitit_local_runs_a_sweep_job(srl, tmp_path):
     ok(srl("sweep", "-m", "seed=0", *SWEEP_TINY, "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
            cwd=tmp_path))
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["status"].tolist() == ["ok"]
 
 
-def test_the_shipped_cluster_launcher_configs_compose(tmp_path):
+def test_the_shipped_cluster_launcher_configs_compose(srl, tmp_path):
     slurm = ok(srl("sweep", "hydra/launcher=slurm", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "SlurmLauncher" in slurm and "cpus_per_task: 2" in slurm and "timeout_min: 180" in slurm
     local = ok(srl("sweep", "hydra/launcher=local", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "LocalLauncher" in local
 
 
-def test_experiment_configs_set_the_thesis_matrices(tmp_path):
+def test_experiment_configs_set_the_thesis_matrices(srl, tmp_path):
     rq1 = ok(srl("sweep", "+experiment=rq1", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1
     assert "dir: ${out_root}/multirun/rq1" in rq1  # each experiment in its own folder, for srl report

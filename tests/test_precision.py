@@ -8,7 +8,7 @@ import copy
 import numpy as np
 import pytest
 import torch
-from test_train_srl import FAST, prior_set, srl, workspace  # noqa: F401  (the module's real 800-sample dataset)
+from test_train_srl import FAST, prior_set
 
 from srlcli.errors import ConfigError
 from srlcli.runtime import resolve_precision
@@ -48,10 +48,10 @@ def test_an_unknown_precision_is_refused():
 
 
 @pytest.fixture(scope="module")
-def data(workspace) -> SrlData:  # noqa: F811
+def data(dataset_workspace) -> SrlData:
     from srlcli.data.dataset import load_dataset
 
-    arrays = load_dataset(workspace / "outputs/small_square/data/train.npz").arrays
+    arrays = load_dataset(dataset_workspace / "outputs/small_square/data/train.npz").arrays
     return SrlData.from_arrays(arrays, CPU)
 
 
@@ -107,24 +107,24 @@ def test_bf16_prior_loss_and_gradient_match_float32(data):
     assert float(torch.nn.functional.cosine_similarity(out["bf16"][1], out["fp32"][1], dim=0)) > 0.98
 
 
-def test_train_srl_records_the_precision_and_auto_names_the_same_run_as_its_choice(workspace):  # noqa: F811
+def test_train_srl_records_the_precision_and_auto_names_the_same_run_as_its_choice(srl, dataset_workspace):
     run = "precision-check"
-    proc = srl("train-srl", *FAST, f"run={run}", "precision=bf16", cwd=workspace)
+    proc = srl("train-srl", *FAST, f"run={run}", "precision=bf16", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
     assert "precision bf16: precision=bf16 asked" in proc.stderr
-    run_dir = workspace / "outputs/small_square/srl" / run
+    run_dir = dataset_workspace / "outputs/small_square/srl" / run
     payload = read_checkpoint(run_dir / "encoder.pt")
     assert payload["precision"]["name"] == "bf16" and payload["config"]["precision"] == "bf16"
     assert (run_dir / "config.yaml").read_text().startswith("# precision bf16:")
-    again = srl("train-srl", *FAST, f"run={run}", "precision=fp32", cwd=workspace)
+    again = srl("train-srl", *FAST, f"run={run}", "precision=fp32", cwd=dataset_workspace)
     assert again.returncode == 2 and "precision: 'bf16' -> 'fp32'" in again.stderr
     if resolve_precision("auto", CPU).name == "bf16":  # on this machine auto is bf16: the same run
-        same = srl("train-srl", *FAST, f"run={run}", cwd=workspace)
+        same = srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace)
         assert same.returncode == 0 and "nothing to do" in same.stderr
 
 
-def test_a_bad_precision_is_one_line_with_exit_2(workspace):  # noqa: F811
-    proc = srl("train-srl", *FAST, "run=bad-precision", "precision=half", cwd=workspace)
+def test_a_bad_precision_is_one_line_with_exit_2(srl, dataset_workspace):
+    proc = srl("train-srl", *FAST, "run=bad-precision", "precision=half", cwd=dataset_workspace)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "precision" in proc.stderr
-    assert not (workspace / "outputs/small_square/srl/bad-precision").exists()
+    assert not (dataset_workspace / "outputs/small_square/srl/bad-precision").exists()

@@ -4,7 +4,6 @@ state at rollout, the checkpoint, and the pipeline with `srl` as a user runs it.
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,16 +22,11 @@ from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.memory import SequenceError, SrlMemory, sequence_schedule, steps_in_episode
 from srlcli.srl.trainer import SrlData, encode_dataset, train_encoder
 
-SRL = str(Path(sys.executable).parent / "srl")
 SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
 # A small but real recurrent encoder and training: L = 4, batch 16, one epoch.
 SMALL = ("method=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=32", "priors.epochs=1",
          "priors.batch_size=16")
 REC_RUN = "outputs/small_square/srl/set3_recurrent-recurrent-seed0"
-
-
-def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -50,7 +44,7 @@ def obs(lidar: np.ndarray) -> dict[str, np.ndarray]:
 
 
 @pytest.fixture(scope="module")
-def workspace(tmp_path_factory) -> Path:
+def workspace(tmp_path_factory, srl) -> Path:
     """A real 800-sample small-square dataset, and a small recurrent and an early-fusion encoder trained on it."""
     cwd = tmp_path_factory.mktemp("recurrent")
     ok(srl("collect", "samples=800", "preview_frames=2", cwd=cwd))
@@ -245,7 +239,7 @@ def test_window_context_states_see_exactly_the_last_l_observations(workspace):
 RL_ARGS = ("state=srl", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
 
 
-def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
+def test_the_pipeline_runs_on_a_recurrent_encoder(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))
     actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
                        weights_only=True)
@@ -256,7 +250,7 @@ def test_the_pipeline_runs_on_a_recurrent_encoder(workspace):
     assert (workspace / REC_RUN / "pc_correlation.csv").exists()
 
 
-def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_side(workspace):
+def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_side(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))  # nothing to do if the pipeline test made it
     # a test set gathered by the recurrent encoder's actor (E.1): its hidden state resets every episode
     ok(srl("collect", "name=test", "samples=150", "preview_frames=2", "policy=actor",
@@ -278,7 +272,7 @@ def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_si
     assert not (workspace / "outputs/small_square/compare/bad").exists()
 
 
-def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
+def test_online_srl_retrains_a_recurrent_encoder_on_sequences(srl, workspace):
     args = ("state=srl_online", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
             "state.online.every=2", "state.online.epochs=1", "state.online.memory=2000", "priors.batch_size=4")
     ok(srl("train-rl", *args, cwd=workspace))
@@ -312,7 +306,7 @@ def test_online_srl_retrains_a_recurrent_encoder_on_sequences(workspace):
       f"state.encoder_path={REC_RUN}/encoder.pt"),
      "encoder.context='forever' is out of range: use episode", "outputs/small_square/rl/bad_context"),
 ])
-def test_bad_recurrent_input_is_one_line_with_exit_2_and_writes_nothing(workspace, args, needle, made):
+def test_bad_recurrent_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, args, needle, made):
     proc = srl(*args, "rl.episodes=2", cwd=workspace) if args[0] == "train-rl" else srl(*args, cwd=workspace)
     assert proc.returncode == 2, proc.stderr
     line = proc.stderr.strip()

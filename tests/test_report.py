@@ -5,8 +5,6 @@ from __future__ import annotations
 import itertools
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,16 +14,11 @@ import pytest
 from srlcli.analysis.statistics import improvement_interval, iqm, iqm_interval, mean_band
 from srlcli.analysis.thesis import thesis_result
 
-SRL = str(Path(sys.executable).parent / "srl")
 COMMIT = "0123456789abcdef0123456789abcdef01234567"
 # (room, state, hits of seeds 0..n-1): set 3 in the large square is the thesis's 98 with one seed failing
 LARGE_SET3 = [98, 100, 0, 84, 95]
 LARGE_SET1 = [67, 60, 80]
 SMALL_SET1 = [100, 100, 100]
-
-
-def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
 def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str = COMMIT,
@@ -114,7 +107,7 @@ def test_the_thesis_values_are_the_thesis_text():
     assert thesis_result("large_square", 0, "set3", "recurrent").solved is None  # no RQ1 verdict for it
 
 
-def test_a_report_of_a_sweep_with_known_hits(tmp_path):
+def test_a_report_of_a_sweep_with_known_hits(srl, tmp_path):
     sweep = make_sweep(tmp_path / "sweep", [("large_square", "set3", LARGE_SET3), ("large_square", "set1", LARGE_SET1),
                                             ("small_square", "set1", SMALL_SET1)], episodes=True,
                        crashing=(("large_square", "set3", 2),))
@@ -150,7 +143,7 @@ def test_a_report_of_a_sweep_with_known_hits(tmp_path):
     assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
 
 
-def test_the_markdown_page_links_the_figures_of_its_folder(tmp_path):
+def test_the_markdown_page_links_the_figures_of_its_folder(srl, tmp_path):
     sweep = make_sweep(tmp_path / "sweep", [("small_square", "set1", SMALL_SET1)])
     proc = srl("report", f"sweeps=[{sweep}]", "out=docs/results", "markdown=docs/results.md", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -159,7 +152,7 @@ def test_the_markdown_page_links_the_figures_of_its_folder(tmp_path):
     assert "markdown=docs/results.md" in page
 
 
-def test_mixed_commits_and_seeds_counted_twice_are_refused(tmp_path):
+def test_mixed_commits_and_seeds_counted_twice_are_refused(srl, tmp_path):
     a = make_sweep(tmp_path / "a", [("small_square", "set1", SMALL_SET1)])
     b = make_sweep(tmp_path / "b", [("large_square", "set1", LARGE_SET1)], commit="f" * 40)
     proc = srl("report", f"sweeps=[{a},{b}]", cwd=tmp_path)
@@ -175,7 +168,7 @@ def test_mixed_commits_and_seeds_counted_twice_are_refused(tmp_path):
     assert not (tmp_path / "outputs/report/twice").exists()
 
 
-def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_shown(tmp_path):
+def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_shown(srl, tmp_path):
     proc = srl("report", cwd=tmp_path)
     assert proc.returncode == 2 and "name at least one sweep folder" in proc.stderr and "\n" not in proc.stderr.strip()
     (tmp_path / "empty").mkdir()
@@ -196,7 +189,7 @@ def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_
     assert rows["seeds"].tolist() == [3] and rows["failed_seeds"].astype(str).tolist() == ["3"]
 
 
-def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(tmp_path):
+def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(srl, tmp_path):
     plain = make_sweep(tmp_path / "plain", [("large_square", "set3", LARGE_SET3)])
     variant = make_sweep(tmp_path / "variant", [("large_square", "set3", [100, 100, 99, 98, 97])])
     for f in variant.glob("*/job.json"):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -14,16 +13,11 @@ import pandas as pd
 import pytest
 import torch
 
-SRL = str(Path(sys.executable).parent / "srl")
 # Tiny but real: short episodes, a small batch so updates start in the first episode.
 TINY = ("rl.episodes=6", "env.max_steps=25", "rl.batch_size=16", "checkpoint_every=2")
 RUN = "outputs/small_square/rl/gt-target0-seed0"
 COLUMNS = ["episode", "steps", "reward", "terminal_reward", "outcome", "sigma", "critic_loss", "actor_loss",
            "seconds", "srl_retrained"]
-
-
-def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -35,10 +29,10 @@ def load(path: Path) -> dict:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
-def kill_after_first_checkpoint(args: tuple[str, ...], cwd: Path) -> Path:
+def kill_after_first_checkpoint(srl, args: tuple[str, ...], cwd: Path) -> Path:
     """Starts `srl train-rl` and SIGKILLs it as soon as its checkpoint appears; returns the checkpoint path."""
-    proc = subprocess.Popen([SRL, "train-rl", *args], cwd=cwd, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = srl.start("train-rl", *args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                     start_new_session=True)
     checkpoint = cwd / RUN / "checkpoint.pt"
     deadline = time.monotonic() + 120
     while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -49,7 +43,7 @@ def kill_after_first_checkpoint(args: tuple[str, ...], cwd: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def workspace(tmp_path_factory) -> Path:
+def workspace(tmp_path_factory, srl) -> Path:
     """A folder with a real small-square dataset and a set-3 encoder trained on it for one epoch."""
     cwd = tmp_path_factory.mktemp("train_rl")
     ok(srl("collect", "samples=600", "preview_frames=2", cwd=cwd))
@@ -57,7 +51,7 @@ def workspace(tmp_path_factory) -> Path:
     return cwd
 
 
-def test_a_ground_truth_run_writes_every_artefact(tmp_path):
+def test_a_ground_truth_run_writes_every_artefact(srl, tmp_path):
     proc = ok(srl("train-rl", *TINY, cwd=tmp_path))
     run = tmp_path / RUN
     # the checkpoint goes once the run is done
@@ -85,7 +79,7 @@ def test_a_ground_truth_run_writes_every_artefact(tmp_path):
     assert "nothing to do" in again.stderr
 
 
-def test_the_same_seed_gives_the_same_episodes(tmp_path):
+def test_the_same_seed_gives_the_same_episodes(srl, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for cwd in (a, b):
         cwd.mkdir()
@@ -99,13 +93,13 @@ def test_the_same_seed_gives_the_same_episodes(tmp_path):
     assert not ec.equals(ea)
 
 
-def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_path):
+def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(srl, tmp_path):
     args = ("rl.episodes=12", "env.max_steps=30", "rl.batch_size=16", "checkpoint_every=3")
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     whole.mkdir(), killed.mkdir()
     ok(srl("train-rl", *args, cwd=whole))
 
-    checkpoint = kill_after_first_checkpoint(args, killed)
+    checkpoint = kill_after_first_checkpoint(srl, args, killed)
     assert checkpoint.exists() and not (killed / RUN / "actor.pt").exists(), "the kill came too late"
     refused = srl("train-rl", *args, cwd=killed)
     assert refused.returncode == 2 and "pass resume=true to continue it" in refused.stderr
@@ -121,7 +115,7 @@ def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(tmp_pa
     assert all(torch.equal(aw[k], ak[k]) for k in aw)
 
 
-def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_checkpoint(tmp_path):
+def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_checkpoint(srl, tmp_path):
     proc = srl("train-rl", "rl.lr_critic=1e10", "rl.lr_actor=1e10", "rl.episodes=5", "checkpoint_every=1",
                cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
@@ -135,9 +129,9 @@ def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_c
     assert torch.isfinite(kept["trajectories"]["pose"]).all()
 
 
-def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(tmp_path):
+def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(srl, tmp_path):
     args = ("rl.episodes=8", "env.max_steps=10", "rl.batch_size=16", "checkpoint_every=2")
-    checkpoint = kill_after_first_checkpoint(args, tmp_path)
+    checkpoint = kill_after_first_checkpoint(srl, args, tmp_path)
     assert checkpoint.exists()
     before = checkpoint.read_bytes()
     refused = srl("train-rl", *args, "resume=true", "rl.gamma=0.9", cwd=tmp_path)
@@ -147,7 +141,7 @@ def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(tmp_pa
     assert checkpoint.read_bytes() == before and not (tmp_path / RUN / "actor.pt").exists()
 
 
-def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(workspace):
+def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, workspace):
     proc = ok(srl("train-rl", "state=srl", *TINY, cwd=workspace))
     run = workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0"
     actor = load(run / "actor.pt")
@@ -159,7 +153,7 @@ def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(workspac
     assert "nothing to do" in ok(srl("train-rl", *TINY, "priors=set2", cwd=workspace)).stderr
 
 
-def test_a_standardized_state_is_the_learned_state_on_its_training_scale(workspace, monkeypatch):
+def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, workspace, monkeypatch):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import GroundTruthState, StandardizedState, training_statistics
 
@@ -185,7 +179,7 @@ def test_a_standardized_state_is_the_learned_state_on_its_training_scale(workspa
     assert isinstance(policy.state, StandardizedState) and np.allclose(policy.state.mean, z["mean"])
 
 
-def test_target_and_previous_action_follow_the_learned_state(workspace, monkeypatch, make_env):
+def test_target_and_previous_action_follow_the_learned_state(srl, workspace, monkeypatch, make_env):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import AugmentedState, GroundTruthState
 
@@ -205,7 +199,7 @@ def test_target_and_previous_action_follow_the_learned_state(workspace, monkeypa
     np.testing.assert_allclose(state({}, info), [*info["pose"], *info["target"], 0.15, -0.1], rtol=1e-6)
 
 
-def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(workspace):
+def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(srl, workspace):
     args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
             "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
     ok(srl("train-rl", *args, cwd=workspace))
@@ -240,7 +234,7 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
     (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
 ])
-def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(workspace, args, needle):
+def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, args, needle):
     proc = srl("train-rl", *args, "rl.episodes=2", cwd=workspace)
     assert proc.returncode == 2, proc.stderr
     line = proc.stderr.strip()

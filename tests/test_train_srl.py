@@ -7,7 +7,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -24,26 +23,12 @@ from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.trainer import DivergedError, SrlData, encode_dataset, train_encoder
 
-SRL = str(Path(sys.executable).parent / "srl")
 FAST = ("priors.epochs=2", "priors.batch_size=64")
 
 
-def srl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([SRL, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
-
-
 @pytest.fixture(scope="module")
-def workspace(tmp_path_factory) -> Path:
-    """A folder with a real 800-sample small-square dataset, as `srl collect` writes it."""
-    cwd = tmp_path_factory.mktemp("train_srl")
-    proc = srl("collect", "samples=800", "preview_frames=2", cwd=cwd)
-    assert proc.returncode == 0, proc.stderr
-    return cwd
-
-
-@pytest.fixture(scope="module")
-def data(workspace) -> SrlData:
-    return SrlData.from_arrays(load_dataset(workspace / "outputs/small_square/data/train.npz").arrays,
+def data(dataset_workspace) -> SrlData:
+    return SrlData.from_arrays(load_dataset(dataset_workspace / "outputs/small_square/data/train.npz").arrays,
                                torch.device("cpu"))
 
 
@@ -123,10 +108,10 @@ def test_rgb_pooled_encoder_maps_100x100_images_to_the_state():
 
 
 # -- the command -------------------------------------------------------------------------------------------
-def test_train_srl_writes_checkpoint_losses_states_and_figure(workspace):
-    proc = srl("train-srl", "priors=set1", *FAST, cwd=workspace)
+def test_train_srl_writes_checkpoint_losses_states_and_figure(srl, dataset_workspace):
+    proc = srl("train-srl", "priors=set1", *FAST, cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
-    run = workspace / "outputs/small_square/srl/set1-early_fusion-seed0"
+    run = dataset_workspace / "outputs/small_square/srl/set1-early_fusion-seed0"
     losses = pd.read_csv(run / "losses.csv")
     assert list(losses["epoch"]) == [1, 2]
     assert {"total", "temporal_coherence", "causality_action_reward", "proportionality_action",
@@ -139,16 +124,16 @@ def test_train_srl_writes_checkpoint_losses_states_and_figure(workspace):
     assert payload["encoder_config"]["arch"] == "early_fusion"
     assert (run / "config.yaml").read_text().count("set1") >= 1
     assert (run / "losses.png").read_bytes()[:4] == b"\x89PNG"
-    again = srl("train-srl", "priors=set1", *FAST, cwd=workspace)
+    again = srl("train-srl", "priors=set1", *FAST, cwd=dataset_workspace)
     assert again.returncode == 0 and "nothing to do" in again.stderr
-    changed = srl("train-srl", "priors=set1", "priors.epochs=3", "priors.batch_size=64", cwd=workspace)
+    changed = srl("train-srl", "priors=set1", "priors.epochs=3", "priors.batch_size=64", cwd=dataset_workspace)
     assert changed.returncode == 2 and "overwrite=true" in changed.stderr
 
 
-def test_same_seed_gives_same_losses_and_states(workspace):
+def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace):
     for run in ("a", "b"):
-        assert srl("train-srl", *FAST, f"run={run}", cwd=workspace).returncode == 0
-    base = workspace / "outputs/small_square/srl"
+        assert srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace).returncode == 0
+    base = dataset_workspace / "outputs/small_square/srl"
     a, b = pd.read_csv(base / "a/losses.csv"), pd.read_csv(base / "b/losses.csv")
     pd.testing.assert_frame_equal(a.drop(columns="seconds"), b.drop(columns="seconds"))
     np.testing.assert_array_equal(np.load(base / "a/states.npz")["states"], np.load(base / "b/states.npz")["states"])
@@ -163,27 +148,27 @@ def test_same_seed_gives_same_losses_and_states(workspace):
     (("encoder=resnet",), "unknown encoder 'resnet'"),
     (("priors.batch_size=1",), "priors.batch_size=1"),
 ])
-def test_bad_input_is_one_line_with_exit_2_and_no_checkpoint(workspace, args, needle):
-    proc = srl("train-srl", *args, "run=bad", cwd=workspace)
+def test_bad_input_is_one_line_with_exit_2_and_no_checkpoint(srl, dataset_workspace, args, needle):
+    proc = srl("train-srl", *args, "run=bad", cwd=dataset_workspace)
     assert proc.returncode == 2, proc.stderr
     assert needle in proc.stderr and "\n" not in proc.stderr.strip()
-    assert not (workspace / "outputs/small_square/srl/bad/encoder.pt").exists()
+    assert not (dataset_workspace / "outputs/small_square/srl/bad/encoder.pt").exists()
 
 
-def test_dataset_of_an_older_schema_is_refused(workspace):
-    data_dir = workspace / "outputs/small_square/data"
+def test_dataset_of_an_older_schema_is_refused(srl, dataset_workspace):
+    data_dir = dataset_workspace / "outputs/small_square/data"
     with np.load(data_dir / "train.npz") as npz:
         payload = {k: npz[k] for k in npz.files}
     payload["schema_version"] = np.array(0)
     payload["meta"] = np.array(json.dumps({"schema_version": 0}))
     with open(data_dir / "old.npz", "wb") as f:
         np.savez(f, **payload)
-    proc = srl("train-srl", "dataset=old", "run=old", cwd=workspace)
+    proc = srl("train-srl", "dataset=old", "run=old", cwd=dataset_workspace)
     assert proc.returncode == 2
     assert "schema 0" in proc.stderr and "\n" not in proc.stderr.strip()
 
 
-def test_an_empty_dataset_file_is_one_line_with_exit_2(tmp_path):
+def test_an_empty_dataset_file_is_one_line_with_exit_2(srl, tmp_path):
     data_dir = tmp_path / "outputs/small_square/data"
     data_dir.mkdir(parents=True)
     (data_dir / "train.npz").write_bytes(b"")  # a zero-byte file, as a full disk or a killed copy leaves
@@ -195,10 +180,10 @@ def test_an_empty_dataset_file_is_one_line_with_exit_2(tmp_path):
     assert not (tmp_path / "outputs/small_square/srl").exists()
 
 
-def test_a_damaged_encoder_checkpoint_fails_its_weights_checksum(workspace):
-    proc = srl("train-srl", *FAST, "run=damaged", cwd=workspace)
+def test_a_damaged_encoder_checkpoint_fails_its_weights_checksum(srl, dataset_workspace):
+    proc = srl("train-srl", *FAST, "run=damaged", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
-    checkpoint = workspace / "outputs/small_square/srl/damaged/encoder.pt"
+    checkpoint = dataset_workspace / "outputs/small_square/srl/damaged/encoder.pt"
     raw = bytearray(checkpoint.read_bytes())
     original = load_encoder(checkpoint)[0].state_dict()
     middle = len(raw) // 2
@@ -208,32 +193,32 @@ def test_a_damaged_encoder_checkpoint_fails_its_weights_checksum(workspace):
     assert any(not torch.equal(changed[k], original[k]) for k in original)
     with pytest.raises(SrlError, match="do not match their checksum"):
         load_encoder(checkpoint)
-    rl = srl("train-rl", "state=srl", "state.encoder_run=damaged", "rl.episodes=2", cwd=workspace)
+    rl = srl("train-rl", "state=srl", "state.encoder_run=damaged", "rl.episodes=2", cwd=dataset_workspace)
     assert rl.returncode == 2 and "do not match their checksum" in rl.stderr and "\n" not in rl.stderr.strip()
 
 
-def test_a_dataset_missing_its_config_or_preview_gets_them_back(workspace):
-    data_dir = workspace / "outputs/small_square/data"
+def test_a_dataset_missing_its_config_or_preview_gets_them_back(srl, dataset_workspace):
+    data_dir = dataset_workspace / "outputs/small_square/data"
     (data_dir / "train.yaml").unlink()
     (data_dir / "train.preview.png").unlink()
-    proc = srl("collect", "samples=800", "preview_frames=2", cwd=workspace)
+    proc = srl("collect", "samples=800", "preview_frames=2", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
     assert "rewrote its missing train.yaml and train.preview.png" in proc.stderr
     assert "samples: 800" in (data_dir / "train.yaml").read_text()
     assert (data_dir / "train.preview.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(workspace):
+def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(srl, dataset_workspace):
     run = ("run=together", "priors.epochs=500")
-    first = subprocess.Popen([SRL, "train-srl", *run, "priors.lr=1e-3"], cwd=workspace, stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL, start_new_session=True)
-    checkpoint = workspace / "outputs/small_square/srl/together/encoder.pt"
+    first = srl.start("train-srl", *run, "priors.lr=1e-3", cwd=dataset_workspace, stdout=subprocess.DEVNULL,
+                      stderr=subprocess.DEVNULL, start_new_session=True)
+    checkpoint = dataset_workspace / "outputs/small_square/srl/together/encoder.pt"
     try:
         deadline = time.monotonic() + 120
         while not checkpoint.exists():  # its first epoch is written: it holds the folder
             assert first.poll() is None and time.monotonic() < deadline
             time.sleep(0.2)
-        second = srl("train-srl", *run, "priors.lr=2e-3", cwd=workspace)
+        second = srl("train-srl", *run, "priors.lr=2e-3", cwd=dataset_workspace)
         assert first.poll() is None, "the first run must still be training for this test to mean anything"
         assert second.returncode == 2 and "another srl process is making" in second.stderr, second.stderr
         assert "\n" not in second.stderr.strip()
@@ -249,17 +234,17 @@ def read_checkpoint_config(path: Path) -> dict:
     return read_checkpoint(path)["config"]
 
 
-def test_a_diverging_run_exits_2_naming_the_prior(workspace):
-    data_dir = workspace / "outputs/small_square/data"
+def test_a_diverging_run_exits_2_naming_the_prior(srl, dataset_workspace):
+    data_dir = dataset_workspace / "outputs/small_square/data"
     with np.load(data_dir / "train.npz") as npz:
         payload = {k: npz[k] for k in npz.files}
     payload["lidar"] = np.full_like(payload["lidar"], np.nan)
     with open(data_dir / "broken.npz", "wb") as f:
         np.savez(f, **payload)
-    proc = srl("train-srl", "dataset=broken", "run=broken", *FAST, cwd=workspace)
+    proc = srl("train-srl", "dataset=broken", "run=broken", *FAST, cwd=dataset_workspace)
     assert proc.returncode == 2
     assert "diverged first" in proc.stderr and "no epoch finished, no checkpoint" in proc.stderr
-    assert not (workspace / "outputs/small_square/srl/broken/encoder.pt").exists()
+    assert not (dataset_workspace / "outputs/small_square/srl/broken/encoder.pt").exists()
 
 
 @pytest.mark.parametrize(("name", "weights", "lr"), [
@@ -285,8 +270,8 @@ def test_prior_sets_hold_exactly_the_thesis_priors_weights_and_parameters(name, 
     assert (priors.eps, priors.kappa, priors.mu, priors.alpha, priors.beta) == (0.01, 0.01, 0.1, 2.0, 10.0)
 
 
-def test_multirun_trains_one_encoder_per_prior_set(workspace):
-    proc = srl("train-srl", "-m", "priors=set3,set4", "priors.epochs=1", "priors.batch_size=64", cwd=workspace)
+def test_multirun_trains_one_encoder_per_prior_set(srl, dataset_workspace):
+    proc = srl("train-srl", "-m", "priors=set3,set4", "priors.epochs=1", "priors.batch_size=64", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
     for name in ("set3", "set4"):
-        assert (workspace / f"outputs/small_square/srl/{name}-early_fusion-seed0/encoder.pt").exists()
+        assert (dataset_workspace / f"outputs/small_square/srl/{name}-early_fusion-seed0/encoder.pt").exists()
