@@ -20,9 +20,13 @@ install: $(STAMP)
 run: $(STAMP)
 	$(VENV)/bin/srl sweep +experiment=quick
 
+# The suite on two pytest-xdist workers (TEST_WORKERS=0: one process, no xdist). loadgroup keeps the tests
+# of one expensive shared fixture (@pytest.mark.xdist_group) on one worker, so it is built once.
+# PYTEST_ARGS go last: `make test PYTEST_ARGS="tests/test_report.py -x"`.
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	@rc=0; $(PY) -m pytest $(PYTEST_ARGS) || rc=$$?; \
+	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
 bench: $(STAMP)

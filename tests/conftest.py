@@ -1,5 +1,10 @@
 """Shared fixtures: the `srl` command run as a user runs it, typed room and robot configs composed by Hydra,
 and real pybullet envs and worlds.
+
+`make test` runs the suite on two pytest-xdist workers with ``--dist loadgroup``. A module- or session-scoped
+fixture that runs `srl` (a dataset, encoders, a sweep) is built once per worker that uses it, so the tests
+that share one carry the same ``@pytest.mark.xdist_group(name)`` and run on one worker; everything else is
+spread freely.
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ def srl() -> SrlRunner:
 @pytest.fixture(scope="session")
 def dataset_workspace(tmp_path_factory, srl) -> Path:
     """A folder with a real 800-sample small-square dataset, as `srl collect` writes it: test_train_srl and
-    test_precision train encoders in it."""
+    test_precision train encoders in it (both files in xdist_group "dataset_workspace")."""
     cwd = tmp_path_factory.mktemp("train_srl")
     proc = srl("collect", "samples=800", "preview_frames=2", cwd=cwd)
     assert proc.returncode == 0, proc.stderr

@@ -18,6 +18,7 @@ from srlcli.data.dataset import FIELDS, SCHEMA_VERSION, load_dataset, save_datas
 from srlcli.errors import ArtefactError
 
 SMALL = ("samples=300", "preview_frames=3")
+COLLECTED = pytest.mark.xdist_group("collected")  # the tests of the shared dataset: one worker collects it
 
 
 def data_dir(tmp_path: Path, room: str = "small_square") -> Path:
@@ -33,6 +34,7 @@ def collected(tmp_path_factory, srl) -> Path:
     return data_dir(cwd) / "train.npz"
 
 
+@COLLECTED
 def test_collect_writes_dataset_config_and_preview(collected: Path):
     ds = load_dataset(collected)
     assert len(ds) == 300
@@ -49,6 +51,7 @@ def test_collect_writes_dataset_config_and_preview(collected: Path):
     assert collected.with_suffix(".preview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@COLLECTED
 def test_dataset_episodes_rewards_and_actions_are_consistent(collected: Path):
     ds = load_dataset(collected)
     ends = np.flatnonzero(ds["episode_end"])
@@ -76,6 +79,7 @@ def test_dataset_episodes_rewards_and_actions_are_consistent(collected: Path):
     np.testing.assert_allclose(ds["pose"][starts], np.tile([-0.6, -0.6, 0.0], (len(starts), 1)), atol=1e-6)
 
 
+@COLLECTED
 def test_dataset_round_trips_through_save_and_load(collected: Path, tmp_path: Path):
     ds = load_dataset(collected)
     copy = tmp_path / "copy.npz"
@@ -87,6 +91,7 @@ def test_dataset_round_trips_through_save_and_load(collected: Path, tmp_path: Pa
     assert not list(tmp_path.glob(".*tmp*")), "temporary file left behind"
 
 
+@COLLECTED
 def test_same_seed_gives_same_dataset_and_other_seed_differs(srl, collected: Path, tmp_path: Path):
     assert srl("collect", *SMALL, "name=again", cwd=tmp_path).returncode == 0
     assert srl("collect", *SMALL, "name=other", "seed=1", cwd=tmp_path).returncode == 0
@@ -229,6 +234,7 @@ def test_ctrl_c_leaves_no_partial_dataset(srl, tmp_path: Path):
     assert not folder.exists()  # the folder this collect made goes too: nothing of it is left
 
 
+@COLLECTED
 def test_reading_a_dataset_of_another_schema_is_refused(tmp_path: Path, collected: Path):
     old = tmp_path / "old.npz"
     with np.load(collected) as npz:

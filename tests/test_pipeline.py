@@ -15,6 +15,9 @@ SRL_RUN = "outputs/small_square/srl/set3-early_fusion-seed0"
 RL_RUN = "outputs/small_square/rl/set3-early_fusion-target0-seed0"
 # A sweep job small enough for a test: every stage runs for real on a few hundred samples.
 SWEEP_TINY = ("collect.samples=400", "collect.preview_frames=2", *SRL_TINY, *RL_TINY, "plot.tsne_samples=100")
+# the tests of each shared fixture run on one worker, which builds it once
+WORKSPACE = pytest.mark.xdist_group("pipeline_workspace")
+SWEEPS = pytest.mark.xdist_group("two_job_sweeps")
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -39,6 +42,7 @@ def workspace(tmp_path_factory, srl) -> Path:
     return cwd
 
 
+@WORKSPACE
 def test_evaluate_writes_the_representation_and_rl_metrics(srl, workspace):
     proc = ok(srl("evaluate", cwd=workspace))
     srl_metrics = json.loads((workspace / SRL_RUN / "metrics.json").read_text())
@@ -58,6 +62,7 @@ def test_evaluate_writes_the_representation_and_rl_metrics(srl, workspace):
     assert "gt-target0-seed0" in gt.stderr
 
 
+@WORKSPACE
 def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(srl, workspace, tmp_path):
     refused(srl("evaluate", "priors=set1", "what=srl", cwd=workspace),
             "no SRL run at outputs/small_square/srl/set1-early_fusion-seed0; run `srl train-srl env=small_square "
@@ -74,6 +79,7 @@ def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(srl, workspace, tmp
     assert not (unfinished / "metrics.json").exists()
 
 
+@WORKSPACE
 def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
     import shutil
 
@@ -94,6 +100,7 @@ def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
     assert not (diverged / "metrics.json").exists()
 
 
+@WORKSPACE
 def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspace):
     ok(srl("plot", "tsne_samples=100", cwd=workspace))
     srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}
@@ -107,6 +114,7 @@ def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspac
     assert again.stderr.count("up to date; nothing to do") == 2
 
 
+@WORKSPACE
 def test_a_test_set_gathered_by_the_actor_generalisation(srl, workspace):
     proc = ok(srl("collect", "name=test", "samples=300", "preview_frames=2", "policy=actor",
                   "actor_run=set3-early_fusion-target0-seed0", cwd=workspace))
@@ -137,6 +145,7 @@ def two_job_sweeps(tmp_path_factory, srl) -> dict[str, tuple[Path, subprocess.Co
     return out
 
 
+@SWEEPS
 @pytest.mark.parametrize("launcher", ["basic", "joblib"])
 def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_sweeps, launcher):
     tmp_path, proc = two_job_sweeps[launcher]
@@ -173,6 +182,7 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_s
     assert "nothing to do" in again.stderr
 
 
+@SWEEPS
 def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
     frames = [_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds") for cwd, _ in two_job_sweeps.values()]
     pd.testing.assert_frame_equal(*frames)

@@ -17,6 +17,7 @@ from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.trainer import PriorLoss, SrlData
 
 CPU = torch.device("cpu")
+pytestmark = pytest.mark.xdist_group("dataset_workspace")  # test_train_srl's real 800-sample dataset
 
 
 def test_fp32_and_bf16_are_taken_as_asked():

@@ -27,6 +27,7 @@ SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
 SMALL = ("method=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=32", "priors.epochs=1",
          "priors.batch_size=16")
 REC_RUN = "outputs/small_square/srl/set3_recurrent-recurrent-seed0"
+WORKSPACE = pytest.mark.xdist_group("recurrent_workspace")  # its tests on one worker, which builds it once
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -180,6 +181,7 @@ def test_choosing_an_encoder_never_changes_the_prior_set_and_a_method_chooses_bo
     assert cfg.encoder.context is None  # the thesis's recurrent encoder carries its state through the episode
 
 
+@WORKSPACE
 def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
     run = workspace / REC_RUN
     first, meta = load_encoder(run / "encoder.pt")
@@ -201,6 +203,7 @@ def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
     assert np.allclose(stepped, stored[:length], atol=1e-5)
 
 
+@WORKSPACE
 def test_window_context_states_see_exactly_the_last_l_observations(workspace):
     """context=window: each state is the LSTM's from zero over the episode's last L observations, the same
     one step at a time (rollout) as over a dataset (evaluation), and blind to anything older."""
@@ -239,6 +242,7 @@ def test_window_context_states_see_exactly_the_last_l_observations(workspace):
 RL_ARGS = ("state=srl", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16")
 
 
+@WORKSPACE
 def test_the_pipeline_runs_on_a_recurrent_encoder(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))
     actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
@@ -250,6 +254,7 @@ def test_the_pipeline_runs_on_a_recurrent_encoder(srl, workspace):
     assert (workspace / REC_RUN / "pc_correlation.csv").exists()
 
 
+@WORKSPACE
 def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_side(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))  # nothing to do if the pipeline test made it
     # a test set gathered by the recurrent encoder's actor (E.1): its hidden state resets every episode
@@ -272,6 +277,7 @@ def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_si
     assert not (workspace / "outputs/small_square/compare/bad").exists()
 
 
+@WORKSPACE
 def test_online_srl_retrains_a_recurrent_encoder_on_sequences(srl, workspace):
     args = ("state=srl_online", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
             "state.online.every=2", "state.online.epochs=1", "state.online.memory=2000", "priors.batch_size=4")
@@ -284,6 +290,7 @@ def test_online_srl_retrains_a_recurrent_encoder_on_sequences(srl, workspace):
                if v.is_floating_point())
 
 
+@WORKSPACE
 @pytest.mark.parametrize("args, needle, made", [
     (("train-srl", *SMALL, "encoder.sequence_length=400", "run=too_long"),
      "sequence length 400 is longer than every episode of outputs/small_square/data/train.npz (the longest has",

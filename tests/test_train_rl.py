@@ -18,6 +18,7 @@ TINY = ("rl.episodes=6", "env.max_steps=25", "rl.batch_size=16", "checkpoint_eve
 RUN = "outputs/small_square/rl/gt-target0-seed0"
 COLUMNS = ["episode", "steps", "reward", "terminal_reward", "outcome", "sigma", "critic_loss", "actor_loss",
            "seconds", "srl_retrained"]
+WORKSPACE = pytest.mark.xdist_group("train_rl_workspace")  # its tests on one worker, which builds it once
 
 
 def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -141,6 +142,7 @@ def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(srl, t
     assert checkpoint.read_bytes() == before and not (tmp_path / RUN / "actor.pt").exists()
 
 
+@WORKSPACE
 def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, workspace):
     proc = ok(srl("train-rl", "state=srl", *TINY, cwd=workspace))
     run = workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0"
@@ -153,6 +155,7 @@ def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, wor
     assert "nothing to do" in ok(srl("train-rl", *TINY, "priors=set2", cwd=workspace)).stderr
 
 
+@WORKSPACE
 def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, workspace, monkeypatch):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import GroundTruthState, StandardizedState, training_statistics
@@ -179,6 +182,7 @@ def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, wo
     assert isinstance(policy.state, StandardizedState) and np.allclose(policy.state.mean, z["mean"])
 
 
+@WORKSPACE
 def test_target_and_previous_action_follow_the_learned_state(srl, workspace, monkeypatch, make_env):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import AugmentedState, GroundTruthState
@@ -199,6 +203,7 @@ def test_target_and_previous_action_follow_the_learned_state(srl, workspace, mon
     np.testing.assert_allclose(state({}, info), [*info["pose"], *info["target"], 0.15, -0.1], rtol=1e-6)
 
 
+@WORKSPACE
 def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(srl, workspace):
     args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
             "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
@@ -213,6 +218,7 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     assert any(not torch.equal(retrained[k], original[k]) for k in original if original[k].is_floating_point())
 
 
+@WORKSPACE
 @pytest.mark.parametrize("args, needle", [
     (("state=srl", "priors=set2"),
      "no encoder for state=srl at outputs/small_square/srl/set2-early_fusion-seed0/encoder.pt; "

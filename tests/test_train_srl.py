@@ -24,6 +24,7 @@ from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.trainer import DivergedError, SrlData, encode_dataset, train_encoder
 
 FAST = ("priors.epochs=2", "priors.batch_size=64")
+pytestmark = pytest.mark.xdist_group("dataset_workspace")  # with test_precision: one dataset, one worker
 
 
 @pytest.fixture(scope="module")
