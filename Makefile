@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.srl-installed
 PYTHON ?= python3
 
-.PHONY: install run test bench lint clean
+.PHONY: install run test test-fast bench lint clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -22,11 +22,14 @@ run: $(STAMP)
 
 # The suite on two pytest-xdist workers (TEST_WORKERS=0: one process, no xdist). loadgroup keeps the tests
 # of one expensive shared fixture (@pytest.mark.xdist_group) on one worker, so it is built once.
+# test-fast leaves out the tests marked slow (whole stages, sweeps, pipelines): the edit loop.
 # PYTEST_ARGS go last: `make test PYTEST_ARGS="tests/test_report.py -x"`.
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
 TEST_WORKERS ?= 2
-test: $(STAMP)
-	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(PYTEST_ARGS) || rc=$$?; \
+test:      TEST_SELECT :=
+test-fast: TEST_SELECT := -m "not slow"
+test test-fast: $(STAMP)
+	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
 bench: $(STAMP)

@@ -4,7 +4,8 @@ and real pybullet envs and worlds.
 `make test` runs the suite on two pytest-xdist workers with ``--dist loadgroup``. A module- or session-scoped
 fixture that runs `srl` (a dataset, encoders, a sweep) is built once per worker that uses it, so the tests
 that share one carry the same ``@pytest.mark.xdist_group(name)`` and run on one worker; everything else is
-spread freely.
+spread freely. Tests that run the CLI through whole stages, sweeps or pipelines (more than a few seconds)
+are marked ``@pytest.mark.slow``; `make test-fast` leaves them out.
 """
 
 from __future__ import annotations

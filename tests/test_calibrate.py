@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from srlcli.analysis.calibration import overall_verdict, seed_verdict
 
@@ -36,6 +37,7 @@ def test_each_way_of_failing_gets_its_verdict():
     assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
 
 
+@pytest.mark.slow
 def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, tmp_path):
     proc = srl("calibrate", "seeds=[0,1]", *TINY, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr

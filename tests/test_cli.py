@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from srlcli.cli import COMMANDS
 
 
@@ -22,6 +24,7 @@ def test_unknown_command_prints_the_list_and_exits_2(srl, tmp_path: Path):
     assert "collect" in proc.stderr
 
 
+@pytest.mark.slow
 def test_every_registered_command_has_a_primary_config_and_hydra_help(srl, tmp_path: Path):
     for name in COMMANDS:
         proc = srl(name, "--help", cwd=tmp_path)
@@ -35,6 +38,7 @@ def group_lines(text: str) -> dict[str, str]:
     return dict(line.split(": ", 1) for line in section.splitlines() if ": " in line)
 
 
+@pytest.mark.slow
 def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_marked(srl, tmp_path: Path):
     collect = group_lines(srl("collect", "--help", cwd=tmp_path).stdout)
     assert set(collect) == {"env", "robot"} and "small_square*" in collect["env"]  # no priors, encoder, state

@@ -92,6 +92,7 @@ def test_dataset_round_trips_through_save_and_load(collected: Path, tmp_path: Pa
 
 
 @COLLECTED
+@pytest.mark.slow
 def test_same_seed_gives_same_dataset_and_other_seed_differs(srl, collected: Path, tmp_path: Path):
     assert srl("collect", *SMALL, "name=again", cwd=tmp_path).returncode == 0
     assert srl("collect", *SMALL, "name=other", "seed=1", cwd=tmp_path).returncode == 0
@@ -102,6 +103,7 @@ def test_same_seed_gives_same_dataset_and_other_seed_differs(srl, collected: Pat
     assert not np.array_equal(other["action"], first["action"])
 
 
+@pytest.mark.slow
 def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(srl, tmp_path: Path):
     assert srl("collect", *SMALL, cwd=tmp_path).returncode == 0
     npz = data_dir(tmp_path) / "train.npz"
@@ -117,6 +119,7 @@ def test_rerun_with_same_config_does_nothing_and_changed_config_refuses(srl, tmp
     assert len(load_dataset(npz)) == 200
 
 
+@pytest.mark.slow
 def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(srl, tmp_path: Path):
     first = srl.start("collect", "samples=30000", "seed=0", cwd=tmp_path, stdout=subprocess.PIPE,
                       stderr=subprocess.PIPE, text=True,
@@ -136,6 +139,7 @@ def test_a_second_collect_into_the_same_dataset_is_refused_while_the_first_runs(
     assert not (data_dir(tmp_path) / "train.npz").exists()  # neither wrote a dataset
 
 
+@pytest.mark.slow
 def test_multirun_collects_one_dataset_per_job(srl, tmp_path: Path):
     proc = srl("collect", "-m", "env=small_square,square_obstacle", "samples=100", "preview_frames=2", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -249,6 +253,7 @@ def test_reading_a_dataset_of_another_schema_is_refused(tmp_path: Path, collecte
         load_dataset(tmp_path / "missing.npz")
 
 
+@pytest.mark.slow
 def test_conf_and_urdf_ship_inside_the_wheel(srl, tmp_path: Path):
     repo = Path(__file__).resolve().parents[1]
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",

@@ -43,6 +43,7 @@ def workspace(tmp_path_factory, srl) -> Path:
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_evaluate_writes_the_representation_and_rl_metrics(srl, workspace):
     proc = ok(srl("evaluate", cwd=workspace))
     srl_metrics = json.loads((workspace / SRL_RUN / "metrics.json").read_text())
@@ -63,6 +64,7 @@ def test_evaluate_writes_the_representation_and_rl_metrics(srl, workspace):
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(srl, workspace, tmp_path):
     refused(srl("evaluate", "priors=set1", "what=srl", cwd=workspace),
             "no SRL run at outputs/small_square/srl/set1-early_fusion-seed0; run `srl train-srl env=small_square "
@@ -80,6 +82,7 @@ def test_evaluate_and_plot_refuse_missing_or_unfinished_runs(srl, workspace, tmp
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
     import shutil
 
@@ -101,6 +104,7 @@ def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspace):
     ok(srl("plot", "tsne_samples=100", cwd=workspace))
     srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}
@@ -115,6 +119,7 @@ def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspac
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_a_test_set_gathered_by_the_actor_generalisation(srl, workspace):
     proc = ok(srl("collect", "name=test", "samples=300", "preview_frames=2", "policy=actor",
                   "actor_run=set3-early_fusion-target0-seed0", cwd=workspace))
@@ -147,6 +152,7 @@ def two_job_sweeps(tmp_path_factory, srl) -> dict[str, tuple[Path, subprocess.Co
 
 @SWEEPS
 @pytest.mark.parametrize("launcher", ["basic", "joblib"])
+@pytest.mark.slow
 def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_sweeps, launcher):
     tmp_path, proc = two_job_sweeps[launcher]
     summary = _summary(tmp_path / "outputs/multirun/sweep")
@@ -183,11 +189,13 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_s
 
 
 @SWEEPS
+@pytest.mark.slow
 def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
     frames = [_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds") for cwd, _ in two_job_sweeps.values()]
     pd.testing.assert_frame_equal(*frames)
 
 
+@pytest.mark.slow
 def test_a_failing_job_is_reported_and_the_others_finish(srl, tmp_path):
     proc = srl("sweep", "-m", "env.target=0,3", *SWEEP_TINY, cwd=tmp_path)
     assert proc.returncode == 2
@@ -200,6 +208,7 @@ def test_a_failing_job_is_reported_and_the_others_finish(srl, tmp_path):
     assert "env.target=3 is out of range" in proc.stderr
 
 
+@pytest.mark.slow
 def test_submitit_local_runs_a_sweep_job(srl, tmp_path):
     ok(srl("sweep", "-m", "seed=0", *SWEEP_TINY, "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
            cwd=tmp_path))

@@ -108,6 +108,7 @@ def test_bf16_prior_loss_and_gradient_match_float32(data):
     assert float(torch.nn.functional.cosine_similarity(out["bf16"][1], out["fp32"][1], dim=0)) > 0.98
 
 
+@pytest.mark.slow
 def test_train_srl_records_the_precision_and_auto_names_the_same_run_as_its_choice(srl, dataset_workspace):
     run = "precision-check"
     proc = srl("train-srl", *FAST, f"run={run}", "precision=bf16", cwd=dataset_workspace)

@@ -182,6 +182,7 @@ def test_choosing_an_encoder_never_changes_the_prior_set_and_a_method_chooses_bo
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
     run = workspace / REC_RUN
     first, meta = load_encoder(run / "encoder.pt")
@@ -204,6 +205,7 @@ def test_a_recurrent_checkpoint_reloads_to_identical_outputs(workspace):
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_window_context_states_see_exactly_the_last_l_observations(workspace):
     """context=window: each state is the LSTM's from zero over the episode's last L observations, the same
     one step at a time (rollout) as over a dataset (evaluation), and blind to anything older."""
@@ -243,6 +245,7 @@ RL_ARGS = ("state=srl", "method=recurrent", "rl.episodes=3", "env.max_steps=20",
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_the_pipeline_runs_on_a_recurrent_encoder(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))
     actor = torch.load(workspace / "outputs/small_square/rl/set3_recurrent-recurrent-target0-seed0/actor.pt",
@@ -255,6 +258,7 @@ def test_the_pipeline_runs_on_a_recurrent_encoder(srl, workspace):
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_side(srl, workspace):
     ok(srl("train-rl", *RL_ARGS, cwd=workspace))  # nothing to do if the pipeline test made it
     # a test set gathered by the recurrent encoder's actor (E.1): its hidden state resets every episode
@@ -278,6 +282,7 @@ def test_compare_puts_the_recurrent_and_non_recurrent_representations_side_by_si
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_online_srl_retrains_a_recurrent_encoder_on_sequences(srl, workspace):
     args = ("state=srl_online", "method=recurrent", "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16",
             "state.online.every=2", "state.online.epochs=1", "state.online.memory=2000", "priors.batch_size=4")
@@ -313,6 +318,7 @@ def test_online_srl_retrains_a_recurrent_encoder_on_sequences(srl, workspace):
       f"state.encoder_path={REC_RUN}/encoder.pt"),
      "encoder.context='forever' is out of range: use episode", "outputs/small_square/rl/bad_context"),
 ])
+@pytest.mark.slow
 def test_bad_recurrent_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, args, needle, made):
     proc = srl(*args, "rl.episodes=2", cwd=workspace) if args[0] == "train-rl" else srl(*args, cwd=workspace)
     assert proc.returncode == 2, proc.stderr

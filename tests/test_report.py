@@ -152,6 +152,7 @@ def test_the_markdown_page_links_the_figures_of_its_folder(srl, tmp_path):
     assert "markdown=docs/results.md" in page
 
 
+@pytest.mark.slow
 def test_mixed_commits_and_seeds_counted_twice_are_refused(srl, tmp_path):
     a = make_sweep(tmp_path / "a", [("small_square", "set1", SMALL_SET1)])
     b = make_sweep(tmp_path / "b", [("large_square", "set1", LARGE_SET1)], commit="f" * 40)
@@ -168,6 +169,7 @@ def test_mixed_commits_and_seeds_counted_twice_are_refused(srl, tmp_path):
     assert not (tmp_path / "outputs/report/twice").exists()
 
 
+@pytest.mark.slow
 def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_shown(srl, tmp_path):
     proc = srl("report", cwd=tmp_path)
     assert proc.returncode == 2 and "name at least one sweep folder" in proc.stderr and "\n" not in proc.stderr.strip()
@@ -189,6 +191,7 @@ def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_
     assert rows["seeds"].tolist() == [3] and rows["failed_seeds"].astype(str).tolist() == ["3"]
 
 
+@pytest.mark.slow
 def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(srl, tmp_path):
     plain = make_sweep(tmp_path / "plain", [("large_square", "set3", LARGE_SET3)])
     variant = make_sweep(tmp_path / "variant", [("large_square", "set3", [100, 100, 99, 98, 97])])

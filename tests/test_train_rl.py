@@ -52,6 +52,7 @@ def workspace(tmp_path_factory, srl) -> Path:
     return cwd
 
 
+@pytest.mark.slow
 def test_a_ground_truth_run_writes_every_artefact(srl, tmp_path):
     proc = ok(srl("train-rl", *TINY, cwd=tmp_path))
     run = tmp_path / RUN
@@ -80,6 +81,7 @@ def test_a_ground_truth_run_writes_every_artefact(srl, tmp_path):
     assert "nothing to do" in again.stderr
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_episodes(srl, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for cwd in (a, b):
@@ -94,6 +96,7 @@ def test_the_same_seed_gives_the_same_episodes(srl, tmp_path):
     assert not ec.equals(ea)
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(srl, tmp_path):
     args = ("rl.episodes=12", "env.max_steps=30", "rl.batch_size=16", "checkpoint_every=3")
     whole, killed = tmp_path / "whole", tmp_path / "killed"
@@ -116,6 +119,7 @@ def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(srl, t
     assert all(torch.equal(aw[k], ak[k]) for k in aw)
 
 
+@pytest.mark.slow
 def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_checkpoint(srl, tmp_path):
     proc = srl("train-rl", "rl.lr_critic=1e10", "rl.lr_actor=1e10", "rl.episodes=5", "checkpoint_every=1",
                cwd=tmp_path)
@@ -130,6 +134,7 @@ def test_a_diverging_run_stops_at_the_first_non_finite_loss_and_keeps_its_last_c
     assert torch.isfinite(kept["trajectories"]["pose"]).all()
 
 
+@pytest.mark.slow
 def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(srl, tmp_path):
     args = ("rl.episodes=8", "env.max_steps=10", "rl.batch_size=16", "checkpoint_every=2")
     checkpoint = kill_after_first_checkpoint(srl, args, tmp_path)
@@ -143,6 +148,7 @@ def test_resume_with_a_changed_config_is_refused_and_keeps_the_checkpoint(srl, t
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, workspace):
     proc = ok(srl("train-rl", "state=srl", *TINY, cwd=workspace))
     run = workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0"
@@ -156,6 +162,7 @@ def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, wor
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, workspace, monkeypatch):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import GroundTruthState, StandardizedState, training_statistics
@@ -183,6 +190,7 @@ def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, wo
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_target_and_previous_action_follow_the_learned_state(srl, workspace, monkeypatch, make_env):
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import AugmentedState, GroundTruthState
@@ -204,6 +212,7 @@ def test_target_and_previous_action_follow_the_learned_state(srl, workspace, mon
 
 
 @WORKSPACE
+@pytest.mark.slow
 def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(srl, workspace):
     args = ("state=srl_online", "rl.episodes=4", "env.max_steps=25", "rl.batch_size=16", "state.online.every=2",
             "state.online.epochs=1", "state.online.memory=5000", "priors.batch_size=16")
@@ -240,6 +249,7 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
     (("state=nope",), "unknown state 'nope'; choose one of: gt, srl, srl_online"),
 ])
+@pytest.mark.slow
 def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, args, needle):
     proc = srl("train-rl", *args, "rl.episodes=2", cwd=workspace)
     assert proc.returncode == 2, proc.stderr

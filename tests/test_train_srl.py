@@ -109,6 +109,7 @@ def test_rgb_pooled_encoder_maps_100x100_images_to_the_state():
 
 
 # -- the command -------------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_train_srl_writes_checkpoint_losses_states_and_figure(srl, dataset_workspace):
     proc = srl("train-srl", "priors=set1", *FAST, cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
@@ -131,6 +132,7 @@ def test_train_srl_writes_checkpoint_losses_states_and_figure(srl, dataset_works
     assert changed.returncode == 2 and "overwrite=true" in changed.stderr
 
 
+@pytest.mark.slow
 def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace):
     for run in ("a", "b"):
         assert srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace).returncode == 0
@@ -181,6 +183,7 @@ def test_an_empty_dataset_file_is_one_line_with_exit_2(srl, tmp_path):
     assert not (tmp_path / "outputs/small_square/srl").exists()
 
 
+@pytest.mark.slow
 def test_a_damaged_encoder_checkpoint_fails_its_weights_checksum(srl, dataset_workspace):
     proc = srl("train-srl", *FAST, "run=damaged", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
@@ -209,6 +212,7 @@ def test_a_dataset_missing_its_config_or_preview_gets_them_back(srl, dataset_wor
     assert (data_dir / "train.preview.png").read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_a_second_run_into_the_same_folder_is_refused_while_the_first_trains(srl, dataset_workspace):
     run = ("run=together", "priors.epochs=500")
     first = srl.start("train-srl", *run, "priors.lr=1e-3", cwd=dataset_workspace, stdout=subprocess.DEVNULL,
@@ -271,6 +275,7 @@ def test_prior_sets_hold_exactly_the_thesis_priors_weights_and_parameters(name, 
     assert (priors.eps, priors.kappa, priors.mu, priors.alpha, priors.beta) == (0.01, 0.01, 0.1, 2.0, 10.0)
 
 
+@pytest.mark.slow
 def test_multirun_trains_one_encoder_per_prior_set(srl, dataset_workspace):
     proc = srl("train-srl", "-m", "priors=set3,set4", "priors.epochs=1", "priors.batch_size=64", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
