@@ -1,0 +1,122 @@
+"""srl evaluate's, plot's, compare's and report's schemas, and their checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from omegaconf import MISSING
+
+from srlcli.schema.checks import check, check_run_name
+from srlcli.schema.rl import StateConfig
+from srlcli.schema.srl import EncoderConfig, PriorSetConfig
+from srlcli.schema.world import EnvConfig, RobotConfig
+
+
+@dataclass
+class KnnConfig:
+    k: int = 5  # neighbours in state space
+    samples: int = 2000  # random query samples (SRL Zoo's KNN-MSE)
+
+
+@dataclass
+class EvaluateConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    state: StateConfig = MISSING
+    what: str = "all"  # srl | rl | all
+    seed: int = 0
+    srl_run: str = MISSING  # outputs/<env>/srl/<srl_run>/
+    rl_run: str = MISSING  # outputs/<env>/rl/<rl_run>/
+    test_dataset: str = ""  # outputs/<env>/data/<name>.npz to test the encoder on (generalisation, E.1)
+    near_wall_m: float = 0.5  # near-wall subset: closest lidar reading below this (5.20)
+    last_episodes: int = 100
+    knn: KnnConfig = field(default_factory=KnnConfig)
+    out_root: str = "outputs"
+
+
+@dataclass
+class PlotConfig(EvaluateConfig):
+    tsne_samples: int = 3000  # samples in the t-SNE figure
+
+
+@dataclass
+class CompareConfig:
+    """SRL runs of one room side by side, with the RL runs on them (5.3, appendix E)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    seed: int = 0
+    runs: list[str] = MISSING  # SRL run names under outputs/<env>/srl/
+    rl_runs: list[str] = field(default_factory=list)  # [] : each SRL run's train-rl run for env.target, if any
+    name: str = "rq2"  # outputs/<env>/compare/<name>/
+    test_dataset: str = ""  # outputs/<env>/data/<name>.npz, e.g. gathered with `srl collect policy=actor`
+    near_wall_m: float = 0.5
+    tsne_samples: int = 3000
+    out_root: str = "outputs"
+
+
+@dataclass
+class ReportConfig:
+    """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
+
+    sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir), each with <n>/job.json
+    name: str = "report"  # outputs/report/<name>/
+    out: str = ""  # the report's folder; "": <out_root>/report/<name>
+    markdown: str = ""  # also write the report's markdown here (docs/results.md), figure links relative to it
+    out_root: str = "outputs"
+    confidence: float = 0.95  # of the bootstrap intervals
+    resamples: int = 10000  # bootstrap resamples
+    seed: int = 0  # of the bootstrap
+    solved_hits: int = 90  # a room counts as solved with at least this many hits in the last 100 episodes
+    min_seeds: int = 3  # fewer seeds than this give numbers but no verdict
+    window: int = 10  # moving average of the reward curves
+    allow_mixed_commits: bool = False  # report runs made at different commits (the report says so)
+
+
+def validate_evaluate(cfg: EvaluateConfig) -> None:
+    """Raises ConfigError naming the first evaluate key outside its range."""
+    check(cfg.what in ("srl", "rl", "all"), "what", cfg.what, "use srl, rl or all")
+    check(cfg.knn.k >= 1, "knn.k", cfg.knn.k, "must be >= 1")
+    check(cfg.knn.samples >= 1, "knn.samples", cfg.knn.samples, "must be >= 1")
+    check(cfg.near_wall_m > 0, "near_wall_m", cfg.near_wall_m, "must be > 0")
+    check(cfg.last_episodes >= 1, "last_episodes", cfg.last_episodes, "must be >= 1")
+    for key in ("srl_run", "rl_run"):
+        value = getattr(cfg, key)
+        check(bool(value) and "/" not in value and not value.startswith("."), key, value, "need a plain folder name")
+
+
+def validate_plot(cfg: PlotConfig) -> None:
+    """Raises ConfigError naming the first plot key outside its range."""
+    validate_evaluate(cfg)
+    check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")
+
+
+def validate_compare(cfg: CompareConfig) -> None:
+    """Raises ConfigError naming the first compare key outside its range."""
+    check(len(cfg.runs) >= 1, "runs", list(cfg.runs), "name at least one SRL run")
+    check(len(set(cfg.runs)) == len(cfg.runs), "runs", list(cfg.runs), "each run once")
+    for run in cfg.runs:
+        check_run_name(run)
+    check(not cfg.rl_runs or len(cfg.rl_runs) == len(cfg.runs), "rl_runs", list(cfg.rl_runs),
+          f"name one RL run per SRL run ({len(cfg.runs)}), or none")
+    check_run_name(cfg.name)
+    check(0 <= cfg.env.target < len(cfg.env.targets), "env.target", cfg.env.target,
+          f"room '{cfg.env.name}' has targets 0..{len(cfg.env.targets) - 1}")
+    check(cfg.near_wall_m > 0, "near_wall_m", cfg.near_wall_m, "must be > 0")
+    check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")
+
+
+def validate_report(cfg: ReportConfig) -> None:
+    """Raises ConfigError naming the first report key outside its range."""
+    check(len(cfg.sweeps) >= 1, "sweeps", list(cfg.sweeps),
+          "name at least one sweep folder, e.g. sweeps=[outputs/multirun/sweep]")
+    check(len(set(cfg.sweeps)) == len(cfg.sweeps), "sweeps", list(cfg.sweeps), "each folder once")
+    check_run_name(cfg.name)
+    check(0.5 <= cfg.confidence < 1, "confidence", cfg.confidence, "must be in [0.5, 1)")
+    check(cfg.resamples >= 100, "resamples", cfg.resamples, "must be >= 100")
+    check(0 <= cfg.solved_hits <= 100, "solved_hits", cfg.solved_hits, "must be in 0..100")
+    check(cfg.min_seeds >= 1, "min_seeds", cfg.min_seeds, "must be >= 1")
+    check(cfg.window >= 1, "window", cfg.window, "must be >= 1")
+    check(not cfg.markdown or cfg.markdown.endswith(".md"), "markdown", cfg.markdown, "must end in .md, or be empty")

@@ -1,0 +1,28 @@
+"""The range check every validator uses, and the checks of keys several stages share (run, device, precision).
+
+Each raises ConfigError with the full key, its value and what it needs, as one line the CLI prints.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from srlcli.errors import ConfigError
+
+
+def check(ok: bool, key: str, value: Any, need: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value!r} is out of range: {need}")
+
+
+def check_precision(precision: str) -> None:
+    check(precision in ("auto", "fp32", "bf16"), "precision", precision,
+          "use auto (bf16 where the hardware computes it natively), fp32 or bf16")
+
+
+def check_run_name(run: str) -> None:
+    check(bool(run) and "/" not in run and not run.startswith("."), "run", run, "need a plain folder name")
+
+
+def check_device(device: str) -> None:
+    check(device in ("auto", "cpu") or device.startswith("cuda"), "device", device, "use auto, cpu or cuda[:N]")

@@ -1,0 +1,75 @@
+"""srl sweep's and srl calibrate's schemas, which run other stages, and their own checks (each stage checks
+the rest)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from omegaconf import MISSING
+
+from srlcli.schema.checks import check, check_precision, check_run_name
+from srlcli.schema.rl import DdpgConfig, StateConfig
+from srlcli.schema.srl import EncoderConfig, PriorSetConfig
+from srlcli.schema.world import EnvConfig, RobotConfig
+
+
+@dataclass
+class SweepConfig:
+    """One pipeline job: the choices of every stage, and per-stage extra keys (``collect.samples=...``)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    rl: DdpgConfig = MISSING
+    state: StateConfig = MISSING
+    seed: int = 0
+    dataset: str = "train"
+    threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
+    precision: str = "auto"  # train-srl's and train-rl's precision
+    out_root: str = "outputs"
+    stages: list[str] = field(default_factory=lambda: ["collect", "train_srl", "train_rl", "evaluate", "plot"])
+    collect: dict[str, Any] = field(default_factory=dict)
+    train_srl: dict[str, Any] = field(default_factory=dict)
+    train_rl: dict[str, Any] = field(default_factory=dict)
+    evaluate: dict[str, Any] = field(default_factory=dict)
+    plot: dict[str, Any] = field(default_factory=dict)
+
+
+SWEEP_STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot")
+
+
+@dataclass
+class CalibrateConfig:
+    """DDPG on the ground-truth state over seeds in one room, and a verdict per seed (srl calibrate)."""
+
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    rl: DdpgConfig = MISSING
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    name: str = "default"  # outputs/<env>/calibrate/<name>/ (its RL runs in runs/ there)
+    solved_hits: int = 90  # solved: at least this many target hits in the last 100 episodes
+    threads: int = 1
+    overwrite: bool = False  # replace this calibration's RL runs made with another config
+    out_root: str = "outputs"
+
+
+def validate_sweep(cfg: SweepConfig) -> None:
+    """Raises ConfigError naming the first sweep key outside its range (each stage checks its own keys)."""
+    for stage in cfg.stages:
+        check(stage in SWEEP_STAGES, "stages", list(cfg.stages), f"each must be one of {', '.join(SWEEP_STAGES)}")
+    check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
+    check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
+    check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    check_precision(cfg.precision)
+
+
+def validate_calibrate(cfg: CalibrateConfig) -> None:
+    """Raises ConfigError naming the first calibrate key outside its range (train-rl checks the rest)."""
+    check(len(cfg.seeds) >= 1, "seeds", list(cfg.seeds), "name at least one seed, e.g. seeds=[0,1,2]")
+    check(len(set(cfg.seeds)) == len(cfg.seeds) and all(x >= 0 for x in cfg.seeds), "seeds", list(cfg.seeds),
+          "distinct seeds >= 0")
+    check_run_name(cfg.name)
+    check(0 <= cfg.solved_hits <= 100, "solved_hits", cfg.solved_hits, "must be in 0..100")
+    check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0")

@@ -1,0 +1,167 @@
+"""DDPG (conf/rl/), the state it sees (conf/state/) and srl train-rl's schema, and their checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from omegaconf import MISSING
+
+from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder
+from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
+
+# The names a config may give; srlcli/rl/ uses them (state.APPENDABLE is keyed on them: tests/test_layout.py).
+COLLISION_OPTIONS = ("thesis", "timeout")  # rl.reward.collision
+DISTANCE_OPTIONS = ("euclidean", "path")  # rl.reward.distance
+APPENDABLE_NAMES = ("target", "previous_action")  # state.append
+
+
+class StateSource(str, Enum):
+    gt = "gt"  # ground truth (x_r, y_r, theta_r, x_t, y_t): the thesis's baseline
+    srl = "srl"  # the encoder of a train-srl run
+
+
+@dataclass
+class DdpgNoiseConfig:
+    """OU exploration noise of eq. 4.1, sigma decayed linearly over ``decay_episodes`` (4.2.1)."""
+
+    theta: float = 0.35
+    mu: float = 0.0
+    dt: float = 1.0
+    sigma_max: float = 0.15
+    sigma_min: float = 0.02
+    decay_episodes: int = 250
+
+
+@dataclass
+class RlRewardConfig:
+    """What DDPG learns from beside eq. 4.3 (srlcli/rl/reward.py); the defaults are the thesis's reward."""
+
+    collision: str = "thesis"  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
+    shaping: float = 0.0  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
+    distance: str = "euclidean"  # euclidean (eq. 4.3) or path: the step reward, time-out charge and shaping on the path
+
+
+@dataclass
+class DdpgConfig:
+    """conf/rl/: DDPG's networks and hyperparameters (4.2.1)."""
+
+    name: str = "ddpg"
+    episodes: int = 250
+    hidden: list[int] = field(default_factory=lambda: [256, 256])
+    gamma: float = 0.99
+    rho: float = 0.995  # Polyak: target <- rho * target + (1 - rho) * online
+    batch_size: int = 64
+    replay_size: int = 5000
+    lr_critic: float = 1e-3
+    lr_actor: float = 1e-4
+    updates_per_step: int = 1  # minibatch updates per env step, all taken when the episode ends
+    noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
+    reward: RlRewardConfig = field(default_factory=RlRewardConfig)
+
+
+@dataclass
+class OnlineSrlConfig:
+    """Algorithm 5: retrain the encoder during RL from an SRL memory filled by the RL episodes."""
+
+    enabled: bool = False
+    every: int = 50  # retrain after every N episodes
+    memory: int = 30000  # SRL memory size (FIFO)
+    epochs: int = 5  # epochs of each retraining, with the priors group's other settings
+    init: str = "run"  # run: start from the train-srl run's encoder; random: from random weights
+
+
+@dataclass
+class StateConfig:
+    """conf/state/: what DDPG sees as its state."""
+
+    source: StateSource = StateSource.gt
+    tag: str = "gt"  # names the run folder
+    encoder_run: str = ""  # state=srl: outputs/<env>/srl/<encoder_run>/encoder.pt
+    encoder_path: str = ""  # state=srl: an explicit encoder.pt (wins over encoder_run)
+    online: OnlineSrlConfig = field(default_factory=OnlineSrlConfig)
+    # state=srl: DDPG sees (s - mean) / std, per dimension, with the mean and std of the encoder's states on its
+    # own training data (states.npz); off: phi(o) as the thesis feeds it
+    standardize: bool = False
+    # extras after the state, from the env: "target" (x_t, y_t), "previous_action" (v, w); []: the state alone
+    append: list[str] = field(default_factory=list)
+
+
+@dataclass
+class TrainRlConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    rl: DdpgConfig = MISSING
+    state: StateConfig = MISSING
+    priors: PriorSetConfig = MISSING  # state=srl: which train-srl run, and online retraining
+    encoder: EncoderConfig = MISSING
+    seed: int = 0
+    device: str = "auto"
+    precision: str = "auto"  # the encoder at rollout and in online retraining: auto, fp32, bf16
+    run: str = MISSING  # run folder name under outputs/<env>/rl/
+    overwrite: bool = False
+    resume: bool = False  # continue an interrupted run from its checkpoint
+    checkpoint_every: int = 10  # episodes between checkpoints
+    threads: int = 1  # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
+    out_root: str = "outputs"
+
+
+def validate_ddpg(rl: DdpgConfig) -> None:
+    """Raises ConfigError naming the first rl key outside its range."""
+    noise = rl.noise
+    for key in ("episodes", "batch_size", "replay_size", "updates_per_step"):
+        check(getattr(rl, key) >= 1, f"rl.{key}", getattr(rl, key), "must be >= 1")
+    check(len(rl.hidden) >= 1 and all(h >= 1 for h in rl.hidden), "rl.hidden", list(rl.hidden),
+          "need at least one layer, each >= 1")
+    check(0 <= rl.gamma <= 1, "rl.gamma", rl.gamma, "must be in [0, 1]")
+    check(0 <= rl.rho < 1, "rl.rho", rl.rho, "must be in [0, 1)")
+    check(rl.lr_critic > 0, "rl.lr_critic", rl.lr_critic, "must be > 0")
+    check(rl.lr_actor > 0, "rl.lr_actor", rl.lr_actor, "must be > 0")
+    check(noise.theta >= 0, "rl.noise.theta", noise.theta, "must be >= 0")
+    check(noise.dt > 0, "rl.noise.dt", noise.dt, "must be > 0")
+    check(0 <= noise.sigma_min, "rl.noise.sigma_min", noise.sigma_min, "must be >= 0")
+    check(noise.sigma_max >= noise.sigma_min, "rl.noise.sigma_max", noise.sigma_max,
+          f"must be >= rl.noise.sigma_min={noise.sigma_min}")
+    check(noise.decay_episodes >= 1, "rl.noise.decay_episodes", noise.decay_episodes, "must be >= 1")
+    check(rl.reward.collision in COLLISION_OPTIONS, "rl.reward.collision", rl.reward.collision,
+          "must be thesis (-r_t, eq. 4.3) or timeout (at least what a time-out from there collects)")
+    check(rl.reward.shaping >= 0, "rl.reward.shaping", rl.reward.shaping, "must be >= 0 (0: no shaping)")
+    check(rl.reward.distance in DISTANCE_OPTIONS, "rl.reward.distance", rl.reward.distance,
+          "must be euclidean (the straight line to the target) or path (the shortest way around walls)")
+
+
+def validate_state(state: StateConfig) -> None:
+    """Raises ConfigError naming the first state key outside its range or not fitting the state source."""
+    online = state.online
+    for extra in state.append:
+        check(extra in APPENDABLE_NAMES, "state.append", list(state.append),
+              f"each one of {', '.join(APPENDABLE_NAMES)}")
+    check(len(set(state.append)) == len(state.append), "state.append", list(state.append), "each once")
+    check(not (state.source == StateSource.gt and "target" in state.append), "state.append",
+          list(state.append), "the ground-truth state already holds the target")
+    if state.standardize:
+        check(state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
+        check(not online.enabled, "state.standardize", True,
+              "not with online retraining (the training states' statistics go stale); use state=srl")
+    if online.enabled:
+        check(state.source == StateSource.srl, "state.online.enabled", True, "needs state=srl (an encoder)")
+        check(online.every >= 1, "state.online.every", online.every, "must be >= 1")
+        check(online.memory >= 2, "state.online.memory", online.memory, "must be >= 2")
+        check(online.epochs >= 1, "state.online.epochs", online.epochs, "must be >= 1")
+        check(online.init in ("run", "random"), "state.online.init", online.init, "use run or random")
+
+
+def validate_train_rl(cfg: TrainRlConfig) -> None:
+    """Raises ConfigError naming the first train-rl key outside its range."""
+    validate_robot(cfg.robot)
+    validate_env(cfg.env, cfg.robot)
+    validate_encoder(cfg.encoder, cfg.env)
+    validate_ddpg(cfg.rl)
+    validate_state(cfg.state)
+    check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    check(cfg.checkpoint_every >= 1, "checkpoint_every", cfg.checkpoint_every, "must be >= 1")
+    check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
+    check_run_name(cfg.run)
+    check_device(cfg.device)
+    check_precision(cfg.precision)

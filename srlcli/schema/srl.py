@@ -1,0 +1,139 @@
+"""The encoder (conf/encoder/), the prior set (conf/priors/) and srl train-srl's schema, and their checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from omegaconf import MISSING
+
+from srlcli.errors import ConfigError
+from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
+
+# The names a config may give; srlcli/srl/ keys its registries on them (tests/test_layout.py holds them equal).
+ARCHITECTURE_NAMES = ("late_fusion", "early_fusion", "rgb_pooled", "recurrent")  # srl.encoders.ARCHITECTURES
+CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
+PRIOR_NAMES = (  # srl.priors.PRIORS
+    "temporal_coherence", "temporal_coherence_continuous",
+    "proportionality_action", "proportionality_reward", "proportionality_continuous",
+    "proportionality_continuous_reward", "proportionality_unconditioned",
+    "causality_action_reward", "causality_continuous_reward", "causality_continuous", "causality_unconditioned",
+    "repeatability_action", "repeatability_reward", "repeatability_continuous", "repeatability_continuous_reward",
+    "repeatability_unconditioned",
+)
+REWARD_VARIATIONS = ("next", "eq3_5")  # the two readings of Delta r_t (srl.pairing.PairMemory.from_arrays)
+
+
+@dataclass
+class EncoderConfig:
+    """One of conf/encoder/: the architecture (fig. 4.5-4.7) and its widths."""
+
+    name: str = MISSING
+    arch: str = MISSING  # late_fusion | early_fusion | rgb_pooled
+    state_dim: int = 5
+    camera_channels: list[int] = field(default_factory=lambda: [4, 8])
+    lidar_channels: list[int] = field(default_factory=lambda: [8])
+    stream_width: int = 64  # early fusion: width of each stream before fusing
+    hidden: list[int] = field(default_factory=list)  # layers after fusion (early fusion, rgb_pooled)
+    output_noise_std: float = 1e-6
+    # The recurrent encoder (fig. 4.8) only; None elsewhere (and then left out of artefact identities).
+    base: str | None = None  # whose conv streams feed the LSTM: late_fusion | early_fusion
+    lstm_hidden: int | None = None  # units per LSTM layer (256)
+    lstm_layers: int | None = None  # 2
+    dropout: float | None = None  # between and after the LSTM layers
+    sequence_length: int | None = None  # training length L; None: the room's env.sequence_length
+    context: str | None = None  # what a state has seen at rollout: episode (None) | window (the last L steps)
+
+
+@dataclass
+class PriorSetConfig:
+    """One of conf/priors/: which priors with which weights (w1-w4), L2 weight w5, parameters, training."""
+
+    name: str = MISSING
+    description: str = ""
+    weights: dict[str, float] = MISSING  # prior name (srlcli.srl.priors.PRIORS) -> weight
+    l2_weight: float = 0.0
+    eps: float = 0.01
+    kappa: float = 0.01
+    mu: float = 0.1
+    alpha: float = 2.0
+    beta: float = 10.0
+    lr: float = 5e-4
+    batch_size: int = 256
+    epochs: int = 20
+    split_size: int = 1000  # memory split scanned per step of the partner search (algorithms 3, 4)
+    # Delta r_t of the reward-variation priors (sets 2, 4): "next" r_{t+2} - r_{t+1} as algorithm 4 indexes
+    # memory entries, "eq3_5" r_{t+1} - r_t as eq. 3.5 defines it
+    reward_variation: str = "next"
+
+
+@dataclass
+class TrainSrlConfig:
+    env: EnvConfig = MISSING
+    robot: RobotConfig = MISSING
+    priors: PriorSetConfig = MISSING
+    encoder: EncoderConfig = MISSING
+    dataset: str = "train"  # outputs/<env>/data/<dataset>.npz, written by srl collect
+    seed: int = 0
+    device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:1, ...
+    precision: str = "auto"  # the encoder's conv streams: auto (bf16 where the hardware has it), fp32, bf16
+    run: str = MISSING  # run folder name under outputs/<env>/srl/
+    overwrite: bool = False
+    resume: bool = False  # continue an interrupted run from its last finished epoch
+    out_root: str = "outputs"
+    max_samples: int = 0  # use only the first N dataset samples (0: all)
+
+
+def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
+    """Raises ConfigError naming the first encoder key (or the room's sequence length) outside its range."""
+    if e.arch not in ARCHITECTURE_NAMES:
+        raise ConfigError(f"encoder.arch={e.arch!r} is unknown; known: {', '.join(ARCHITECTURE_NAMES)}")
+    check(e.state_dim >= 1, "encoder.state_dim", e.state_dim, "must be >= 1")
+    for key in ("camera_channels", "lidar_channels", "hidden"):
+        check(all(c >= 1 for c in getattr(e, key)), f"encoder.{key}", list(getattr(e, key)), "each must be >= 1")
+    check(e.output_noise_std >= 0, "encoder.output_noise_std", e.output_noise_std, "must be >= 0")
+    if env.sequence_length is not None:
+        check(env.sequence_length >= 1, "env.sequence_length", env.sequence_length, "must be >= 1")
+    if e.arch != "recurrent":
+        return
+    check(e.base in ("late_fusion", "early_fusion"), "encoder.base", e.base, "use late_fusion or early_fusion")
+    for key in ("lstm_hidden", "lstm_layers"):
+        check(getattr(e, key) is not None and getattr(e, key) >= 1, f"encoder.{key}", getattr(e, key),
+              "must be >= 1")
+    check(e.dropout is not None and 0 <= e.dropout < 1, "encoder.dropout", e.dropout, "must be in [0, 1)")
+    check(e.context is None or e.context in CONTEXTS, "encoder.context", e.context,
+          "use episode (carry the hidden state through the episode) or window (the last L observations)")
+    if e.sequence_length is not None:
+        check(e.sequence_length >= 1, "encoder.sequence_length", e.sequence_length,
+              "must be >= 1 (or null: the room's env.sequence_length)")
+
+
+def validate_priors(p: PriorSetConfig) -> None:
+    """Raises ConfigError naming the first prior-set key outside its range or an unknown prior."""
+    check(len(p.weights) >= 1, "priors.weights", dict(p.weights), "need at least one prior")
+    for prior, weight in p.weights.items():
+        if prior not in PRIOR_NAMES:
+            raise ConfigError(f"priors.weights.{prior}: unknown prior '{prior}'; "
+                              f"known priors: {', '.join(PRIOR_NAMES)}")
+        check(weight >= 0, f"priors.weights.{prior}", weight, "must be >= 0")
+    for key in ("eps", "kappa", "mu", "alpha", "beta", "l2_weight"):
+        check(getattr(p, key) >= 0, f"priors.{key}", getattr(p, key), "must be >= 0")
+    check(p.lr > 0, "priors.lr", p.lr, "must be > 0")
+    check(p.batch_size >= 2, "priors.batch_size", p.batch_size, "must be >= 2")
+    check(p.epochs >= 1, "priors.epochs", p.epochs, "must be >= 1")
+    check(p.split_size >= 1, "priors.split_size", p.split_size, "must be >= 1")
+    check(p.reward_variation in REWARD_VARIATIONS, "priors.reward_variation", p.reward_variation,
+          "must be next (r_{t+2} - r_{t+1}, algorithm 4) or eq3_5 (r_{t+1} - r_t, eq. 3.5)")
+
+
+def validate_train_srl(cfg: TrainSrlConfig) -> None:
+    """Raises ConfigError naming the first train-srl key outside its range or an unknown prior."""
+    validate_robot(cfg.robot)
+    validate_env(cfg.env, cfg.robot)
+    validate_priors(cfg.priors)
+    validate_encoder(cfg.encoder, cfg.env)
+    check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")
+    check_run_name(cfg.run)
+    check_device(cfg.device)
+    check_precision(cfg.precision)

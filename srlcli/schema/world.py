@@ -1,0 +1,249 @@
+"""The robot (conf/robot/) and the room (conf/env/): their schemas and checks, the room's geometry included."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from omegaconf import MISSING
+
+from srlcli.errors import ConfigError
+from srlcli.schema.checks import check
+
+
+class DriveMode(str, Enum):
+    kinematic = "kinematic"
+    wheels = "wheels"
+
+
+@dataclass
+class LidarConfig:
+    num_beams: int = 40
+    min_range_m: float = 0.12
+    max_range_m: float = 3.5
+    noise_std_m: float = 0.0
+
+
+@dataclass
+class CameraConfig:
+    width_px: int = 32
+    height_px: int = 24
+    hfov_deg: float = 62.2
+    # Rendered at render_scale x the observation size, then area-averaged down (anti-aliasing).
+    render_scale: int = 2
+    near_m: float = 0.01
+    far_m: float = 20.0
+
+
+@dataclass
+class RobotConfig:
+    name: str = "waffle_pi"
+    urdf: str = "turtlebot3_waffle_pi.urdf"
+    wheel_radius_m: float = 0.033
+    wheel_separation_m: float = 0.287
+    max_v_mps: float = 0.26
+    max_w_radps: float = 1.82
+    drive: DriveMode = DriveMode.kinematic
+    physics_dt_s: float = 1.0 / 240.0
+    wheel_max_torque_nm: float = 1.5
+    collision_distance_m: float = 0.26
+    lidar: LidarConfig = field(default_factory=LidarConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+
+
+@dataclass
+class WallConfig:
+    """A straight wall along its centre line from ``start`` to ``end`` (x, y in metres)."""
+
+    start: list[float] = MISSING
+    end: list[float] = MISSING
+    color: list[float] = MISSING
+    thickness_m: float = 0.1
+    height_m: float = 1.0
+
+
+@dataclass
+class BlockConfig:
+    """A box standing on the floor; ``collision: false`` makes it a visual-only feature."""
+
+    center: list[float] = MISSING
+    size_m: list[float] = MISSING
+    color: list[float] = MISSING
+    yaw_rad: float = 0.0
+    collision: bool = True
+
+
+@dataclass
+class PoseConfig:
+    x: float = 0.0
+    y: float = 0.0
+    theta_rad: float = 0.0
+
+
+@dataclass
+class RewardConfig:
+    """Eq. 4.3: -terminal on collision, +terminal at the target, else 1 - exp(a * distance)."""
+
+    terminal: float = 20.0
+    a: float = 0.5
+
+
+@dataclass
+class ActionLimits:
+    """v in [0, v_max_mps] (zeta), w in [-w_max_radps, w_max_radps]."""
+
+    v_max_mps: float = 0.15
+    w_max_radps: float = 0.2
+
+
+@dataclass
+class EnvConfig:
+    name: str = MISSING
+    description: str = ""
+    walls: list[WallConfig] = MISSING
+    blocks: list[BlockConfig] = field(default_factory=list)
+    shading: bool = True
+    floor_color: list[float] = field(default_factory=lambda: [0.55, 0.55, 0.55])
+    start: PoseConfig = field(default_factory=PoseConfig)
+    targets: list[list[Any]] = MISSING  # [x, y] each; Any so that env.targets=[[1,1]] is taken (checked below)
+    target: int = 0
+    target_radius_m: float = 0.25
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    action: ActionLimits = field(default_factory=ActionLimits)
+    max_steps: int = 150
+    control_dt_s: float = 1.0
+    # Training length L of a recurrent encoder in this room (4.2.3); unset: 8. Unset keys (None) are left
+    # out of artefact identities, so rooms without one keep the identity they had.
+    sequence_length: int | None = None
+
+
+def _check_xy(key: str, value: list[float]) -> None:
+    numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+    check(len(value) == 2 and numbers and all(math.isfinite(v) for v in value), key, value, "need [x, y]")
+
+
+def _check_color(key: str, value: list[float]) -> None:
+    check(len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value, "need [r, g, b] in [0, 1]")
+
+
+def validate_robot(robot: RobotConfig, prefix: str = "robot") -> None:
+    """Raises ConfigError naming the first robot key outside its range."""
+    for key in ("wheel_radius_m", "wheel_separation_m", "max_v_mps", "max_w_radps", "physics_dt_s",
+                "wheel_max_torque_nm", "collision_distance_m"):
+        value = getattr(robot, key)
+        check(value > 0, f"{prefix}.{key}", value, "must be > 0")
+    lidar, cam = robot.lidar, robot.camera
+    check(lidar.num_beams >= 1, f"{prefix}.lidar.num_beams", lidar.num_beams, "must be >= 1")
+    check(0 <= lidar.min_range_m < lidar.max_range_m, f"{prefix}.lidar.min_range_m", lidar.min_range_m,
+          f"must be in [0, lidar.max_range_m={lidar.max_range_m})")
+    check(lidar.noise_std_m >= 0, f"{prefix}.lidar.noise_std_m", lidar.noise_std_m, "must be >= 0")
+    check(cam.width_px >= 1, f"{prefix}.camera.width_px", cam.width_px, "must be >= 1")
+    check(cam.height_px >= 1, f"{prefix}.camera.height_px", cam.height_px, "must be >= 1")
+    check(0 < cam.hfov_deg < 180, f"{prefix}.camera.hfov_deg", cam.hfov_deg, "must be in (0, 180)")
+    check(1 <= cam.render_scale <= 8, f"{prefix}.camera.render_scale", cam.render_scale, "must be in [1, 8]")
+    check(0 < cam.near_m < cam.far_m, f"{prefix}.camera.near_m", cam.near_m, "must be in (0, camera.far_m)")
+
+
+def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> None:
+    """Raises ConfigError naming the first room key outside its range or the robot's limits."""
+    act = env.action
+    check(0 < act.v_max_mps <= robot.max_v_mps, f"{prefix}.action.v_max_mps", act.v_max_mps,
+          f"must be in (0, robot.max_v_mps={robot.max_v_mps}]")
+    check(0 < act.w_max_radps <= robot.max_w_radps, f"{prefix}.action.w_max_radps", act.w_max_radps,
+          f"must be in (0, robot.max_w_radps={robot.max_w_radps}]")
+    check(env.control_dt_s > 0, f"{prefix}.control_dt_s", env.control_dt_s, "must be > 0")
+    # A step longer than the collision distance could carry the robot through a wall unseen.
+    step_m = act.v_max_mps * env.control_dt_s
+    check(step_m < robot.collision_distance_m, f"{prefix}.control_dt_s", env.control_dt_s,
+          f"v_max_mps * control_dt_s = {step_m:.3f} m must stay below "
+          f"robot.collision_distance_m={robot.collision_distance_m}")
+    check(env.max_steps >= 1, f"{prefix}.max_steps", env.max_steps, "must be >= 1")
+    check(env.target_radius_m > 0, f"{prefix}.target_radius_m", env.target_radius_m, "must be > 0")
+    check(env.reward.terminal > 0, f"{prefix}.reward.terminal", env.reward.terminal, "must be > 0")
+    check(env.reward.a > 0, f"{prefix}.reward.a", env.reward.a, "must be > 0")
+    check(len(env.walls) >= 1, f"{prefix}.walls", len(env.walls), "need at least one wall")
+    for i, wall in enumerate(env.walls):
+        _check_xy(f"{prefix}.walls[{i}].start", wall.start)
+        _check_xy(f"{prefix}.walls[{i}].end", wall.end)
+        _check_color(f"{prefix}.walls[{i}].color", wall.color)
+        check(wall.thickness_m > 0, f"{prefix}.walls[{i}].thickness_m", wall.thickness_m, "must be > 0")
+        check(wall.height_m > 0, f"{prefix}.walls[{i}].height_m", wall.height_m, "must be > 0")
+    for i, block in enumerate(env.blocks):
+        _check_xy(f"{prefix}.blocks[{i}].center", block.center)
+        check(len(block.size_m) == 3 and all(s > 0 for s in block.size_m), f"{prefix}.blocks[{i}].size_m",
+              block.size_m, "need [sx, sy, sz], each > 0")
+        _check_color(f"{prefix}.blocks[{i}].color", block.color)
+    _check_color(f"{prefix}.floor_color", env.floor_color)
+    check(len(env.targets) >= 1, f"{prefix}.targets", len(env.targets), "need at least one target")
+    for i, target in enumerate(env.targets):
+        _check_xy(f"{prefix}.targets[{i}]", target)
+    check(0 <= env.target < len(env.targets), f"{prefix}.target", env.target,
+          f"room '{env.name}' has targets 0..{len(env.targets) - 1}")
+    check(math.isfinite(env.start.x) and math.isfinite(env.start.y), f"{prefix}.start",
+          (env.start.x, env.start.y), "need finite x and y")
+    _check_inside(f"{prefix}.start", (env.start.x, env.start.y), env)
+    for i, target in enumerate(env.targets):
+        _check_inside(f"{prefix}.targets[{i}]", (target[0], target[1]), env)
+    _check_start_clearance(env, robot, prefix)
+
+
+def _distance_to_segment(p: tuple[float, float], a: list[float], b: list[float]) -> float:
+    """Distance in metres from point ``p`` to the segment ``a``-``b``."""
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / length2))
+    return math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy)
+
+
+def _distance_to_block(p: tuple[float, float], block: BlockConfig) -> float:
+    """Distance in metres from ``p`` to a (yawed) block's footprint; 0 inside it."""
+    c, s = math.cos(-block.yaw_rad), math.sin(-block.yaw_rad)
+    x, y = p[0] - block.center[0], p[1] - block.center[1]
+    local = (c * x - s * y, s * x + c * y)
+    halves = (block.size_m[0] / 2, block.size_m[1] / 2)
+    outside = [max(0.0, abs(v) - half) for v, half in zip(local, halves, strict=True)]
+    return math.hypot(*outside)
+
+
+def _ray_meets_a_wall(p: tuple[float, float], angle: float, walls: list[WallConfig]) -> bool:
+    """Whether the ray from ``p`` at ``angle`` crosses any wall's centre line."""
+    ux, uy = math.cos(angle), math.sin(angle)
+    for wall in walls:
+        (ax, ay), (bx, by) = wall.start, wall.end
+        ex, ey = bx - ax, by - ay
+        denominator = ux * ey - uy * ex
+        if abs(denominator) < 1e-12:
+            continue
+        wx, wy = ax - p[0], ay - p[1]
+        along_ray = (wx * ey - wy * ex) / denominator
+        along_wall = (wx * uy - wy * ux) / denominator
+        if along_ray > 0 and -1e-9 <= along_wall <= 1 + 1e-9:
+            return True
+    return False
+
+
+def _check_inside(key: str, p: tuple[float, float], env: EnvConfig) -> None:
+    """Refuses a point the walls do not enclose: some of 16 rays from it leave the room without a wall."""
+    for k in range(16):
+        angle = 2 * math.pi * k / 16
+        if not _ray_meets_a_wall(p, angle, env.walls):
+            raise ConfigError(f"{key}=({p[0]:g}, {p[1]:g}) is outside the walls of room '{env.name}' (a ray from "
+                              f"it at {math.degrees(angle):.0f} degrees meets no wall); put it inside the room")
+
+
+def _check_start_clearance(env: EnvConfig, robot: RobotConfig, prefix: str) -> None:
+    """Refuses a start pose closer to a wall or solid block than the collision distance: every episode would
+    end in a collision at its first step."""
+    p = (env.start.x, env.start.y)
+    limit = robot.collision_distance_m
+    obstacles = [(f"{prefix}.walls[{i}]", _distance_to_segment(p, w.start, w.end) - w.thickness_m / 2)
+                 for i, w in enumerate(env.walls)]
+    obstacles += [(f"{prefix}.blocks[{i}]", _distance_to_block(p, b)) for i, b in enumerate(env.blocks) if b.collision]
+    name, clearance = min(obstacles, key=lambda o: o[1])
+    if clearance < limit:
+        where = "inside" if clearance <= 0 else f"{clearance:.2f} m from"
+        raise ConfigError(f"{prefix}.start=({p[0]:g}, {p[1]:g}) is {where} {name}, within robot.collision_distance_m="
+                          f"{limit}: every episode would end in a collision at its first step; move the start")
