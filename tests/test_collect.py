@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -256,8 +257,15 @@ def test_reading_a_dataset_of_another_schema_is_refused(tmp_path: Path, collecte
 @pytest.mark.slow
 def test_conf_and_urdf_ship_inside_the_wheel(srl, tmp_path: Path):
     repo = Path(__file__).resolve().parents[1]
+    # pip builds in the source tree (build/, *.egg-info): from a copy, so no stale build/ of the checkout
+    # leaks into the wheel and two test runs on one checkout (xdist, another session) never share one
+    source = tmp_path / "source"
+    for part in ("srlcli", "conf"):
+        shutil.copytree(repo / part, source / part, ignore=shutil.ignore_patterns("__pycache__"))
+    for part in ("pyproject.toml", "README.md"):
+        shutil.copy2(repo / part, source / part)
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                            "-w", str(tmp_path / "dist"), str(repo)], capture_output=True, text=True, timeout=300)
+                            "-w", str(tmp_path / "dist"), str(source)], capture_output=True, text=True, timeout=300)
     assert build.returncode == 0, build.stderr
     wheel = next((tmp_path / "dist").glob("srlcli-*.whl"))
     site = tmp_path / "site"

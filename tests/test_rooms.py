@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from srlcli.config import load_robot, load_room
-from srlcli.rl.reward import RewardForLearning
+from srlcli.rl.reward import PATH_MARGIN_M, RewardForLearning
 from srlcli.schema import RlRewardConfig
 from srlcli.sim.geodesic import PathDistance
 
@@ -58,7 +58,7 @@ def test_the_detour_path_goes_round_the_end_of_the_divider():
     # Lower bound: the way crosses y = 0 east of the divider's end with the clearance; upper bound: a
     # collision-free polyline round the end, plus the grid's 3%.
     lower = _polyline(start, (end + CLEARANCE, 0.0), target)
-    assert lower <= d <= 1.03 * _polyline(start, (1.2, -0.2), (1.2, 0.2), target)
+    assert lower <= d <= 1.03 * _polyline(start, (0.8, -0.2), (0.8, 0.2), target)
     assert d > 2 * math.dist(start, target) == pytest.approx(4.4)
 
 
@@ -99,7 +99,7 @@ def test_the_path_distance_replaces_the_straight_line_in_eq_4_3s_step_reward_and
     room = load_room("detour")
     target, a = room.targets[0], room.reward.a
     learn = RewardForLearning(RlRewardConfig(distance="path"), room, gamma=0.99, clearance_m=CLEARANCE)
-    path = PathDistance(room, CLEARANCE)
+    path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)  # the path keeps a margin beyond the collision distance
     start, near_wall = _info(-1.3, -1.1, target), _info(-1.8, -0.35, target)  # the divider's near side, west
     for info in (start, near_wall, {**near_wall, "outcome": "timeout"}):
         x, y = info["pose"][:2]

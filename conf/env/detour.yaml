@@ -1,6 +1,6 @@
 # A long-path room: a 4 x 4 m square (inner size) with a wall across three quarters of it, four walls of four
-# colours and a brown divider from the west wall to 1.2 m short of the east wall. Start and target face
-# each other across the divider, 2.2 m apart in a straight line and about 6 m apart around its end, so the
+# colours and a brown divider from the west wall to 1.6 m short of the east wall. Start and target face
+# each other across the divider, 2.2 m apart in a straight line and about 5 m apart around its end, so the
 # greedy heading runs into the divider.
 # Calibration: see the comment block at the end of this file.
 name: detour
@@ -11,7 +11,7 @@ walls:
   - {start: [2.05, 2.05], end: [-2.05, 2.05], color: [0.10, 0.25, 0.85]}     # north, blue
   - {start: [-2.05, 2.05], end: [-2.05, -2.05], color: [0.90, 0.80, 0.10]}   # west, yellow
 blocks:
-  - {center: [-0.6, 0.0], size_m: [2.9, 0.1, 1.0], color: [0.45, 0.30, 0.20]}   # the divider, brown
+  - {center: [-0.8, 0.0], size_m: [2.5, 0.1, 1.0], color: [0.45, 0.30, 0.20]}   # the divider, brown
 shading: true
 start: {x: -1.3, y: -1.1, theta_rad: 0.0}
 targets:

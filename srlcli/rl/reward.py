@@ -21,12 +21,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from srlcli.schema import EnvConfig, RlRewardConfig
+from srlcli.schema import COLLISION_OPTIONS, DISTANCE_OPTIONS, EnvConfig, RlRewardConfig
 from srlcli.sim.env import distance_reward
 from srlcli.sim.geodesic import PathDistance
 
-COLLISION_OPTIONS = ("thesis", "timeout")
-DISTANCE_OPTIONS = ("euclidean", "path")
+# The path distance keeps this much more than the collision distance from walls and blocks: a robot that follows
+# the shortest path exactly would graze the corners it turns round (its turning radius at full speed is v/w = 1 m).
+PATH_MARGIN_M = 0.2
 
 
 def target_distance(info: dict[str, Any]) -> float:
@@ -44,7 +45,7 @@ class RewardForLearning:
             raise ValueError(f"distance must be one of {', '.join(DISTANCE_OPTIONS)}, got {cfg.distance!r}")
         self.cfg, self.room, self.gamma = cfg, room, gamma
         self.identity = cfg.collision == "thesis" and cfg.shaping == 0 and cfg.distance == "euclidean"
-        self.path = PathDistance(room, clearance_m) if cfg.distance == "path" else None
+        self.path = PathDistance(room, clearance_m + PATH_MARGIN_M) if cfg.distance == "path" else None
 
     def distance(self, info: dict[str, Any]) -> float:
         """The distance to the target the options use: the straight line, or along the room's free paths."""
