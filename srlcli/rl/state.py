@@ -14,7 +14,8 @@ import torch
 from torch import nn
 
 GT_STATE = ("x_r", "y_r", "theta_r", "x_t", "y_t")
-# What state.append can add after a state source's own state, from the env's info.
+# What state.append can add after a state source's own state, from the env's info; keyed on
+# srlcli.schema.APPENDABLE_NAMES, in its order (tests/test_layout.py).
 APPENDABLE = {"target": ("x_t", "y_t"), "previous_action": ("v_prev", "w_prev")}
 
 

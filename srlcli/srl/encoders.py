@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
+from srlcli.schema import CONTEXTS
+
 
 @dataclass(frozen=True)
 class ObservationSpec:
@@ -186,7 +188,6 @@ class RgbPooledEncoder(_Encoder):
 
 
 Hidden = tuple[Tensor, Tensor]  # the LSTM's (h, c), each [layers, B, lstm_hidden]
-CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
 
 
 class RecurrentEncoder(_Encoder):
@@ -250,6 +251,7 @@ class RecurrentEncoder(_Encoder):
         return self.recur(self.features(flat).reshape(b, t, -1), hidden)
 
 
+# Keyed on srlcli.schema.ARCHITECTURE_NAMES, in its order (tests/test_layout.py).
 ARCHITECTURES = {"late_fusion": LateFusionEncoder, "early_fusion": EarlyFusionEncoder,
                  "rgb_pooled": RgbPooledEncoder, "recurrent": RecurrentEncoder}
 

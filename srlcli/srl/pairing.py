@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from srlcli.schema import REWARD_VARIATIONS  # the two readings of Delta r_t (PairMemory.from_arrays)
 from srlcli.srl.memory import steps_in_episode
 
 # Condition name -> what a partner t2 of anchor t1 must satisfy.
@@ -38,9 +39,6 @@ CONDITIONS = {
     "action_reward": "||a_t1 - a_t2|| < eps and |r_t1+1 - r_t2+1| > mu (eq. 3.9)",
     "reward_variation": "|Delta r_t1 - Delta r_t2| < kappa (eqs. 3.5, 3.6)",
 }
-
-
-REWARD_VARIATIONS = ("next", "eq3_5")  # the two readings of Delta r_t (PairMemory.from_arrays)
 
 
 @dataclass

@@ -140,6 +140,7 @@ def repeatability_unconditioned(s1: Tensor, s1_next: Tensor, s2: Tensor, s2_next
 
 
 # Which partner each prior needs: the condition its pairs are sampled under (``pairing.CONDITIONS``).
+# Keyed on srlcli.schema.PRIOR_NAMES, in its order (tests/test_layout.py).
 PRIORS: dict[str, tuple[Callable[..., Tensor], str]] = {
     "temporal_coherence": (temporal_coherence, "none"),
     "temporal_coherence_continuous": (temporal_coherence_continuous, "none"),
