@@ -1,0 +1,25 @@
+# The L-shape as first drawn, before its calibration: two corridors 1.6 m wide (wall centres) and 4.5 m long
+# meeting at a right angle, six walls of six colours, start and target on the arms' centre lines, target
+# radius 0.25 m. Kept as the example of a room that eq. 4.3 does not solve: DDPG on ground truth learns to
+# crash within a few steps rather than search (`srl calibrate env=l_shape_original` names it). The shipped
+# RQ1 room is conf/env/l_shape.yaml.
+# Calibration: see the comment block at the end of this file.
+name: l_shape_original
+description: "L-shape as first drawn (1.6 m x 4.5 m arms), before calibration"
+walls:
+  - {start: [-0.05, -0.05], end: [-0.05, 4.55], color: [0.80, 0.10, 0.10]}   # west, red
+  - {start: [-0.05, 4.55], end: [1.65, 4.55], color: [0.10, 0.65, 0.15]}     # north end, green
+  - {start: [1.65, 4.55], end: [1.65, 1.65], color: [0.10, 0.25, 0.85]}      # inner vertical, blue
+  - {start: [1.65, 1.65], end: [4.55, 1.65], color: [0.90, 0.80, 0.10]}      # inner horizontal, yellow
+  - {start: [4.55, 1.65], end: [4.55, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
+  - {start: [4.55, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
+shading: true
+start: {x: 0.8, y: 3.7, theta_rad: -1.5707963267948966}
+targets:
+  - [3.7, 0.8]
+target: 0
+target_radius_m: 0.25
+reward: {terminal: 20.0, a: 0.2}
+action: {v_max_mps: 0.2, w_max_radps: 0.2}
+max_steps: 150
+control_dt_s: 1.0
