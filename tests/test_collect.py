@@ -156,7 +156,7 @@ def test_cfg_job_prints_config_without_collecting(srl, tmp_path: Path):
 
 
 @pytest.mark.parametrize(("args", "needle"), [
-    (("env=no_such_room",), "unknown env 'no_such_room'; choose one of: l_shape"),
+    (("env=no_such_room",), "unknown env 'no_such_room'; choose one of: detour, l_shape"),
     (("samplez=10",), "samplez"),
     (("env.action.v_max=0.1",), "env.action.v_max"),
     (("samples=many",), "samples"),
