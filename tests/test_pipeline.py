@@ -223,6 +223,7 @@ def test_the_shipped_cluster_launcher_configs_compose(srl, tmp_path):
     assert "LocalLauncher" in local
 
 
+@pytest.mark.slow
 def test_experiment_configs_set_the_thesis_matrices(srl, tmp_path):
     rq1 = ok(srl("sweep", "+experiment=rq1", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1

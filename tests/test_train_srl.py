@@ -43,6 +43,7 @@ def fresh_encoder(seed: int = 0):
 
 
 @pytest.mark.parametrize("name", ["set1", "set2", "set3", "set4", "set3_reward_causality", "no_conditions"])
+@pytest.mark.slow
 def test_training_lowers_the_prior_loss(data, name):
     priors = prior_set(name, "priors.epochs=6", "priors.batch_size=64")
     history = train_encoder(fresh_encoder(), data, priors, seed=0)
@@ -239,6 +240,7 @@ def read_checkpoint_config(path: Path) -> dict:
     return read_checkpoint(path)["config"]
 
 
+@pytest.mark.slow
 def test_a_diverging_run_exits_2_naming_the_prior(srl, dataset_workspace):
     data_dir = dataset_workspace / "outputs/small_square/data"
     with np.load(data_dir / "train.npz") as npz:
