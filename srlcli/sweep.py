@@ -45,11 +45,10 @@ from srlcli.paths import (
 from srlcli.progress import stderr_console
 from srlcli.provenance import git_commit
 from srlcli.runtime import set_threads
-from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
+from srlcli.schema import SWEEP_STAGES, StateSource, SweepConfig, to_object, validate_sweep
 
 JOB_FILE, SWEEP_FILE = SWEEP_FILES["job"], SWEEP_FILES["sweep"]
-STAGES = {"collect": "srlcli.collect", "train_srl": "srlcli.train_srl", "train_rl": "srlcli.train_rl",
-          "evaluate": "srlcli.evaluate", "plot": "srlcli.plot"}
+STAGES = {stage: f"srlcli.{stage}" for stage in SWEEP_STAGES}  # each stage's module
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
 # must not be unioned with another's).
 _SHARED = {"collect": ("env", "robot", "out_root"),  # the dataset's seed is collect.seed: one dataset per room

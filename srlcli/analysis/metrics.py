@@ -12,9 +12,10 @@ import pandas as pd
 from sklearn.neighbors import NearestNeighbors
 
 from srlcli.analysis.representation import pearson_matrix, principal_components
+from srlcli.schema import OUTCOMES as STEP_OUTCOMES
 
 GROUND_TRUTH = ("x", "y", "theta")
-OUTCOMES = ("collision", "target", "timeout")
+OUTCOMES = STEP_OUTCOMES[1:]  # how an episode ends: all but "running"
 
 
 def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: float = 0.9) -> dict[str, Any]:

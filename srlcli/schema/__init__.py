@@ -65,6 +65,7 @@ from srlcli.schema.srl import (
     validate_train_srl,
 )
 from srlcli.schema.world import (
+    OUTCOMES,
     ActionLimits,
     BlockConfig,
     CameraConfig,
@@ -81,7 +82,7 @@ from srlcli.schema.world import (
 
 __all__ = [
     "APPENDABLE_NAMES", "ARCHITECTURE_NAMES", "COLLISION_OPTIONS", "CONTEXTS", "DISTANCE_OPTIONS", "PRIOR_NAMES",
-    "REWARD_VARIATIONS", "SWEEP_STAGES",
+    "OUTCOMES", "REWARD_VARIATIONS", "SWEEP_STAGES",
     "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig",
     "DdpgConfig", "DdpgNoiseConfig", "DriveMode", "EncoderConfig", "EnvConfig", "EvaluateConfig", "KnnConfig",
     "LidarConfig", "OUNoiseConfig", "OnlineSrlConfig", "PlotConfig", "PoseConfig", "PriorSetConfig",

@@ -13,6 +13,8 @@ from srlcli.schema.rl import DdpgConfig, StateConfig
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
 from srlcli.schema.world import EnvConfig, RobotConfig
 
+SWEEP_STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot")  # the pipeline's stages, in order
+
 
 @dataclass
 class SweepConfig:
@@ -29,15 +31,12 @@ class SweepConfig:
     threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
     precision: str = "auto"  # train-srl's and train-rl's precision
     out_root: str = "outputs"
-    stages: list[str] = field(default_factory=lambda: ["collect", "train_srl", "train_rl", "evaluate", "plot"])
+    stages: list[str] = field(default_factory=lambda: list(SWEEP_STAGES))
     collect: dict[str, Any] = field(default_factory=dict)
     train_srl: dict[str, Any] = field(default_factory=dict)
     train_rl: dict[str, Any] = field(default_factory=dict)
     evaluate: dict[str, Any] = field(default_factory=dict)
     plot: dict[str, Any] = field(default_factory=dict)
-
-
-SWEEP_STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot")
 
 
 @dataclass

@@ -18,6 +18,10 @@ class DriveMode(str, Enum):
     wheels = "wheels"
 
 
+# An env step's outcome, stored as its index in datasets and named in info["outcome"], episodes.csv and metrics.
+OUTCOMES = ("running", "collision", "target", "timeout")
+
+
 @dataclass
 class LidarConfig:
     num_beams: int = 40

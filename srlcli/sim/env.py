@@ -9,12 +9,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from srlcli.schema import EnvConfig, RobotConfig
+from srlcli.schema import OUTCOMES, EnvConfig, RobotConfig
 from srlcli.sim.world import Pose, World
 
-# Outcome codes, stored in datasets and reported in ``info["outcome"]``.
-OUTCOMES = ("running", "collision", "target", "timeout")
-RUNNING, COLLISION, TARGET, TIMEOUT = range(4)
+RUNNING, COLLISION, TARGET, TIMEOUT = range(len(OUTCOMES))  # the codes of schema.OUTCOMES
 
 
 def distance_reward(distance_m: float, a: float) -> float:
