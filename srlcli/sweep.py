@@ -255,7 +255,7 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
     """For every room, target and seed in which the multirun learned more than one representation (recurrent
     and not, or several prior sets), runs `srl compare` on them: outputs/<env>/compare/<sweep>-target<t>-seed<n>/.
     Returns the folders written; a comparison that cannot be made is reported, not raised."""
-    from srlcli import compare
+    compare = importlib.import_module("srlcli.compare")  # a stage, run by name as the other stages are
 
     groups: dict[tuple[str, int, int], dict[str, str]] = {}  # SRL run -> the RL run this multirun made on it
     for r in records:

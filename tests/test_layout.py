@@ -52,3 +52,29 @@ def test_option_lists_are_the_schemas_own():
     assert pairing.REWARD_VARIATIONS is schema.REWARD_VARIATIONS
     assert reward.COLLISION_OPTIONS is schema.COLLISION_OPTIONS
     assert reward.DISTANCE_OPTIONS is schema.DISTANCE_OPTIONS
+
+
+PACKAGE_DIR = SCHEMA_DIR.parent
+
+
+@pytest.mark.parametrize("stage", STAGES)
+def test_no_stage_imports_another_stage(stage: str):
+    # The orchestrators (sweep, calibrate) run stages through importlib by name, as a user would run them.
+    others = [f"srlcli.{s}" for s in STAGES if s != stage]
+    reached = [m for m in _imported_modules(PACKAGE_DIR / f"{stage}.py") if m in others]
+    assert not reached, f"srlcli/{stage}.py imports the stage {reached}"
+
+
+@pytest.mark.parametrize("package", ["srl", "rl", "sim", "analysis", "plots", "data"])
+def test_no_library_package_imports_a_stage(package: str):
+    stages = [f"srlcli.{s}" for s in STAGES]
+    for path in sorted((PACKAGE_DIR / package).glob("*.py")):
+        reached = [m for m in _imported_modules(path) if any(m == s or m.startswith(s + ".") for s in stages)]
+        assert not reached, f"srlcli/{package}/{path.name} imports the stage {reached}"
+
+
+def test_the_gym_registration_does_not_import_the_env_at_load():
+    # sim/__init__ registers the ids on import; registration loading sim.env at its top closed an import cycle.
+    tree = ast.parse((PACKAGE_DIR / "sim" / "registration.py").read_text())
+    top = [n for n in tree.body if isinstance(n, ast.Import | ast.ImportFrom)]
+    assert all(getattr(n, "module", None) != "srlcli.sim.env" for n in top)

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import gymnasium
 
 from srlcli.config import load_robot, load_room
 from srlcli.paths import conf_dir
-from srlcli.sim.env import NavigationEnv
+
+if TYPE_CHECKING:
+    from srlcli.sim.env import NavigationEnv
 
 ROOMS = tuple(sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml")))  # every shipped room file
 
@@ -21,6 +24,8 @@ def env_id(room: str) -> str:
 def make_env(room: str, robot: str = "waffle_pi", room_overrides: Sequence[str] = (),
              robot_overrides: Sequence[str] = (), render_mode: str | None = None) -> NavigationEnv:
     """Returns a NavigationEnv for the named room and robot configs."""
+    from srlcli.sim.env import NavigationEnv  # here, not above: sim/__init__ registers the ids before env loads
+
     return NavigationEnv(load_room(room, room_overrides), load_robot(robot, robot_overrides), render_mode)
 
 
