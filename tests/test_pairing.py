@@ -30,7 +30,7 @@ R = np.array([0.1, -0.2, 0.3, 0.0, -10.0, 0.5, 0.2, 0.4])  # reward[t] = r_{t+1}
 END = np.array([False, False, False, False, True, False, False, True])
 
 
-def test_the_two_readings_of_the_reward_variation_follow_their_own_equations():
+def test_the_readings_of_the_reward_variation_follow_their_own_equations():
     # The thesis, 3.2: eq. 3.5 and 3.6 "Where  $\\Delta r_t = r_{t+1} - r_t$" (beside Delta s_t = s_{t+1} - s_t);
     # algorithm 4: "$\\Delta r_{\\gamma} = ||r_{S_{\\gamma}+1} - r_{S_{\\gamma}}||$" over memory entries.
     # algorithm 4 over entries that store r_{t+1}: Delta r_t = reward[t+1] - reward[t] = r_{t+2} - r_{t+1}
@@ -47,7 +47,11 @@ def test_the_two_readings_of_the_reward_variation_follow_their_own_equations():
     # the candidates (samples with an o_{t+1}) are the same under both readings
     np.testing.assert_array_equal(PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="eq3_5")
                                   .candidates, [0, 1, 2, 3, 5, 6])
-    with pytest.raises(ValueError, match="reward_variation must be one of next, eq3_5"):
+    # algorithm 4 as printed takes the norm: ||r_{S+1} - r_S||, the "next" reading's size
+    alg = PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="algorithm4").reward_variation
+    np.testing.assert_allclose(alg, np.abs(want_next), rtol=1e-6)
+    assert alg[3] == pytest.approx(10.0) and (alg >= 0).all()
+    with pytest.raises(ValueError, match="reward_variation must be one of next, eq3_5, algorithm4"):
         PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="previous")
 
 

@@ -21,7 +21,7 @@ PRIOR_NAMES = (  # srl.priors.PRIORS
     "repeatability_action", "repeatability_reward", "repeatability_continuous", "repeatability_continuous_reward",
     "repeatability_unconditioned",
 )
-REWARD_VARIATIONS = ("next", "eq3_5")  # the two readings of Delta r_t (srl.pairing.PairMemory.from_arrays)
+REWARD_VARIATIONS = ("next", "eq3_5", "algorithm4")  # the readings of Delta r_t (srl.pairing.PairMemory.from_arrays)
 
 
 @dataclass
@@ -63,7 +63,8 @@ class PriorSetConfig:
     epochs: int = 20
     split_size: int = 1000  # memory split scanned per step of the partner search (algorithms 3, 4)
     # Delta r_t of the reward-variation priors (sets 2, 4): "next" r_{t+2} - r_{t+1} as algorithm 4 indexes
-    # memory entries, "eq3_5" r_{t+1} - r_t as eq. 3.5 defines it
+    # memory entries, "eq3_5" r_{t+1} - r_t as eq. 3.5 defines it, "algorithm4" |r_{t+2} - r_{t+1}|: algorithm 4
+    # as printed, with its norm (a rise and a fall of equal size match)
     reward_variation: str = "next"
 
 
@@ -123,7 +124,8 @@ def validate_priors(p: PriorSetConfig) -> None:
     check(p.epochs >= 1, "priors.epochs", p.epochs, "must be >= 1")
     check(p.split_size >= 1, "priors.split_size", p.split_size, "must be >= 1")
     check(p.reward_variation in REWARD_VARIATIONS, "priors.reward_variation", p.reward_variation,
-          "must be next (r_{t+2} - r_{t+1}, algorithm 4) or eq3_5 (r_{t+1} - r_t, eq. 3.5)")
+          "must be next (r_{t+2} - r_{t+1}, algorithm 4's indices), eq3_5 (r_{t+1} - r_t, eq. 3.5) or algorithm4 "
+          "(|r_{t+2} - r_{t+1}|, algorithm 4 with its norm)")
 
 
 def validate_train_srl(cfg: TrainSrlConfig) -> None:

@@ -62,7 +62,9 @@ class PairMemory:
           entries (the next transition's change: the step before a collision carries the terminal jump);
           undefined (0) where sample t ends its episode;
         - ``eq3_5``: reward[t] - reward[t-1] = r_{t+1} - r_t, as eq. 3.5 defines it beside Delta s_t = s_{t+1} -
-          s_t; undefined (0) at the first sample of an episode.
+          s_t; undefined (0) at the first sample of an episode;
+        - ``algorithm4``: |reward[t+1] - reward[t]|, algorithm 4 as printed (Delta r = ||r_{S+1} - r_S||): ``next``
+          with its norm, so a rise and a fall of the same size count as the same variation.
 
         Candidates need ``context`` earlier samples in their episode (L - 1 for sequences of length L)."""
         if reward_variation not in REWARD_VARIATIONS:
@@ -72,9 +74,11 @@ class PairMemory:
         end = episode_end.astype(bool)  # a copy
         end[-1] = True  # whatever the flag says, the memory holds no o_{t+1} for its last sample
         variation = np.zeros_like(reward)
-        if reward_variation == "next":
+        if reward_variation in ("next", "algorithm4"):
             variation[:-1] = reward[1:] - reward[:-1]
             variation[end] = 0.0
+            if reward_variation == "algorithm4":
+                variation = np.abs(variation)
         else:
             variation[1:] = reward[1:] - reward[:-1]
             variation[np.r_[True, end[:-1]]] = 0.0  # first samples: r_t is before the episode
