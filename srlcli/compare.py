@@ -19,7 +19,15 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
 from srlcli.errors import ArtefactError
-from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, rl_run_dir, srl_run_dir
+from srlcli.paths import (
+    RL_FILES,
+    SRL_FILES,
+    atomic_write,
+    compare_dir,
+    ensure_writable_dir,
+    rl_run_dir,
+    srl_run_dir,
+)
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
 from srlcli.progress import stderr_console
 from srlcli.runs import finished_srl_files, test_representation, training_representation
@@ -82,7 +90,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     test = ({run: test_representation(c, f, check_encoder=False) for run, f in files.items()}
             if c.test_dataset else {})
 
-    out = Path(c.out_root) / c.env.name / "compare" / c.name
+    out = compare_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
     title = f"{c.env.name}"
     pairs = {run: (rep.states, rep.reward) for run, rep in train.items()}

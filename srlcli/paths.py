@@ -109,6 +109,11 @@ def read_sweep_record(sweep_dir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def compare_dir(out_root: str | Path, env_name: str, name: str) -> Path:
+    """outputs/<env>/compare/<name>/ : the SRL runs of one room side by side (srl compare)"""
+    return env_dir(out_root, env_name) / "compare" / name
+
+
 def calibrate_dir(out_root: str | Path, env_name: str, name: str) -> Path:
     """outputs/<env>/calibrate/<name>/ : calibration.md, calibration.csv, episode_lengths.png, runs/"""
     return env_dir(out_root, env_name) / "calibrate" / name

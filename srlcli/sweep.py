@@ -35,6 +35,7 @@ from srlcli.paths import (
     RL_FILES,
     SWEEP_FILES,
     atomic_write,
+    compare_dir,
     dataset_path,
     file_lock,
     read_job_records,
@@ -271,7 +272,7 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
             compare.main(compose_config("compare", [f"env={env}", f"env.target={target}", f"seed={seed}",
                                                     f"runs=[{','.join(runs)}]", f"rl_runs=[{','.join(runs.values())}]",
                                                     f"name={name}", f"out_root={out_root}"]))
-            written.append(Path(out_root) / env / "compare" / name)
+            written.append(compare_dir(out_root, env, name))
         except SrlError as exc:
             stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {_reason(exc)}")
     return written
