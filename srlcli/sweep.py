@@ -386,4 +386,7 @@ def _write_sweep_record(sweep_dir: Path, record: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
-FAILED: list[int] = []  # failed-job counts of the multiruns that ended in this process (for the exit code)
+# Failed-job counts of the multiruns that ended in this process, for the CLI's exit code. Hydra runs this
+# callback after the jobs and swallows what it raises (a warning), and the jobs under joblib run in other
+# processes, so the count reaches the CLI here; the CLI takes and clears it after each command.
+FAILED: list[int] = []
