@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_verdict
@@ -22,6 +23,7 @@ from srlcli.paths import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir,
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
+from srlcli.provenance import git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 
 
@@ -29,6 +31,15 @@ def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
     """The `srl train-rl state=gt` config of one seed with this calibration's room, robot and DDPG."""
     return compose_stage("train_rl", cfg, ("env", "robot", "rl", "threads", "overwrite"), ["state=gt"], seed=seed,
                          out_root=str(runs_root))
+
+
+def _command() -> str:
+    """This calibration's command line: the job's own overrides inside a multirun."""
+    try:
+        overrides = list(HydraConfig.get().overrides.task)
+    except ValueError:  # called outside a Hydra app (tests, Python)
+        return "srl calibrate (from Python)"
+    return " ".join(["srl calibrate", *overrides])
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
@@ -58,6 +69,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         rows.to_csv(tmp, index=False, float_format="%.4g")
     suggestion = SUGGESTIONS.get(overall, "")
     lines = [f"# Calibration of {c.env.name} on ground truth", "",
+             f"Made by `{_command()}` at commit `{git_commit()}`.", "",
              f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
              f"{', '.join(map(str, c.seeds))}. Overall: **{overall}**." + (f" Suggestion: {suggestion}." if suggestion
                                                                         else ""), "",
