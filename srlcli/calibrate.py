@@ -9,6 +9,7 @@ folder, so a changed room never clashes with the shipped one's runs), then a ver
 from __future__ import annotations
 
 import importlib
+import math
 from pathlib import Path
 from typing import Any
 
@@ -25,12 +26,20 @@ from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
 from srlcli.provenance import git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
+from srlcli.sim.geodesic import PathDistance
 
 
 def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
     """The `srl train-rl state=gt` config of one seed with this calibration's room, robot and DDPG."""
     return compose_stage("train_rl", cfg, ("env", "robot", "rl", "threads", "overwrite"), ["state=gt"], seed=seed,
                          out_root=str(runs_root))
+
+
+def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
+    """The straight-line and the shortest collision-free path distance from the start to the room's target."""
+    start, target = (c.env.start.x, c.env.start.y), c.env.targets[c.env.target]
+    path = PathDistance(c.env, c.robot.collision_distance_m)(*start, target)
+    return math.dist(start, target), path
 
 
 def _command() -> str:
@@ -68,8 +77,15 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     with atomic_write(out / CALIBRATE_FILES["rows"]) as tmp:
         rows.to_csv(tmp, index=False, float_format="%.4g")
     suggestion = SUGGESTIONS.get(overall, "")
+    straight, path = start_to_target(c)
+    geometry = (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest "
+                "collision-free path.")
+    if path > 1.2 * straight and overall != "solved":
+        suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
+                       "straight), so eq. 4.3's step reward pulls toward the wall's near side")
     lines = [f"# Calibration of {c.env.name} on ground truth", "",
              f"Made by `{_command()}` at commit `{git_commit()}`.", "",
+             geometry, "",
              f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
              f"{', '.join(map(str, c.seeds))}. Overall: **{overall}**." + (f" Suggestion: {suggestion}." if suggestion
                                                                         else ""), "",

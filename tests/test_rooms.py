@@ -109,3 +109,17 @@ def test_the_path_distance_replaces_the_straight_line_in_eq_4_3s_step_reward_and
     assert learn(0.0, start, near_wall, False) < learn(0.0, start, start, False)
     assert learn(-20.0, start, {**near_wall, "outcome": "collision"}, True) == -20.0  # -r_t as in eq. 4.3
     assert learn(20.0, start, {**near_wall, "outcome": "target"}, True) == 20.0
+
+
+def test_calibrate_names_how_far_round_the_walls_the_target_is():
+    from srlcli.calibrate import start_to_target
+    from srlcli.config import compose_config
+    from srlcli.schema import CalibrateConfig, to_object
+
+    def distances(room: str) -> tuple[float, float]:
+        return start_to_target(to_object(compose_config("calibrate", [f"env={room}"]), CalibrateConfig))
+
+    straight, path = distances("small_square")  # nothing between start and target
+    assert path == pytest.approx(straight, rel=0.03)
+    straight, path = distances("detour")
+    assert straight == pytest.approx(2.2) and path > 2 * straight
