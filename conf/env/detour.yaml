@@ -2,7 +2,7 @@
 # colours and a brown divider from the west wall to 1.6 m short of the east wall. Start and target face
 # each other across the divider, 2.2 m apart in a straight line and about 5 m apart around its end, so the
 # greedy heading runs into the divider.
-# Calibration: see the comment block at the end of this file.
+# Calibration: at the end of this file.
 name: detour
 description: "square with a long wall to drive around (a long detour)"
 walls:
@@ -22,3 +22,9 @@ reward: {terminal: 20.0, a: 0.3}
 action: {v_max_mps: 0.2, w_max_radps: 0.2}
 max_steps: 150
 control_dt_s: 1.0
+# Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
+# truth learns to crash into the divider's near side in seeds 0 and 2 (0 hits; seed 1 "not learned", 0 hits).
+# With rl.reward.collision=timeout rl.reward.distance=path it drives round the divider's end but never reaches
+# the target (0 hits in each seed). Seed 0 over 500 episodes (the same command with rl.episodes=500) came
+# within about 0.2 m of the target circle in episodes 150-300 and still never hit it. Not solved: no setting
+# found yet.

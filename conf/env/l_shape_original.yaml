@@ -3,7 +3,7 @@
 # radius 0.25 m. Kept as the example of a room that eq. 4.3 does not solve: DDPG on ground truth learns to
 # crash within a few steps rather than search (`srl calibrate env=l_shape_original` names it). The shipped
 # RQ1 room is conf/env/l_shape.yaml.
-# Calibration: see the comment block at the end of this file.
+# Calibration: at the end of this file.
 name: l_shape_original
 description: "L-shape as first drawn (1.6 m x 4.5 m arms), before calibration"
 walls:
@@ -23,3 +23,9 @@ reward: {terminal: 20.0, a: 0.2}
 action: {v_max_mps: 0.2, w_max_radps: 0.2}
 max_steps: 150
 control_dt_s: 1.0
+# Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
+# truth learns to crash in all three seeds (0 hits, collisions within about 7 steps). Moving start and target
+# 0.4 m off the centre lines alone (env.start.x=0.4 env.targets=[[3.7,0.4]]) still crashes in all three; with
+# rl.reward.collision=timeout rl.reward.distance=path it no longer crashes but times out (0 hits). What solved
+# it is the shipped l_shape: 2.1 m wide and 3.7 m long arms, target radius 0.4 m, start and target moved off
+# the centre lines, all together (ground truth 96, 98, 100, 99, 86 over seeds 0-4; docs/results.md).

@@ -3,7 +3,7 @@
 # target (radius 0.4 m) sits near the top of the east arm, 3.5 m away in a straight line through the inner
 # block and about 5.5 m along the corridor, with two 90-degree turns. Every greedy heading from the start
 # meets the inner block.
-# Calibration: see the comment block at the end of this file.
+# Calibration: at the end of this file.
 name: u_shape
 description: "U-shaped corridor, eight colours (a long path around an inner block)"
 walls:
@@ -25,3 +25,7 @@ reward: {terminal: 20.0, a: 0.2}
 action: {v_max_mps: 0.2, w_max_radps: 0.2}
 max_steps: 150
 control_dt_s: 1.0
+# Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
+# truth learns to crash in all three seeds (0 hits; after 100-200 episodes every episode is a collision within
+# about 10 steps). With rl.reward.collision=timeout rl.reward.distance=path the crash optimum is gone but the
+# target is never found (timing out, 0 hits in each seed). Not solved: no setting found yet.
