@@ -120,11 +120,12 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
 
 def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "standardized", "+target+previous_action",
-    "collision=timeout", "shaping=1", several of them joined by spaces, or ""."""
+    "collision=timeout", "shaping=1", "distance=path", several of them joined by spaces, or ""."""
     parts = (["standardized"] if c.state.standardize else []) + (
         ["".join(f"+{x}" for x in c.state.append)] if c.state.append else [])
     parts += ([f"collision={c.rl.reward.collision}"] if c.rl.reward.collision != "thesis" else []) + (
-        [f"shaping={c.rl.reward.shaping:g}"] if c.rl.reward.shaping else [])
+        [f"shaping={c.rl.reward.shaping:g}"] if c.rl.reward.shaping else []) + (
+        [f"distance={c.rl.reward.distance}"] if c.rl.reward.distance != "euclidean" else [])
     return " ".join(parts)
 
 

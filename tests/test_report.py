@@ -217,6 +217,8 @@ def test_a_sweep_job_names_how_it_departs_from_the_thesis_so_the_report_keeps_it
     assert variant("state=srl_standardized") == "standardized"
     assert variant("state=srl_target_action", "rl.reward.shaping=1") == "+target+previous_action shaping=1"
     assert variant("state=gt", "rl.reward.collision=timeout") == "collision=timeout"
+    assert variant("state=gt", "rl.reward.collision=timeout", "rl.reward.distance=path") == \
+        "collision=timeout distance=path"
     from srlcli.analysis.seeds import source_label
 
     assert source_label({"state": "gt", "variant": "shaping=1"}) == "gt (shaping=1)"
