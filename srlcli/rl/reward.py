@@ -46,23 +46,30 @@ class RewardForLearning:
         self.cfg, self.room, self.gamma = cfg, room, gamma
         self.identity = cfg.collision == "thesis" and cfg.shaping == 0 and cfg.distance == "euclidean"
         self.path = PathDistance(room, clearance_m + PATH_MARGIN_M) if cfg.distance == "path" else None
+        self._last: tuple[tuple[float, ...], float] | None = None  # (pose and target, path distance)
 
     def distance(self, info: dict[str, Any]) -> float:
-        """The distance to the target the options use: the straight line, or along the room's free paths."""
+        """The distance to the target the options use: the straight line, or along the room's free paths. The
+        last path lookup is kept: a step's ``before`` is the previous step's ``after``."""
         if self.path is None:
             return target_distance(info)
-        return self.path(float(info["pose"][0]), float(info["pose"][1]), info["target"])
+        key = (float(info["pose"][0]), float(info["pose"][1]), float(info["target"][0]), float(info["target"][1]))
+        if self._last is None or self._last[0] != key:
+            self._last = (key, self.path(key[0], key[1], key[2:]))
+        return self._last[1]
 
     def __call__(self, reward: float, before: dict[str, Any], after: dict[str, Any], terminated: bool) -> float:
         if self.identity:
             return reward
         r = reward
+        d_before = self.distance(before) if self.cfg.shaping else 0.0  # looked up first: it is the last step's after
+        d_after = self.distance(after)
         if self.path is not None and after["outcome"] in ("running", "timeout"):  # eq. 4.3 on the path distance
-            r = distance_reward(self.distance(after), self.room.reward.a)
+            r = distance_reward(d_after, self.room.reward.a)
         if self.cfg.collision == "timeout" and after["outcome"] == "collision":
             remaining = max(self.room.max_steps - int(after["steps"]), 0)
-            r += remaining * distance_reward(self.distance(after), self.room.reward.a)
+            r += remaining * distance_reward(d_after, self.room.reward.a)
         if self.cfg.shaping:
-            phi_after = 0.0 if terminated else -self.cfg.shaping * self.distance(after)
-            r += self.gamma * phi_after + self.cfg.shaping * self.distance(before)
+            phi_after = 0.0 if terminated else -self.cfg.shaping * d_after
+            r += self.gamma * phi_after + self.cfg.shaping * d_before
         return r
