@@ -219,6 +219,10 @@ def test_a_sweep_job_names_how_it_departs_from_the_thesis_so_the_report_keeps_it
     assert variant("state=gt", "rl.reward.collision=timeout") == "collision=timeout"
     assert variant("state=gt", "rl.reward.collision=timeout", "rl.reward.distance=path") == \
         "collision=timeout distance=path"
+    # the reading of Delta r changes the encoder, so it names the job; ground truth never sees it
+    assert variant("priors=set4", "priors.reward_variation=eq3_5") == "reward_variation=eq3_5"
+    assert variant("priors=set4", "priors.reward_variation=next") == ""
+    assert variant("state=gt", "priors.reward_variation=eq3_5") == ""
     from srlcli.analysis.seeds import source_label
 
     assert source_label({"state": "gt", "variant": "shaping=1"}) == "gt (shaping=1)"
