@@ -121,14 +121,16 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
 def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
-    "collision=timeout", "shaping=1", "distance=path", several of them joined by spaces, or ""."""
+    "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", several of them joined by spaces,
+    or ""."""
     learned = c.state.source != StateSource.gt
     parts = [f"reward_variation={c.priors.reward_variation}"] if learned and c.priors.reward_variation != "next" else []
     parts += (["standardized"] if c.state.standardize else []) + (
         ["".join(f"+{x}" for x in c.state.append)] if c.state.append else [])
     parts += ([f"collision={c.rl.reward.collision}"] if c.rl.reward.collision != "thesis" else []) + (
         [f"shaping={c.rl.reward.shaping:g}"] if c.rl.reward.shaping else []) + (
-        [f"distance={c.rl.reward.distance}"] if c.rl.reward.distance != "euclidean" else [])
+        [f"distance={c.rl.reward.distance}"] if c.rl.reward.distance != "euclidean" else []) + (
+        [f"start_curriculum={c.rl.start_curriculum}"] if c.rl.start_curriculum else [])
     return " ".join(parts)
 
 

@@ -10,6 +10,7 @@ replay_size: 5000
 lr_critic: 1.0e-3
 lr_actor: 1.0e-4
 updates_per_step: 1
+start_curriculum: 0   # K > 0: the first K episodes start near the target, moving back along the path (rl/curriculum.py)
 noise:
   theta: 0.35
   mu: 0.0

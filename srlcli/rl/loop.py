@@ -17,6 +17,7 @@ from torch import nn
 
 from srlcli.errors import SrlError
 from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.rl.curriculum import StartCurriculum
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
 from srlcli.rl.reward import RewardForLearning
@@ -71,6 +72,8 @@ class RlLoop:
                           rl.lr_critic, rl.lr_actor, device)
         self.replay = ReplayMemory(rl.replay_size, state_dim)
         self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, env.robot_cfg.collision_distance_m)
+        self.curriculum = (StartCurriculum(env.room, rl.start_curriculum, env.robot_cfg.collision_distance_m)
+                           if rl.start_curriculum else None)
         self.rng = np.random.default_rng(seed)
         n = rl.noise
         self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
@@ -87,7 +90,10 @@ class RlLoop:
     def run_episode(self) -> EpisodeLog:
         start = time.perf_counter()
         env, agent, rl = self.env, self.agent, self.rl
-        obs, info = env.reset()
+        # a start curriculum's pose for the first episodes (its draws only where one is set: the defaults' random
+        # streams stay as they were)
+        pose = self.curriculum.start(self.episode + 1, self.rng) if self.curriculum is not None else None
+        obs, info = env.reset(options={"start": pose} if pose is not None else None)
         self.state.reset()  # a recurrent encoder starts the episode from its zero hidden state
         self.noise.reset()
         self.noise.sigma = sigma = self.sigma()

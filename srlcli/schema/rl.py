@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -57,6 +58,9 @@ class DdpgConfig:
     lr_critic: float = 1e-3
     lr_actor: float = 1e-4
     updates_per_step: int = 1  # minibatch updates per env step, all taken when the episode ends
+    # K > 0: a reverse start curriculum (rl/curriculum.py) over the first K episodes; 0: every episode starts at
+    # the room's start, as in the thesis
+    start_curriculum: int = 0
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
     reward: RlRewardConfig = field(default_factory=RlRewardConfig)
 
@@ -129,6 +133,10 @@ def validate_ddpg(rl: DdpgConfig) -> None:
     check(rl.reward.shaping >= 0, "rl.reward.shaping", rl.reward.shaping, "must be >= 0 (0: no shaping)")
     check(rl.reward.distance in DISTANCE_OPTIONS, "rl.reward.distance", rl.reward.distance,
           "must be euclidean (the straight line to the target) or path (the shortest way around walls)")
+    own = min(100, math.ceil(rl.episodes / 2))  # the episodes hits are counted over keep the room's own start
+    check(0 <= rl.start_curriculum <= rl.episodes - own, "rl.start_curriculum", rl.start_curriculum,
+          f"must be in [0, {rl.episodes - own}]: the last {own} of rl.episodes={rl.episodes}, where hits are "
+          "counted, start at the room's own start")
 
 
 def validate_state(state: StateConfig) -> None:

@@ -64,9 +64,15 @@ class NavigationEnv(gym.Env):
                 "outcome": OUTCOMES[outcome], "steps": self._steps, "action": self._action.copy()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Starts an episode at the room's start, or at ``options["start"]`` = (x, y, theta) where given (a
+        start curriculum's pose; the caller keeps it clear of walls)."""
         super().reset(seed=seed)
         start = self.room.start
-        self.world.reset_robot(Pose(start.x, start.y, start.theta_rad))
+        pose = Pose(start.x, start.y, start.theta_rad)
+        if options and options.get("start") is not None:
+            x, y, theta = (float(v) for v in options["start"])
+            pose = Pose(x, y, theta)
+        self.world.reset_robot(pose)
         self._steps = 0
         self._action = np.zeros(2)  # the (v, w) applied last, after clipping: none yet
         return self._observe(), self._info(RUNNING)

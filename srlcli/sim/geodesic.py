@@ -46,7 +46,7 @@ class PathDistance:
             if b.collision:
                 clearance = np.minimum(clearance, _block_distance(xs, ys, b))
         self.free = clearance >= clearance_m
-        self._fields: dict[tuple[float, float], np.ndarray] = {}
+        self._fields: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}  # target -> (field, reachable)
 
     def __call__(self, x: float, y: float, target: tuple[float, float] | np.ndarray) -> float:
         i, j = (x - self.origin[0]) / self.cell, (y - self.origin[1]) / self.cell
@@ -54,12 +54,40 @@ class PathDistance:
 
     def field(self, target: tuple[float, float]) -> np.ndarray:
         """The distance of every grid cell to ``target`` (cell (i, j) is at origin + cell * (i, j))."""
+        return self._cached(target)[0]
+
+    def reachable(self, target: tuple[float, float]) -> np.ndarray:
+        """The free cells a path from ``target`` reaches (not those outside the room's walls or in a pocket)."""
+        return self._cached(target)[1]
+
+    def downhill(self, target: tuple[float, float]) -> np.ndarray:
+        """For every reachable cell (in ``cell_positions`` order), the heading (rad) of its first step along the
+        shortest path: towards the reachable neighbour (of the 16) whose distance falls fastest per metre. At
+        the target's own cells, where nothing falls, the heading is 0."""
+        field, reachable = self._cached(target)
+        cells = np.argwhere(reachable)
+        best_rate, heading = np.zeros(len(cells)), np.zeros(len(cells))
+        for di, dj in _NEIGHBOURS + tuple((-di, -dj) for di, dj in _NEIGHBOURS):
+            ni, nj = cells[:, 0] + di, cells[:, 1] + dj
+            ok = (ni >= 0) & (ni < field.shape[0]) & (nj >= 0) & (nj < field.shape[1])
+            ok[ok] &= reachable[ni[ok], nj[ok]]
+            rate = np.full(len(cells), -np.inf)
+            rate[ok] = (field[cells[ok, 0], cells[ok, 1]] - field[ni[ok], nj[ok]]) / math.hypot(di, dj)
+            better = rate > best_rate
+            best_rate[better], heading[better] = rate[better], math.atan2(dj, di)
+        return heading
+
+    def cell_positions(self, mask: np.ndarray) -> np.ndarray:
+        """The (x, y) of the cells where ``mask`` holds, [n, 2]."""
+        return self.origin + self.cell * np.argwhere(mask)
+
+    def _cached(self, target: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
         key = (float(target[0]), float(target[1]))
         if key not in self._fields:
             self._fields[key] = self._field(key)
         return self._fields[key]
 
-    def _field(self, target: tuple[float, float]) -> np.ndarray:
+    def _field(self, target: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
         shape = self.free.shape
         index = np.arange(self.free.size).reshape(shape)
         rows, cols, weights = [], [], []
@@ -88,7 +116,7 @@ class PathDistance:
         reachable = np.isfinite(dist)
         # Blocked or unreachable cells: the nearest reachable cell's value plus the straight step to it.
         offset, (ni, nj) = ndimage.distance_transform_edt(~reachable, return_indices=True)
-        return np.where(reachable, dist, dist[ni, nj] + self.cell * offset)
+        return np.where(reachable, dist, dist[ni, nj] + self.cell * offset), reachable
 
 
 def _shifted(d: int, n: int) -> slice:

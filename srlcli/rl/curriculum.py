@@ -1,0 +1,59 @@
+"""A reverse start curriculum for rooms whose target lies far along a path (``rl.start_curriculum``).
+
+With eq. 4.3 an early collision costs less than a long search, so where the target is far round a wall DDPG on
+the room's fixed start learns to crash before it ever finds the target (the crash optimum). A reverse
+curriculum (Florensa et al. 2017, "Reverse curriculum generation for reinforcement learning") starts the first
+episodes near the target and moves the start back along the path: episode e of the first K starts at a free
+position whose path distance to the target is about e / K of the fixed start's, heading down the path (its first
+step along the shortest path) give or take 45 degrees. From episode K + 1 on, every episode starts at
+the room's own start, so the hits counted over the last episodes are the thesis's task. The reward, the
+network and the noise schedule are untouched; only where the first K episodes begin changes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from srlcli.rl.reward import PATH_MARGIN_M
+from srlcli.schema import EnvConfig
+from srlcli.sim.geodesic import PathDistance
+
+HEADING_NOISE_RAD = math.pi / 4  # a start's heading: down the path, plus or minus this
+BAND_M = 0.3  # a start's path distance lies in [goal - BAND_M, goal]
+
+
+class StartCurriculum:
+    """``start(episode, rng)``: the pose (x, y, theta) episode ``episode`` (1-based) starts at, or None for
+    the room's own start."""
+
+    def __init__(self, room: EnvConfig, episodes: int, clearance_m: float):
+        if episodes < 1:
+            raise ValueError(f"a start curriculum needs at least one episode, got {episodes}")
+        self.episodes = episodes
+        self.path = PathDistance(room, clearance_m + PATH_MARGIN_M)
+        target = tuple(float(v) for v in room.targets[room.target])
+        field = self.path.field(target)
+        reachable = self.path.reachable(target)
+        self.start_distance = self.path(room.start.x, room.start.y, target)
+        self.positions = self.path.cell_positions(reachable)
+        self.distances = field[reachable]
+        self.headings = self.path.downhill(target)
+        self.min_distance = room.target_radius_m + 0.1  # never inside the target circle
+
+    def goal_distance(self, episode: int) -> float:
+        """The path distance episode ``episode`` of the curriculum starts at (at most the start's)."""
+        return max(self.start_distance * episode / self.episodes, self.min_distance + BAND_M)
+
+    def start(self, episode: int, rng: np.random.Generator) -> tuple[float, float, float] | None:
+        if episode > self.episodes:
+            return None
+        goal = self.goal_distance(episode)
+        near = np.flatnonzero((self.distances <= goal) & (self.distances >= max(goal - BAND_M, self.min_distance)))
+        if not len(near):  # a room too narrow for the band here: the cell closest to the goal distance
+            near = np.array([int(np.argmin(np.abs(self.distances - goal)))])
+        i = int(near[rng.integers(len(near))])
+        theta = float(self.headings[i]) + float(rng.uniform(-HEADING_NOISE_RAD, HEADING_NOISE_RAD))
+        theta = math.atan2(math.sin(theta), math.cos(theta))
+        return float(self.positions[i, 0]), float(self.positions[i, 1]), theta

@@ -1,0 +1,113 @@
+"""The reverse start curriculum (rl.start_curriculum): where its episodes start, and that it ends at the room's
+own start before the episodes hits are counted over."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from srlcli.config import compose_config, load_robot, load_room
+from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, StartCurriculum
+from srlcli.rl.reward import PATH_MARGIN_M
+from srlcli.sim.geodesic import PathDistance
+
+CLEARANCE = load_robot().collision_distance_m
+
+
+@pytest.mark.parametrize("name", ["u_shape", "detour", "l_shape_original"])
+def test_curriculum_starts_move_back_along_the_path_heading_down_it(name):
+    room = load_room(name)
+    target = room.targets[room.target]
+    path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)
+    full = path(room.start.x, room.start.y, target)
+    curriculum = StartCurriculum(room, 10, CLEARANCE)
+    rng = np.random.default_rng(0)
+    for episode in range(1, 11):
+        x, y, theta = curriculum.start(episode, rng)
+        goal = max(full * episode / 10, room.target_radius_m + 0.1 + BAND_M)
+        d = path(x, y, target)
+        assert goal - BAND_M - 0.03 <= d <= goal + 0.03  # within the band (bilinear lookup off the cell centres)
+        assert math.dist((x, y), target) > room.target_radius_m  # never inside the target circle
+        assert -math.pi <= theta <= math.pi
+        # down the path give or take 45 degrees: the heading is within that (and the grid's 20 degrees) of the
+        # direction whose 0.1 m drive shortens the way to the target most, found by trying 72 directions
+        angles = np.linspace(-math.pi, math.pi, 72, endpoint=False)
+        best = max(angles, key=lambda a: d - path(x + 0.1 * math.cos(a), y + 0.1 * math.sin(a), target))
+        off = abs(math.atan2(math.sin(theta - best), math.cos(theta - best)))
+        assert off <= HEADING_NOISE_RAD + math.radians(20)
+    assert curriculum.start(11, rng) is None  # then the room's own start
+
+
+def test_curriculum_starts_lie_inside_the_room_clear_of_its_walls():
+    room = load_room("u_shape")
+    curriculum = StartCurriculum(room, 50, CLEARANCE)
+    rng = np.random.default_rng(1)
+    starts = np.array([curriculum.start(e, rng)[:2] for e in range(1, 51)])
+    # the U's outer walls are at x in [-0.05, 5.15], y in [-0.05, 4.15]; its inner block spans x in [2.05, 3.05]
+    # from y = 2.05 up: a start keeps the collision distance plus the path's margin from each
+    keep = CLEARANCE + PATH_MARGIN_M - 0.05  # a cell's width of slack
+    assert (starts[:, 0] > -0.05 + keep).all() and (starts[:, 0] < 5.15 - keep).all()
+    assert (starts[:, 1] > -0.05 + keep).all() and (starts[:, 1] < 4.15 - keep).all()
+    inside_block = (starts[:, 0] > 2.05 - keep) & (starts[:, 0] < 3.05 + keep) & (starts[:, 1] > 2.05 - keep)
+    assert not inside_block.any()
+    # the starts spread from the east arm (near the target) round the bottom into the west arm
+    assert starts[:5, 0].min() > 3.05 and starts[-5:, 0].max() < 2.05
+
+
+def test_the_env_starts_where_a_reset_option_says(make_env):
+    env = make_env("u_shape")
+    _, info = env.reset(seed=0, options={"start": (4.2, 1.0, 0.5)})
+    assert np.allclose(info["pose"], [4.2, 1.0, 0.5], atol=1e-6)
+    _, info = env.reset()
+    room = env.room
+    assert np.allclose(info["pose"], [room.start.x, room.start.y, room.start.theta_rad], atol=1e-6)
+
+
+TINY = ("state=gt", "env=u_shape", "rl.episodes=6", "env.max_steps=3", "rl.batch_size=4", "device=cpu")
+
+
+def _first_poses(run) -> np.ndarray:
+    traj = np.load(run / "trajectories.npz")
+    first = np.r_[True, np.diff(traj["episode"]) != 0]
+    return traj["pose"][first]
+
+
+def test_train_rl_plays_the_curriculum_then_the_rooms_start(srl, tmp_path):
+    room = load_room("u_shape")
+    start = np.array([room.start.x, room.start.y, room.start.theta_rad])
+    proc = srl("train-rl", *TINY, "rl.start_curriculum=3", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    poses = _first_poses(tmp_path / "outputs/u_shape/rl/gt-target0-seed0")
+    assert len(poses) == 6
+    assert not np.isclose(poses[:3], start, atol=1e-3).all(axis=1).any()  # the curriculum's starts
+    assert np.allclose(poses[3:], start, atol=1e-6)  # then the room's own
+    # nearer the target first
+    target = np.asarray(room.targets[0])
+    near = np.linalg.norm(poses[:3, :2] - target, axis=1)
+    assert near[0] < np.linalg.norm(start[:2] - target)
+    proc = srl("train-rl", *TINY, "rl.start_curriculum=0", "seed=1", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert np.allclose(_first_poses(tmp_path / "outputs/u_shape/rl/gt-target0-seed1"), start, atol=1e-6)
+
+
+def test_a_curriculum_reaching_into_the_counted_episodes_is_refused(srl, tmp_path):
+    proc = srl("train-rl", "state=gt", "rl.start_curriculum=200", cwd=tmp_path)
+    assert proc.returncode == 2
+    line = proc.stderr.strip().splitlines()[-1]
+    assert "rl.start_curriculum" in line and "[0, 150]" in line
+    assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").rglob("*.pt"))
+
+
+def test_the_curriculum_at_its_default_leaves_run_identities_and_job_variants_as_they_were():
+    from srlcli.provenance import config_identity
+    from srlcli.schema import SweepConfig, to_object
+    from srlcli.sweep import job_variant
+
+    plain = config_identity(compose_config("train_rl", ["state=gt"]), ())
+    assert "start_curriculum" not in plain["rl"]
+    assert config_identity(compose_config("train_rl", ["state=gt", "rl.start_curriculum=150"]),
+                           ())["rl"]["start_curriculum"] == 150
+    variant = job_variant(to_object(compose_config("sweep", ["state=gt", "rl.start_curriculum=150"]), SweepConfig))
+    assert variant == "start_curriculum=150"
