@@ -26,5 +26,7 @@ control_dt_s: 1.0
 # truth learns to crash into the divider's near side in seeds 0 and 2 (0 hits; seed 1 "not learned", 0 hits).
 # With rl.reward.collision=timeout rl.reward.distance=path it drives round the divider's end but never reaches
 # the target (0 hits in each seed). Seed 0 over 500 episodes (the same command with rl.episodes=500) came
-# within about 0.2 m of the target circle in episodes 150-300 and still never hit it. Not solved: no setting
-# found yet.
+# within about 0.2 m of the target circle in episodes 150-300 and still never hit it. A reverse start
+# curriculum over 500 episodes (rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path) finds the
+# target from nearer starts but not round the divider from the room's start (0, 12, 0 hits). Not solved: no
+# setting found yet.

@@ -28,4 +28,6 @@ control_dt_s: 1.0
 # 0.4 m off the centre lines alone (env.start.x=0.4 env.targets=[[3.7,0.4]]) still crashes in all three; with
 # rl.reward.collision=timeout rl.reward.distance=path it no longer crashes but times out (0 hits). What solved
 # it is the shipped l_shape: 2.1 m wide and 3.7 m long arms, target radius 0.4 m, start and target moved off
-# the centre lines, all together (ground truth 96, 98, 100, 99, 86 over seeds 0-4; docs/results.md).
+# the centre lines, all together (ground truth 96, 98, 100, 99, 86 over seeds 0-4; docs/results.md). In this
+# geometry a reverse start curriculum over 500 episodes (rl.episodes=500 rl.start_curriculum=300
+# rl.reward.distance=path) solves seeds 0 and 1 (100 and 99 hits); seed 2 gets 15.

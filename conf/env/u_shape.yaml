@@ -28,4 +28,6 @@ control_dt_s: 1.0
 # Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
 # truth learns to crash in all three seeds (0 hits; after 100-200 episodes every episode is a collision within
 # about 10 steps). With rl.reward.collision=timeout rl.reward.distance=path the crash optimum is gone but the
-# target is never found (timing out, 0 hits in each seed). Not solved: no setting found yet.
+# target is never found (timing out, 0 hits in each seed). With a reverse start curriculum over 500 episodes
+# (srl calibrate env=u_shape name=curriculum rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path)
+# seeds 0 and 2 solve it (100 hits each) and seed 1 crashes near the start (0 hits): 2 of 3 seeds.
