@@ -74,6 +74,7 @@ def _first_poses(run) -> np.ndarray:
     return traj["pose"][first]
 
 
+@pytest.mark.slow
 def test_train_rl_plays_the_curriculum_then_the_rooms_start(srl, tmp_path):
     room = load_room("u_shape")
     start = np.array([room.start.x, room.start.y, room.start.theta_rad])
