@@ -123,15 +123,18 @@ def job_variant(c: SweepConfig) -> str:
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", several of them joined by spaces,
     or ""."""
-    learned = c.state.source != StateSource.gt
-    parts = [f"reward_variation={c.priors.reward_variation}"] if learned and c.priors.reward_variation != "next" else []
-    parts += (["standardized"] if c.state.standardize else []) + (
-        ["".join(f"+{x}" for x in c.state.append)] if c.state.append else [])
-    parts += ([f"collision={c.rl.reward.collision}"] if c.rl.reward.collision != "thesis" else []) + (
-        [f"shaping={c.rl.reward.shaping:g}"] if c.rl.reward.shaping else []) + (
-        [f"distance={c.rl.reward.distance}"] if c.rl.reward.distance != "euclidean" else []) + (
-        [f"start_curriculum={c.rl.start_curriculum}"] if c.rl.start_curriculum else [])
-    return " ".join(parts)
+    reward = c.rl.reward
+    departures = (  # (departs, label), in the order they are named
+        (c.state.source != StateSource.gt and c.priors.reward_variation != "next",
+         f"reward_variation={c.priors.reward_variation}"),
+        (c.state.standardize, "standardized"),
+        (bool(c.state.append), "".join(f"+{x}" for x in c.state.append)),
+        (reward.collision != "thesis", f"collision={reward.collision}"),
+        (bool(reward.shaping), f"shaping={reward.shaping:g}"),
+        (reward.distance != "euclidean", f"distance={reward.distance}"),
+        (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
+    )
+    return " ".join(label for departs, label in departures if departs)
 
 
 def _reason(exc: BaseException, limit: int = 300) -> str:

@@ -10,7 +10,7 @@ import pytest
 
 from srlcli.config import compose_config, load_robot, load_room
 from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, StartCurriculum
-from srlcli.rl.reward import PATH_MARGIN_M
+from srlcli.rl.reward import PATH_MARGIN_M, robot_paths
 from srlcli.sim.geodesic import PathDistance
 
 CLEARANCE = load_robot().collision_distance_m
@@ -22,7 +22,7 @@ def test_curriculum_starts_move_back_along_the_path_heading_down_it(name):
     target = room.targets[room.target]
     path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)
     full = path(room.start.x, room.start.y, target)
-    curriculum = StartCurriculum(room, 10, CLEARANCE)
+    curriculum = StartCurriculum(room, 10, robot_paths(room, CLEARANCE))
     rng = np.random.default_rng(0)
     for episode in range(1, 11):
         x, y, theta = curriculum.start(episode, rng)
@@ -42,7 +42,7 @@ def test_curriculum_starts_move_back_along_the_path_heading_down_it(name):
 
 def test_curriculum_starts_lie_inside_the_room_clear_of_its_walls():
     room = load_room("u_shape")
-    curriculum = StartCurriculum(room, 50, CLEARANCE)
+    curriculum = StartCurriculum(room, 50, robot_paths(room, CLEARANCE))
     rng = np.random.default_rng(1)
     starts = np.array([curriculum.start(e, rng)[:2] for e in range(1, 51)])
     # the U's outer walls are at x in [-0.05, 5.15], y in [-0.05, 4.15]; its inner block spans x in [2.05, 3.05]

@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 
-from srlcli.rl.reward import PATH_MARGIN_M
 from srlcli.schema import EnvConfig
 from srlcli.sim.geodesic import PathDistance
 
@@ -28,11 +27,13 @@ class StartCurriculum:
     """``start(episode, rng)``: the pose (x, y, theta) episode ``episode`` (1-based) starts at, or None for
     the room's own start."""
 
-    def __init__(self, room: EnvConfig, episodes: int, clearance_m: float):
+    def __init__(self, room: EnvConfig, episodes: int, paths: PathDistance):
+        """``paths``: the room's ``rl.reward.robot_paths``; the starts are its reachable cells, so they keep the
+        collision distance and the path's margin from every wall."""
         if episodes < 1:
             raise ValueError(f"a start curriculum needs at least one episode, got {episodes}")
         self.episodes = episodes
-        self.path = PathDistance(room, clearance_m + PATH_MARGIN_M)
+        self.path = paths
         target = tuple(float(v) for v in room.targets[room.target])
         field = self.path.field(target)
         reachable = self.path.reachable(target)

@@ -20,7 +20,7 @@ from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.curriculum import StartCurriculum
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
-from srlcli.rl.reward import RewardForLearning
+from srlcli.rl.reward import RewardForLearning, robot_paths
 from srlcli.rl.state import StateProvider
 from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
@@ -71,9 +71,11 @@ class RlLoop:
         self.agent = DDPG(state_dim, rl.hidden, act.v_max_mps, act.w_max_radps, rl.gamma, rl.rho,
                           rl.lr_critic, rl.lr_actor, device)
         self.replay = ReplayMemory(rl.replay_size, state_dim)
-        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, env.robot_cfg.collision_distance_m)
-        self.curriculum = (StartCurriculum(env.room, rl.start_curriculum, env.robot_cfg.collision_distance_m)
-                           if rl.start_curriculum else None)
+        clearance = env.robot_cfg.collision_distance_m
+        # one path field for the path rewards and the start curriculum, where either is on
+        paths = robot_paths(env.room, clearance) if rl.reward.distance == "path" or rl.start_curriculum else None
+        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, paths)
+        self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths) if rl.start_curriculum else None
         self.rng = np.random.default_rng(seed)
         n = rl.noise
         self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)

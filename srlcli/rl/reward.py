@@ -30,6 +30,12 @@ from srlcli.sim.geodesic import PathDistance
 PATH_MARGIN_M = 0.2
 
 
+def robot_paths(room: EnvConfig, collision_distance_m: float) -> PathDistance:
+    """The path distance the robot's options use (path rewards, the start curriculum): around walls and blocks
+    with the collision distance plus PATH_MARGIN_M to spare."""
+    return PathDistance(room, collision_distance_m + PATH_MARGIN_M)
+
+
 def target_distance(info: dict[str, Any]) -> float:
     pose, target = info["pose"], info["target"]
     return math.hypot(float(pose[0] - target[0]), float(pose[1] - target[1]))
@@ -38,14 +44,19 @@ def target_distance(info: dict[str, Any]) -> float:
 class RewardForLearning:
     """Maps the env's reward of one step to the reward DDPG stores; the identity with the defaults."""
 
-    def __init__(self, cfg: RlRewardConfig, room: EnvConfig, gamma: float, clearance_m: float):
+    def __init__(self, cfg: RlRewardConfig, room: EnvConfig, gamma: float, clearance_m: float,
+                 paths: PathDistance | None = None):
+        """``clearance_m``: the robot's collision distance; ``paths``: its ``robot_paths`` where the caller has
+        them already (made here when needed otherwise)."""
         if cfg.collision not in COLLISION_OPTIONS:
             raise ValueError(f"collision must be one of {', '.join(COLLISION_OPTIONS)}, got {cfg.collision!r}")
         if cfg.distance not in DISTANCE_OPTIONS:
             raise ValueError(f"distance must be one of {', '.join(DISTANCE_OPTIONS)}, got {cfg.distance!r}")
         self.cfg, self.room, self.gamma = cfg, room, gamma
         self.identity = cfg.collision == "thesis" and cfg.shaping == 0 and cfg.distance == "euclidean"
-        self.path = PathDistance(room, clearance_m + PATH_MARGIN_M) if cfg.distance == "path" else None
+        self.path = None
+        if cfg.distance == "path":
+            self.path = paths if paths is not None else robot_paths(room, clearance_m)
         self._last: tuple[tuple[float, ...], float] | None = None  # (pose and target, path distance)
 
     def distance(self, info: dict[str, Any]) -> float:
