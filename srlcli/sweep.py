@@ -46,7 +46,7 @@ from srlcli.paths import (
 from srlcli.progress import stderr_console
 from srlcli.provenance import git_commit
 from srlcli.runtime import set_threads
-from srlcli.schema import SWEEP_STAGES, StateSource, SweepConfig, to_object, validate_sweep
+from srlcli.schema import SWEEP_STAGES, DdpgConfig, StateSource, SweepConfig, to_object, validate_sweep
 
 JOB_FILE, SWEEP_FILE = SWEEP_FILES["job"], SWEEP_FILES["sweep"]
 STAGES = {stage: f"srlcli.{stage}" for stage in SWEEP_STAGES}  # each stage's module
@@ -121,8 +121,8 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
 def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
-    "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", several of them joined by spaces,
-    or ""."""
+    "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "episodes=500" (other than
+    conf/rl/ddpg.yaml's 250), "heading=sincos", several of them joined by spaces, or ""."""
     reward = c.rl.reward
     departures = (  # (departs, label), in the order they are named
         (c.state.source != StateSource.gt and c.priors.reward_variation != "next",
@@ -133,6 +133,8 @@ def job_variant(c: SweepConfig) -> str:
         (bool(reward.shaping), f"shaping={reward.shaping:g}"),
         (reward.distance != "euclidean", f"distance={reward.distance}"),
         (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
+        (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
+        (c.state.heading != "angle", f"heading={c.state.heading}"),
     )
     return " ".join(label for departs, label in departures if departs)
 

@@ -185,7 +185,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     if srl:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
-    state = EncoderState(encoder, device) if srl else GroundTruthState()
+    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading)
     if c.state.standardize:
         mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too

@@ -211,6 +211,50 @@ def test_target_and_previous_action_follow_the_learned_state(srl, workspace, mon
     np.testing.assert_allclose(state({}, info), [*info["pose"], *info["target"], 0.15, -0.1], rtol=1e-6)
 
 
+def test_the_sincos_heading_is_continuous_where_the_angle_jumps():
+    from srlcli.rl.state import GroundTruthState
+
+    thesis, sincos = GroundTruthState(), GroundTruthState("sincos")
+    assert (thesis.dim, sincos.dim) == (5, 6)
+    info = {"pose": np.array([1.0, -0.5, np.pi / 3]), "target": np.array([0.8, 0.7])}
+    np.testing.assert_allclose(thesis({}, info), [1.0, -0.5, np.pi / 3, 0.8, 0.7], rtol=1e-6)
+    np.testing.assert_allclose(sincos({}, info), [1.0, -0.5, 0.5, np.sqrt(3) / 2, 0.8, 0.7], rtol=1e-6)
+    # facing -x, either side of the jump: the angle's states lie 2 pi apart, the sincos ones next to each other
+    left, right = ({"pose": np.array([0.0, 0.0, a]), "target": np.zeros(2)} for a in (np.pi - 1e-3, -np.pi + 1e-3))
+    assert np.abs(thesis({}, left) - thesis({}, right)).max() > 6.0
+    assert np.abs(sincos({}, left) - sincos({}, right)).max() < 3e-3
+    with pytest.raises(ValueError, match="heading must be angle or sincos"):
+        GroundTruthState("degrees")
+
+
+def test_the_heading_at_its_default_leaves_run_identities_as_they_were_and_the_variant_names_it():
+    from srlcli.config import compose_config
+    from srlcli.provenance import config_identity
+    from srlcli.schema import SweepConfig, to_object
+    from srlcli.sweep import job_variant
+
+    assert "heading" not in config_identity(compose_config("train_rl", ["state=gt"]), ())["state"]
+    assert config_identity(compose_config("train_rl", ["state=gt", "state.heading=sincos"]),
+                           ())["state"]["heading"] == "sincos"
+    variant = lambda *o: job_variant(to_object(compose_config("sweep", ["state=gt", *o]), SweepConfig))  # noqa: E731
+    assert variant() == ""
+    assert variant("state.heading=sincos", "rl.episodes=500", "rl.start_curriculum=300") == \
+        "start_curriculum=300 episodes=500 heading=sincos"
+
+
+@pytest.mark.slow
+def test_a_sincos_ground_truth_run_gives_its_actor_six_inputs_and_the_policy_replays_them(srl, tmp_path):
+    from srlcli.rl.policy import ActorPolicy
+    from srlcli.rl.state import GroundTruthState
+
+    ok(srl("train-rl", *TINY, "state.heading=sincos", "state.tag=gt-sincos", cwd=tmp_path))
+    actor = load(tmp_path / "outputs/small_square/rl/gt-sincos-target0-seed0/actor.pt")
+    assert actor["state_dim"] == 6 and actor["config"]["state"]["heading"] == "sincos"
+    policy = ActorPolicy(tmp_path / "outputs/small_square/rl/gt-sincos-target0-seed0/actor.pt", "small_square",
+                         np.random.default_rng(0))
+    assert isinstance(policy.state, GroundTruthState) and policy.state.dim == 6
+
+
 @WORKSPACE
 @pytest.mark.slow
 def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_noise(srl, workspace):
@@ -243,6 +287,8 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("state=gt", "state.standardize=true"), "state.standardize=True is out of range: needs state=srl"),
     (("state=srl_online", "state.standardize=true"), "state.standardize=True is out of range: not with online"),
     (("state=gt", "state.append=[target]"), "the ground-truth state already holds the target"),
+    (("state=srl", "state.heading=sincos"), "state.heading='sincos' is out of range: only for state=gt"),
+    (("state=gt", "state.heading=degrees"), "state.heading='degrees' is out of range: must be angle"),
     (("state=srl", "state.append=[speed]"), "each one of target, previous_action"),
     (("rl.reward.collision=never",), "rl.reward.collision='never' is out of range: must be thesis"),
     (("rl.reward.shaping=-1",), "rl.reward.shaping=-1.0 is out of range: must be >= 0"),

@@ -34,7 +34,7 @@ class ActorPolicy:
         self.actor.eval()
         self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)
         if payload["state_source"] == "gt":
-            self.state: Any = GroundTruthState()
+            self.state: Any = GroundTruthState(config["state"].get("heading", "angle"))
         else:
             encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
             if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states

@@ -7,6 +7,7 @@ step (``context`` episode) or runs the LSTM from zero over the episode's last L 
 
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol
 
 import numpy as np
@@ -14,6 +15,8 @@ import torch
 from torch import nn
 
 GT_STATE = ("x_r", "y_r", "theta_r", "x_t", "y_t")
+# state.heading=sincos: the heading as (cos, sin), continuous where the angle jumps from pi to -pi
+GT_STATE_SINCOS = ("x_r", "y_r", "cos_theta_r", "sin_theta_r", "x_t", "y_t")
 # What state.append can add after a state source's own state, from the env's info; keyed on
 # srlcli.schema.APPENDABLE_NAMES, in its order (tests/test_layout.py).
 APPENDABLE = {"target": ("x_t", "y_t"), "previous_action": ("v_prev", "w_prev")}
@@ -31,16 +34,27 @@ class StateProvider(Protocol):
 
 
 class GroundTruthState:
-    """s = (x_r, y_r, theta_r, x_t, y_t) from the env's info: the thesis's baseline. Needs no camera."""
+    """s = (x_r, y_r, theta_r, x_t, y_t) from the env's info: the thesis's baseline. Needs no camera.
 
-    dim = len(GT_STATE)
+    ``heading="sincos"`` gives (x_r, y_r, cos theta_r, sin theta_r, x_t, y_t) instead: the angle in (-pi, pi]
+    jumps where the robot faces the -x direction, so a policy that must drive that way sees two far-apart
+    states for one heading; cos and sin are continuous there."""
+
     needs_camera = False
+
+    def __init__(self, heading: str = "angle"):
+        if heading not in ("angle", "sincos"):
+            raise ValueError(f"heading must be angle or sincos, got {heading!r}")
+        self.heading = heading
+        self.dim = len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
 
     def reset(self) -> None:
         """Nothing to forget between episodes."""
 
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
-        return np.concatenate([info["pose"], info["target"]]).astype(np.float32)
+        x, y, theta = (float(v) for v in info["pose"])
+        pose = [x, y, theta] if self.heading == "angle" else [x, y, math.cos(theta), math.sin(theta)]
+        return np.concatenate([pose, info["target"]]).astype(np.float32)
 
 
 class EncoderState:

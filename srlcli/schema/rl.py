@@ -14,6 +14,7 @@ from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_r
 
 # The names a config may give; srlcli/rl/ uses them (state.APPENDABLE is keyed on them: tests/test_layout.py).
 COLLISION_OPTIONS = ("thesis", "timeout")  # rl.reward.collision
+HEADING_OPTIONS = ("angle", "sincos")  # state.heading (state=gt)
 DISTANCE_OPTIONS = ("euclidean", "path")  # rl.reward.distance
 APPENDABLE_NAMES = ("target", "previous_action")  # state.append
 
@@ -90,6 +91,8 @@ class StateConfig:
     standardize: bool = False
     # extras after the state, from the env: "target" (x_t, y_t), "previous_action" (v, w); []: the state alone
     append: list[str] = field(default_factory=list)
+    # state=gt: the heading as the angle theta_r (the thesis's) or as (cos, sin), continuous at theta = +-pi
+    heading: str = "angle"
 
 
 @dataclass
@@ -148,6 +151,10 @@ def validate_state(state: StateConfig) -> None:
     check(len(set(state.append)) == len(state.append), "state.append", list(state.append), "each once")
     check(not (state.source == StateSource.gt and "target" in state.append), "state.append",
           list(state.append), "the ground-truth state already holds the target")
+    check(state.heading in HEADING_OPTIONS, "state.heading", state.heading,
+          "must be angle (theta_r, the thesis's) or sincos (cos and sin of theta_r)")
+    check(state.source == StateSource.gt or state.heading == "angle", "state.heading", state.heading,
+          "only for state=gt (a learned state has no heading to encode)")
     if state.standardize:
         check(state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
         check(not online.enabled, "state.standardize", True,
