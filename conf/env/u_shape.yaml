@@ -30,4 +30,6 @@ control_dt_s: 1.0
 # about 10 steps). With rl.reward.collision=timeout rl.reward.distance=path the crash optimum is gone but the
 # target is never found (timing out, 0 hits in each seed). With a reverse start curriculum over 500 episodes
 # (srl calibrate env=u_shape name=curriculum rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path)
-# seeds 0 and 2 solve it (100 hits each) and seed 1 crashes near the start (0 hits): 2 of 3 seeds.
+# seeds 0 and 2 solve it (100 hits each) and seed 1 crashes near the start (0 hits): 2 of 3 seeds. Seed 1 with
+# that curriculum and rl.reward.collision=timeout, or state.heading=sincos, or both with rl.replay_size=50000
+# (srl train-rl state=gt env=u_shape seed=1 ..., at f20ebca): 0 hits each.
