@@ -34,6 +34,7 @@ test test-fast: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench_env.py
+	$(PY) bench/bench_gym.py
 	$(PY) bench/bench_precision.py
 	$(PY) bench/profile_srl.py
 	$(PY) bench/bench_srl.py

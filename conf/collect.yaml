@@ -7,7 +7,7 @@ defaults:
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 
-samples: 30000        # transitions to store (thesis: 30000 per room)
+samples: ${oc.select:env.gym.samples,30000}  # transitions to store (thesis: 30000 per room; a gym task's own count)
 name: train           # dataset file name under outputs/<env>/data/
 seed: 0
 overwrite: false      # replace an existing dataset that was collected with another config

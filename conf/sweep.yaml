@@ -24,7 +24,7 @@ out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]
 # Keys for one stage, as that command takes them (the same defaults): collect.samples=5000,
 # train_rl.checkpoint_every=25; a key not listed here is added with +, e.g. +collect.noise.sigma=0.5.
-collect: {samples: 30000, preview_frames: 8, seed: 0}   # one dataset per room, shared by every seed
+collect: {samples: '${oc.select:env.gym.samples,30000}', preview_frames: 8, seed: 0}   # one dataset per room, shared by every seed
 train_srl: {max_samples: 0}
 train_rl: {checkpoint_every: 10}
 evaluate: {near_wall_m: 0.5, test_dataset: ""}

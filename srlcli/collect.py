@@ -28,7 +28,7 @@ from srlcli.plots.preview import dataset_preview
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.schema import CollectConfig, to_object, validate_collect
-from srlcli.sim.env import NavigationEnv
+from srlcli.sim.registration import open_env
 
 # Keys that say where or how to write, not what the dataset is.
 _NOT_IDENTITY = ("overwrite", "out_root", "preview_frames")
@@ -82,11 +82,12 @@ def _collect(cfg: DictConfig, c: CollectConfig, path: Path, console) -> Path:
                             "pass overwrite=true to replace it, or name=<other> to keep both")
     ensure_writable_dir(path.parent)
 
-    env = NavigationEnv(c.env, c.robot)
+    env = open_env(c.env, c.robot)
     start = time.perf_counter()
     try:
-        noise = (OrnsteinUhlenbeckNoise(2, c.noise.theta, c.noise.sigma, np.random.default_rng(c.seed),
-                                        mu=c.noise.mu, dt=c.noise.dt) if policy is None else policy.noise)
+        noise = (OrnsteinUhlenbeckNoise(env.action_space.shape[0], c.noise.theta, c.noise.sigma,
+                                        np.random.default_rng(c.seed), mu=c.noise.mu, dt=c.noise.dt)
+                 if policy is None else policy.noise)
         with progress_bar(f"collect {c.env.name}", c.samples, unit="samples") as bar:
             def on_step(done: int, episodes: int) -> None:
                 if done % 100 == 0 or done == c.samples:

@@ -118,8 +118,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         for subset, (rep, mask) in subsets.items():
             if mask.sum() < 5:
                 continue
-            tables[(run, subset)] = pc_correlation(rep.states[mask], rep.pose[mask])
-            row[f"gtc_mean_{subset}"] = gtc(rep.states[mask], rep.pose[mask])["mean"]
+            tables[(run, subset)] = pc_correlation(rep.states[mask], rep.pose[mask], names=rep.names)
+            row[f"gtc_mean_{subset}"] = gtc(rep.states[mask], rep.pose[mask], rep.names)["mean"]
         if run in rl_found:
             metrics = rl_metrics(pd.read_csv(rl_found[run]))
             row.update(rl_run=rl_found[run].parent.name, episodes=metrics["episodes"],

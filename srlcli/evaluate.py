@@ -44,7 +44,7 @@ def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
             subsets[f"{name}_near_wall"] = mask
         for sub, m in subsets.items():
             result = representation_metrics(rep.states[m], rep.pose[m], rep.reward[m], c.knn.k, c.knn.samples,
-                                            c.seed)
+                                            c.seed, rep.names)
             metrics[sub] = result
             for gt, row in result["pc_correlation"].items():
                 pc_rows.append({"set": sub, "ground_truth": gt, **row})
@@ -77,9 +77,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if srl_files is not None:
         out["srl"] = m = evaluate_srl(c, srl_files)
         g, t = m["train"]["gtc"], m["train"]
-        console.print(f"SRL {m['run']}: GTC x {g['x']:.2f} y {g['y']:.2f} theta {g['theta']:.2f} "
-                      f"(mean {g['mean']:.2f}), "
-                      f"KNN-MSE {t['knn_mse_xy']:.3f} m^2, PC1-2 explain "
+        knn = f"KNN-MSE {t['knn_mse_xy']:.3f} m^2" if "knn_mse_xy" in t else f"KNN-MSE {t['knn_mse']:.3f}"
+        console.print(f"SRL {m['run']}: GTC " + " ".join(f"{k} {v:.2f}" for k, v in g.items() if k != "mean")
+                      + f" (mean {g['mean']:.2f}), {knn}, PC1-2 explain "
                       f"{sum(t['explained_variance'][:2]):.0%}" + (
                           f"; test GTC mean {m['test']['gtc']['mean']:.2f}" if "test" in m else ""))
     if rl_files is not None:

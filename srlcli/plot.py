@@ -3,7 +3,8 @@
 SRL run: dataset positions coloured by reward (5.6), PCA in 2 and 3 components (5.7), t-SNE (5.7, B.x),
 explained variance (5.15a), the near-wall PCA (5.21), the neighbours' reward difference (5.20). RL run:
 episode and terminal reward (5.1), visited positions coloured by time (5.2), Q-value against position (E.3).
-Figures newer than their inputs are kept (the stage then does nothing).
+A gym task has no map and no lidar: its SRL run gets the state figures (the PCA coloured by reward is fig.
+5.30a), its RL run the rewards. Figures newer than their inputs are kept (the stage then does nothing).
 """
 
 from __future__ import annotations
@@ -20,11 +21,17 @@ from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.runs import rl_run_files, srl_run_files, training_representation
-from srlcli.schema import PlotConfig, to_object, validate_plot
+from srlcli.schema import EnvConfig, PlotConfig, to_object, validate_plot
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
                "neighbour_reward_difference.png")
 RL_FIGURES = ("rewards.png", "visited_positions.png", "q_values.png")
+MAP_FIGURES = ("positions_reward.png", "near_wall_pca.png", "visited_positions.png", "q_values.png")  # rooms only
+
+
+def figure_names(env: EnvConfig, names: tuple[str, ...]) -> tuple[str, ...]:
+    """The figures of ``names`` that the env has: a gym task has no room map and no lidar."""
+    return names if env.gym is None else tuple(n for n in names if n not in MAP_FIGURES)
 
 
 def _up_to_date(folder: Path, names: tuple[str, ...], inputs: list[Path]) -> bool:
@@ -36,15 +43,17 @@ def plot_srl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> 
     """Draws the SRL run's figures, calling ``tick(name)`` after each; returns them ([] if up to date)."""
     files = srl_run_files(c)
     out = files["encoder"].parent / "figures"
-    if _up_to_date(out, SRL_FIGURES, [files["encoder"], files["states"]]):
+    if _up_to_date(out, figure_names(c.env, SRL_FIGURES), [files["encoder"], files["states"]]):
         return []
     rep = training_representation(c, files)
     out.mkdir(exist_ok=True)
     title = f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}"
     wall = near_wall(rep.lidar, c.near_wall_m)
-    figures.positions_by_reward(rep.pose, rep.reward, c.env, f"{c.env.name}: dataset positions by reward",
-                                out / "positions_reward.png")
-    tick("positions_reward.png")
+    room = c.env.gym is None
+    if room:
+        figures.positions_by_reward(rep.pose, rep.reward, c.env, f"{c.env.name}: dataset positions by reward",
+                                    out / "positions_reward.png")
+        tick("positions_reward.png")
     figures.state_projection(rep.states, rep.reward, f"{title}: principal components", out / "pca.png")
     tick("pca.png")
     figures.state_tsne(rep.states, rep.reward, f"{title}: t-SNE", out / "tsne.png", samples=c.tsne_samples,
@@ -58,7 +67,8 @@ def plot_srl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> 
         figures.near_wall_projection(rep.states, rep.reward, wall,
                                      f"{title}: near the walls (lidar < {c.near_wall_m} m)", out / "near_wall_pca.png")
         differences["near the walls"] = reward_smoothness(rep.states[wall], rep.reward[wall], seed=c.seed)
-    tick("near_wall_pca.png")
+    if room:
+        tick("near_wall_pca.png")
     neighbour_reward_difference(differences, f"{title}: reward difference between neighbours",
                                 out / "neighbour_reward_difference.png")
     tick("neighbour_reward_difference.png")
@@ -69,15 +79,18 @@ def plot_rl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> l
     """Draws the RL run's figures, calling ``tick(name)`` after each; returns them ([] if up to date)."""
     files = rl_run_files(c)
     out = files["actor"].parent / "figures"
-    if _up_to_date(out, RL_FIGURES, [files["episodes"], files["trajectories"]]):
+    if _up_to_date(out, figure_names(c.env, RL_FIGURES), [files["episodes"], files["trajectories"]]):
         return []
     out.mkdir(exist_ok=True)
     episodes = pd.read_csv(files["episodes"])
     with np.load(files["trajectories"]) as npz:
         traj = {k: npz[k] for k in npz.files}
-    title = f"{c.env.name}, target {c.env.target}: state {c.state.tag}, seed {c.seed}"
+    where = c.env.name if c.env.gym is not None else f"{c.env.name}, target {c.env.target}"
+    title = f"{where}: state {c.state.tag}, seed {c.seed}"
     episode_rewards(episodes, title, out / "rewards.png")
     tick("rewards.png")
+    if c.env.gym is not None:
+        return sorted(out.glob("*.png"))
     figures.visited_positions(traj["pose"], traj["episode"], c.env, f"{title}: visited positions",
                               out / "visited_positions.png")
     tick("visited_positions.png")
@@ -96,7 +109,8 @@ def main(cfg: DictConfig) -> list[Path]:
     if c.what in ("rl", "all"):
         rl_run_files(c)
     written: list[Path] = []
-    kinds = [(w, draw, names) for w, draw, names in (("srl", plot_srl, SRL_FIGURES), ("rl", plot_rl, RL_FIGURES))
+    kinds = [(w, draw, figure_names(c.env, names))
+             for w, draw, names in (("srl", plot_srl, SRL_FIGURES), ("rl", plot_rl, RL_FIGURES))
              if c.what in (w, "all")]
     with progress_bar("plot", sum(len(names) for *_, names in kinds), unit="figures", plain_every=1) as bar:
         done = 0

@@ -11,7 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
 ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
-              ("state", "heading"): "angle",
+              ("state", "heading"): "angle", ("state", "velocity"): False,
               ("rl", "start_curriculum"): 0,
               ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default
               ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}

@@ -4,7 +4,9 @@ Reads the job records (``<sweep>/<n>/job.json``) and ``sweep.json`` of each fold
 ``outputs/report/<name>/`` (or ``out``): ``report.md``, ``report.csv`` (one row per room, target and state
 source: hits in the last 100 episodes per seed, mean, IQM and its bootstrap interval, solved-after, GTC,
 KNN-MSE, the thesis's value and verdict, whether ours agrees), ``improvement.csv`` (P(X > Y) for every two
-sources of a room), ``hits.png`` and ``rewards_<env>_target<t>.png``. Runs from different commits, or a
+sources of a room), ``hits.png`` and ``rewards_<env>_target<t>.png``; the gym tasks from pixels, which have no
+target to hit, get ``tasks.csv`` instead (the mean episode reward of the last 10 episodes per seed, with its
+IQM and interval, GTC per ground-truth entry, KNN-MSE, the thesis's finding). Runs from different commits, or a
 seed counted twice, are refused: a table must come from one version of the code.
 """
 
@@ -20,7 +22,14 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import crash_optimum
-from srlcli.analysis.seeds import duplicate_seeds, improvement_rows, moving_average, result_rows, source_label
+from srlcli.analysis.seeds import (
+    duplicate_seeds,
+    improvement_rows,
+    moving_average,
+    result_rows,
+    source_label,
+    task_rows,
+)
 from srlcli.analysis.statistics import mean_band
 from srlcli.errors import ArtefactError
 from srlcli.paths import (
@@ -131,8 +140,25 @@ def _thesis(row: pd.Series) -> str:
     return f"{'solved' if row['thesis_solved'] else 'not solved'} ({row['thesis_source']})"
 
 
+def _task_lines(c: ReportConfig, tasks: pd.DataFrame) -> list[str]:
+    lines = ["", "## Gym tasks from pixels: episode reward", "",
+             "Per task and state source over its seeds: the mean episode reward of each seed's last 10 episodes, "
+             f"their mean, and the IQM with its {c.confidence:.0%} percentile bootstrap interval over seeds. GTC: "
+             "per ground-truth entry, the max |r| over the state dimensions (mean over seeds, training data); "
+             "KNN-MSE on the whole ground truth, mean ± sd over seeds.", "",
+             "| task | state | seeds | reward of the last 10 per seed | mean | IQM [95% CI] | GTC | KNN-MSE | "
+             "thesis |", "|---|---|---|---|---|---|---|---|---|"]
+    for _, t in tasks.iterrows():
+        knn = "-" if np.isnan(t["knn_mse"]) else f"{t['knn_mse']:.4f} ± {t['knn_mse_sd']:.4f}"
+        lines.append(f"| {t['env']} | {t['source']} | {t['seeds']} | {t['reward_last10']} | {t['reward_mean']:.1f} | "
+                     f"{t['reward_iqm']:.1f} [{t['ci_low']:.1f}, {t['ci_high']:.1f}] | {t['gtc']} | {knn} | "
+                     f"{t['thesis']} |")
+    return lines
+
+
 def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, sweeps: list[dict[str, Any]],
-             records: list[dict[str, Any]], figures: list[str], missing: list[str], link: str = "") -> str:
+             records: list[dict[str, Any]], figures: list[str], missing: list[str], link: str = "",
+             tasks: pd.DataFrame | None = None) -> str:
     """The report as markdown; figure links are ``link`` + file name."""
     commits = sorted({r.get("commit", "unknown") for r in records})
     lines = ["# Results over seeds", "",
@@ -146,7 +172,15 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
                 f"{s['job_seconds'] / 60:.0f} min of jobs (no sweep.json)")
         lines.append(f"| {s['folder']} | `{s['command'] or '-'}` | {s['commit'][:12]} | {s['machine'] or '-'} | "
                      f"{s['started'] or '-'} | {wall} | {s['ok']} / {s['failed']} / {s['unfinished']} |")
-    lines += ["", "## Target hits in the last 100 episodes", "",
+    if tasks is not None and len(tasks):
+        lines += _task_lines(c, tasks)
+    if len(rows):
+        lines += _hits_lines(c, rows)
+    return _closing_lines(c, lines, improvement, records, figures, missing, link)
+
+
+def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
+    lines = ["", "## Target hits in the last 100 episodes", "",
               f"Per room, target and state source over its seeds: the hits of each seed, their mean, the "
               f"interquartile mean (IQM) with a {c.confidence:.0%} percentile bootstrap interval over seeds "
               f"({c.resamples} resamples, `scipy.stats.bootstrap`). Our verdict: solved when the whole interval "
@@ -175,6 +209,11 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
                      f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
                      f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
+    return lines
+
+
+def _closing_lines(c: ReportConfig, lines: list[str], improvement: pd.DataFrame, records: list[dict[str, Any]],
+                   figures: list[str], missing: list[str], link: str) -> str:
     if len(improvement):
         lines += ["", "## Which state source beats which", "",
                   "P(X > Y): the probability that a run of X hits the target more often in the last 100 episodes "
@@ -214,8 +253,10 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     console = stderr_console()
     records, sweeps, episodes, missing = load_sweeps(c)
     bands = reward_curves(records, episodes, c)
-    rows = result_rows(records, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
-    improvement = improvement_rows(records, c.confidence, c.resamples, c.seed)
+    rooms = [r for r in records if not r.get("task")]  # the gym tasks have no target to hit: a table of their own
+    rows = result_rows(rooms, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
+    improvement = improvement_rows(rooms, c.confidence, c.resamples, c.seed)
+    tasks = task_rows(records, c.confidence, c.resamples, c.seed)
 
     out = Path(c.out) if c.out else report_dir(c.out_root, c.name)
     ensure_writable_dir(out.parent)
@@ -224,17 +265,24 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     try:
         rows.to_csv(tmp / REPORT_FILES["rows"], index=False, float_format="%.6g")
         improvement.to_csv(tmp / REPORT_FILES["improvement"], index=False, float_format="%.6g")
-        figures = [REPORT_FILES["hits"]]
-        hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
+        figures = []
+        if len(rows):
+            figures.append(REPORT_FILES["hits"])
+            hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
+        if len(tasks):
+            tasks.to_csv(tmp / REPORT_FILES["tasks"], index=False, float_format="%.6g")
+        task_envs = {r["env"] for r in records if r.get("task")}
         for (env, target), curves in sorted(bands.items()):
             name = f"rewards_{env}_target{target}.png"
-            reward_bands(curves, c.window, c.confidence, f"{env}, target {target}", tmp / name)
+            reward_bands(curves, c.window, c.confidence, env if env in task_envs else f"{env}, target {target}",
+                         tmp / name)
             figures.append(name)
-        (tmp / REPORT_FILES["markdown"]).write_text(markdown(c, rows, improvement, sweeps, records, figures, missing))
+        (tmp / REPORT_FILES["markdown"]).write_text(markdown(c, rows, improvement, sweeps, records, figures, missing,
+                                                             tasks=tasks))
         if c.markdown:
             page = Path(c.markdown)
             link = os.path.relpath(out, page.parent or Path(".")).replace(os.sep, "/") + "/"
-            text = markdown(c, rows, improvement, sweeps, records, figures, missing, link)
+            text = markdown(c, rows, improvement, sweeps, records, figures, missing, link, tasks)
         _publish(tmp, out)
     except BaseException:
         for f in tmp.glob("*"):
@@ -245,7 +293,10 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         ensure_writable_dir(page.parent)
         with atomic_write(page) as f:
             f.write_text(text)
-    for _, r in rows[rows["seeds"] > 0].iterrows():
+    for _, t in tasks.iterrows():
+        console.print(f"{t['env']}/{t['source']}: {t['seeds']} seeds, reward of the last 10 {t['reward_last10']}, "
+                      f"IQM {t['reward_iqm']:.1f} [{t['ci_low']:.1f}, {t['ci_high']:.1f}]")
+    for _, r in (rows[rows["seeds"] > 0] if len(rows) else rows).iterrows():
         console.print(f"{r['env']}/target{r['target']}/{r['source']}: {r['seeds']} seeds, hits {r['hits']}, "
                       f"IQM {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}], {r['verdict']}"
                       + (f", thesis {_thesis(r)}: agrees {r['agrees']}" if r["agrees"] != "-" else ""))

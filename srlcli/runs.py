@@ -15,7 +15,7 @@ import torch
 from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
-from srlcli.schema import CompareConfig, EvaluateConfig
+from srlcli.schema import CompareConfig, EvaluateConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
 from srlcli.srl.trainer import SrlData, encode_dataset
@@ -81,9 +81,10 @@ class Representation:
     """A state set with the ground truth and rewards it is judged against."""
 
     states: np.ndarray
-    pose: np.ndarray
+    pose: np.ndarray  # [N, K] the ground truth, named by ``names``
     reward: np.ndarray
     lidar: np.ndarray
+    names: tuple[str, ...] = ("x", "y", "theta")
 
 
 def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path]) -> Representation:
@@ -100,7 +101,8 @@ def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, 
                             "train it again with overwrite=true")
     arrays = load_dataset(data_file).arrays
     n = len(states)  # a max_samples run encoded the first n samples
-    return Representation(states, arrays["pose"][:n], arrays["reward"][:n], arrays["lidar"][:n])
+    return Representation(states, arrays["pose"][:n], arrays["reward"][:n], arrays["lidar"][:n],
+                          ground_truth_names(c.env))
 
 
 def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path],
@@ -118,4 +120,4 @@ def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path
     data = SrlData.from_arrays(dataset.arrays, torch.device("cpu"))
     states = encode_dataset(encoder, data)
     a = dataset.arrays
-    return Representation(states, a["pose"], a["reward"], a["lidar"])
+    return Representation(states, a["pose"], a["reward"], a["lidar"], ground_truth_names(c.env))

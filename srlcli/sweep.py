@@ -36,6 +36,7 @@ from srlcli.paths import (
     SWEEP_FILES,
     atomic_write,
     compare_dir,
+    conf_dir,
     dataset_path,
     file_lock,
     read_job_records,
@@ -115,14 +116,15 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
     state = "gt" if c.state.source == StateSource.gt else c.priors.name
     return {"env": c.env.name, "target": c.env.target, "state": state,
             "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
-            "variant": job_variant(c), "seed": c.seed}
+            "variant": job_variant(c), "seed": c.seed, "task": c.env.gym is not None}
 
 
 def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "episodes=500" (other than
-    conf/rl/ddpg.yaml's 250), "heading=sincos", several of them joined by spaces, or ""."""
+    conf/rl/ddpg.yaml's 250), "heading=sincos", "velocity" ([s, s - s_prev]), several of them joined by spaces,
+    or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior set's file says."""
     reward = c.rl.reward
     departures = (  # (departs, label), in the order they are named
         (c.state.source != StateSource.gt and c.priors.reward_variation != "next",
@@ -135,8 +137,17 @@ def job_variant(c: SweepConfig) -> str:
         (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
         (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
         (c.state.heading != "angle", f"heading={c.state.heading}"),
+        (c.state.velocity, "velocity"),
+        (c.state.source != StateSource.gt and c.priors.epochs != _set_epochs(c.priors.name),
+         f"srl_epochs={c.priors.epochs}"),
     )
     return " ".join(label for departs, label in departures if departs)
+
+
+def _set_epochs(prior_set: str) -> int | None:
+    """The epochs conf/priors/<prior_set>.yaml trains for (None for a set that is not a shipped file)."""
+    path = conf_dir() / "priors" / f"{prior_set}.yaml"
+    return OmegaConf.load(path).get("epochs") if path.exists() else None
 
 
 def _reason(exc: BaseException, limit: int = 300) -> str:
@@ -203,6 +214,7 @@ def _report(record: dict[str, Any], console) -> None:
     table.add_column("value", justify="right")
     names = {"hits_last100": "target hits in the last 100 episodes",
              "mean_reward_last100": "mean episode reward, last 100",
+             "mean_reward_last10": "mean episode reward, last 10",
              "solved_after": "solved after episode (10-episode hit rate >= 0.9 to the end)",
              "gtc_x": "GTC x", "gtc_y": "GTC y", "gtc_theta": "GTC theta", "gtc_mean": "GTC mean",
              "knn_mse": "KNN-MSE (x, y) [m^2]"}
@@ -223,10 +235,12 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
     if "rl" in metrics:
         rl = metrics["rl"]
         out.update(hits_last100=rl["hits_last"], mean_reward_last100=rl["mean_reward_last"],
+                   mean_reward_last10=rl.get("mean_reward_last10"),
                    solved_after=rl["solved_after_episode"], crash_optimum=rl["crash_optimum"]["detected"])
     if "srl" in metrics:
         train = metrics["srl"]["train"]
-        out.update({f"gtc_{k}": v for k, v in train["gtc"].items()}, knn_mse=train["knn_mse_xy"])
+        out.update({f"gtc_{k}": v for k, v in train["gtc"].items()},
+                   knn_mse=train["knn_mse_xy"] if "knn_mse_xy" in train else train["knn_mse"])
     return out
 
 

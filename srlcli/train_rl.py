@@ -20,10 +20,24 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState, training_statistics
+from srlcli.rl.state import (
+    AugmentedState,
+    EncoderState,
+    GroundTruthState,
+    StandardizedState,
+    VelocityState,
+    training_statistics,
+)
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
-from srlcli.schema import StateSource, TrainRlConfig, to_object, validate_train_rl
-from srlcli.sim.env import NavigationEnv
+from srlcli.schema import (
+    StateSource,
+    TrainRlConfig,
+    ground_truth_names,
+    observed_shapes,
+    to_object,
+    validate_train_rl,
+)
+from srlcli.sim.registration import open_env
 from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import training_length
@@ -71,11 +85,11 @@ def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
         raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{c.env.name}'; "
                             f"train one with `srl train-srl env={c.env.name}`")
     spec = meta["observation_spec"]
-    want = [c.robot.camera.height_px, c.robot.camera.width_px, 3]
+    want, beams = observed_shapes(c.env, c.robot)
     got = list(spec["camera_shape"]) if spec["camera_shape"] is not None else None
-    if got is not None and got != want or spec["lidar_beams"] not in (None, c.robot.lidar.num_beams):
+    if got is not None and got != want or spec["lidar_beams"] not in (None, beams):
         raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
-                            f"this robot gives camera {want} and {c.robot.lidar.num_beams} beams; train it again "
+                            f"this robot gives camera {want} and {beams} beams; train it again "
                             f"with this robot")
 
 
@@ -115,6 +129,7 @@ def _network_payload(net, kind: str, loop: RlLoop, identity: dict[str, Any], ext
     return {"format_version": FORMAT_VERSION, "kind": kind, "state_dict": net.state_dict(),
             "state_dim": loop.replay.s.shape[1], "hidden": list(loop.rl.hidden),
             "action_low": loop.agent.low.tolist(), "action_high": loop.agent.high.tolist(),
+            "heads": "box" if loop.env.room.gym is not None else "navigation",
             "config": identity, "episodes": loop.episode, **extra}
 
 
@@ -162,8 +177,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
             encoder_info["context"] = encoder.context  # so a policy=actor collect computes states the same way
         identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
     elif srl:
-        spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,
-                               c.robot.lidar.max_range_m)
+        camera, beams = observed_shapes(c.env, c.robot)
+        spec = ObservationSpec(tuple(camera), beams, c.robot.lidar.max_range_m)
         options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
         length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
         if recurrent:
@@ -185,18 +200,21 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     if srl:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
-    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading)
+    task_names = ground_truth_names(c.env) if c.env.gym is not None else None
+    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names)
     if c.state.standardize:
         mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
         state = StandardizedState(state, mean, std)
+    if c.state.velocity:
+        state = VelocityState(state)
     if c.state.append:
         state = AugmentedState(state, list(c.state.append))
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
         online = OnlineSrl(online_cfg, encoder, memory, c.priors, length, retraining.dtype)
-    env = NavigationEnv(c.env, c.robot, camera=state.needs_camera)
+    env = open_env(c.env, c.robot, camera=state.needs_camera)
     try:
         loop = RlLoop(env, state, state.dim, c.rl, c.seed, device, online)
         if isinstance(found, dict):
@@ -216,10 +234,11 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     episodes = pd.DataFrame([log.row() for log in loop.logs])
     with atomic_write(files["episodes"]) as tmp:
         episodes.to_csv(tmp, index=False, float_format="%.6g")
-    target = c.env.targets[c.env.target]
-    episode_rewards(episodes,
-                    f"{c.env.name}, target {c.env.target} ({target[0]:g}, {target[1]:g}): state {c.state.tag}, "
-                    f"seed {c.seed}", files["episodes_plot"])
+    where = c.env.name
+    if c.env.gym is None:
+        target = c.env.targets[c.env.target]
+        where += f", target {c.env.target} ({target[0]:g}, {target[1]:g})"
+    episode_rewards(episodes, f"{where}: state {c.state.tag}, seed {c.seed}", files["episodes_plot"])
     save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
     if online is not None:
         save_encoder(run_dir / SRL_FILES["encoder"], encoder, encoder_config,
@@ -235,7 +254,9 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     console.print(f"wrote [bold]{run_dir}[/]: {loop.episode} episodes, {steps} steps in {seconds:.1f} s "
                   f"({steps / max(seconds, 1e-9):.0f} steps/s this session{precision_note}); target hits in the last "
                   f"{len(last)}: "
-                  f"{hits}; outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
+                  f"{hits}; mean reward of the last {min(10, len(loop.logs))}: "
+                  f"{np.mean([log.reward for log in loop.logs[-10:]]):.1f}; outcomes: "
+                  + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
     warning = crash_warning(crash_optimum(episodes))
     if warning:
         console.print(f"[yellow]train-rl: warning: {warning}[/]")

@@ -18,7 +18,7 @@ from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything
-from srlcli.schema import TrainSrlConfig, to_object, validate_train_srl
+from srlcli.schema import TrainSrlConfig, ground_truth_names, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import check_sequences, training_length
@@ -93,8 +93,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
 
     seed_everything(c.seed)
     robot = dataset.meta["config"]["robot"]
-    spec = ObservationSpec(tuple(arrays["camera"].shape[1:]), int(arrays["lidar"].shape[1]),
-                           float(robot["lidar"]["max_range_m"]))
+    beams = int(arrays["lidar"].shape[1])  # 0 in a gym task: camera only
+    spec = ObservationSpec(tuple(arrays["camera"].shape[1:]), beams or None, float(robot["lidar"]["max_range_m"]))
     options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
     if recurrent:
         options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
@@ -152,7 +152,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     frame = pd.DataFrame(rows)
     loss_curves(frame, list(c.priors.weights), f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
                 files["losses_plot"])
-    corr = ground_truth_correlation(states, arrays["pose"])
+    corr = ground_truth_correlation(states, arrays["pose"], ground_truth_names(c.env))
     last = rows[-1]
     yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()
                        if k.startswith("yield_") and k != "yield_none") or "none needed (no pair conditions)"

@@ -25,7 +25,7 @@ def ddpg_config(*overrides: str) -> DdpgConfig:
 
 def agent(rho: float = 0.995, gamma: float = 0.99) -> DDPG:
     torch.manual_seed(0)
-    return DDPG(5, [32, 32], v_max=0.15, w_max=0.2, gamma=gamma, rho=rho, lr_critic=1e-3, lr_actor=1e-4)
+    return DDPG(5, [32, 32], low=(0.0, -0.2), high=(0.15, 0.2), gamma=gamma, rho=rho, lr_critic=1e-3, lr_actor=1e-4)
 
 
 def test_the_config_holds_the_thesis_hyperparameters():

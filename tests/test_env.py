@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import srlcli.sim  # noqa: F401  (registers the srl/* ids)
 from srlcli.paths import conf_dir
 from srlcli.sim.env import NavigationEnv
-from srlcli.sim.registration import ROOMS, env_id
+from srlcli.sim.registration import ROOMS, TASKS, env_id
 from srlcli.sim.world import Pose, World
 
 ROOM_FILES = sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml"))
@@ -177,7 +177,7 @@ def test_gymnasium_check_env_passes_on_small_square():
 
 
 def test_every_room_file_is_registered():
-    assert sorted(ROOMS) == ROOM_FILES
+    assert sorted([*ROOMS, *TASKS]) == ROOM_FILES and set(TASKS) == {"pendulum", "lunar_lander"}
     assert env_id("small_square") == "srl/SmallSquare-v0"
 
 

@@ -19,9 +19,9 @@ OUTCOMES = STEP_OUTCOMES[1:]  # how an episode ends: all but "running"
 
 
 def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: float = 0.9) -> dict[str, Any]:
-    """Target hits and mean rewards over the ``last`` episodes, outcome counts, and ``solved_after``: the
-    first episode after which the ``window``-episode hit rate stays at or above ``rate`` to the end
-    (None if it never does)."""
+    """Target hits and mean rewards over the ``last`` episodes (and the mean reward of the last ``window``, the
+    gym tasks' measure), outcome counts, and ``solved_after``: the first episode after which the
+    ``window``-episode hit rate stays at or above ``rate`` to the end (None if it never does)."""
     tail = episodes.tail(last)
     hit = (episodes["outcome"] == "target").to_numpy(float)
     solved_after = None
@@ -35,6 +35,7 @@ def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: 
     return {"episodes": int(len(episodes)), "last": int(len(tail)),
             "hits_last": int((tail["outcome"] == "target").sum()),
             "mean_reward_last": float(tail["reward"].mean()),
+            "mean_reward_last10": float(episodes.tail(window)["reward"].mean()),
             "mean_terminal_reward_last": float(tail["terminal_reward"].mean()),
             "solved_after_episode": solved_after,
             "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES},
@@ -72,11 +73,13 @@ def crash_warning(c: dict[str, Any]) -> str:
             "search: try other seeds, or a room whose target is nearer along the path")
 
 
-def pc_correlation(states: np.ndarray, pose: np.ndarray, n_pcs: int = 4) -> pd.DataFrame:
-    """Tables E.1-E.4: Pearson r of the ground truth (rows x, y, theta) with principal components 1..n."""
+def pc_correlation(states: np.ndarray, pose: np.ndarray, n_pcs: int = 4,
+                   names: tuple[str, ...] = GROUND_TRUTH) -> pd.DataFrame:
+    """Tables E.1-E.4: Pearson r of the ground truth (rows x, y, theta, or a gym task's ``names``) with
+    principal components 1..n."""
     pcs, _ = principal_components(states.astype(np.float64), n_pcs)
-    r = pearson_matrix(pose[:, :3].astype(np.float64), pcs)
-    return pd.DataFrame(r, index=list(GROUND_TRUTH), columns=[f"PC{i + 1}" for i in range(pcs.shape[1])])
+    r = pearson_matrix(pose[:, :len(names)].astype(np.float64), pcs)
+    return pd.DataFrame(r, index=list(names), columns=[f"PC{i + 1}" for i in range(pcs.shape[1])])
 
 
 def explained_variance(states: np.ndarray) -> np.ndarray:
@@ -84,11 +87,11 @@ def explained_variance(states: np.ndarray) -> np.ndarray:
     return principal_components(states.astype(np.float64))[1]
 
 
-def gtc(states: np.ndarray, pose: np.ndarray) -> dict[str, float]:
-    """Ground-truth correlation: for each of x, y, theta the max |Pearson r| over the state dimensions
-    (the state-versus-ground-truth block only), and their mean."""
-    r = np.abs(pearson_matrix(pose[:, :3].astype(np.float64), states.astype(np.float64)))
-    per_dim = {name: float(r[i].max()) for i, name in enumerate(GROUND_TRUTH)}
+def gtc(states: np.ndarray, pose: np.ndarray, names: tuple[str, ...] = GROUND_TRUTH) -> dict[str, float]:
+    """Ground-truth correlation: for each of x, y, theta (or a gym task's ground-truth ``names``) the max
+    |Pearson r| over the state dimensions (the state-versus-ground-truth block only), and their mean."""
+    r = np.abs(pearson_matrix(pose[:, :len(names)].astype(np.float64), states.astype(np.float64)))
+    per_dim = {name: float(r[i].max()) for i, name in enumerate(names)}
     return {**per_dim, "mean": float(np.mean(list(per_dim.values())))}
 
 
@@ -123,15 +126,23 @@ def reward_smoothness(states: np.ndarray, reward: np.ndarray, k: int = 5, sample
 
 
 def near_wall(lidar: np.ndarray, within_m: float) -> np.ndarray:
-    """Mask of the samples whose closest lidar reading is below ``within_m`` (the near-wall subset, 5.20)."""
+    """Mask of the samples whose closest lidar reading is below ``within_m`` (the near-wall subset, 5.20);
+    none without a lidar (a gym task)."""
+    if lidar.shape[1] == 0:
+        return np.zeros(len(lidar), bool)
     return lidar.min(axis=1) < within_m
 
 
 def representation_metrics(states: np.ndarray, pose: np.ndarray, reward: np.ndarray, k: int = 5,
-                           samples: int = 2000, seed: int = 0) -> dict[str, Any]:
+                           samples: int = 2000, seed: int = 0,
+                           names: tuple[str, ...] = GROUND_TRUTH) -> dict[str, Any]:
     """Every representation number of one state set: explained variance, PC correlations, GTC, KNN-MSE
-    on (x, y) and the mean reward difference between state-space neighbours."""
+    and the mean reward difference between state-space neighbours. KNN-MSE is on (x, y) in a room
+    (``knn_mse_xy``) and on the whole ground truth ``names`` of a gym task (``knn_mse``)."""
+    room = tuple(names) == GROUND_TRUTH
+    knn = {"knn_mse_xy": knn_mse(states, pose[:, :2], k, samples, seed)} if room else \
+        {"knn_mse": knn_mse(states, pose[:, :len(names)], k, samples, seed)}
     return {"samples": int(len(states)), "explained_variance": explained_variance(states).tolist(),
-            "pc_correlation": pc_correlation(states, pose).to_dict(orient="index"),
-            "gtc": gtc(states, pose), "knn_mse_xy": knn_mse(states, pose[:, :2], k, samples, seed),
+            "pc_correlation": pc_correlation(states, pose, names=tuple(names)).to_dict(orient="index"),
+            "gtc": gtc(states, pose, tuple(names)), **knn,
             "neighbour_reward_difference": float(reward_smoothness(states, reward, k, samples, seed).mean())}

@@ -26,12 +26,13 @@ def principal_components(states: np.ndarray, n: int | None = None) -> tuple[np.n
     return pca.transform(states), pca.explained_variance_ratio_
 
 
-def ground_truth_correlation(states: np.ndarray, pose: np.ndarray) -> dict[str, dict[str, float]]:
-    """Returns, for x, y and theta, the max |Pearson r| over state dimensions ("state") and over
-    principal components ("pc"), the quantities behind tables E.1-E.4."""
+def ground_truth_correlation(states: np.ndarray, pose: np.ndarray,
+                             names: tuple[str, ...] = ("x", "y", "theta")) -> dict[str, dict[str, float]]:
+    """Returns, for x, y and theta (or a gym task's ground-truth ``names``), the max |Pearson r| over state
+    dimensions ("state") and over principal components ("pc"), the quantities behind tables E.1-E.4."""
     pcs, _ = principal_components(states.astype(np.float64))
     result = {}
-    for i, name in enumerate(("x", "y", "theta")):
+    for i, name in enumerate(names):
         gt = pose[:, i : i + 1].astype(np.float64)
         result[name] = {"state": float(np.abs(pearson_matrix(states.astype(np.float64), gt)).max()),
                         "pc": float(np.abs(pearson_matrix(pcs, gt)).max())}

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from srlcli.analysis.statistics import improvement_interval, iqm_interval
-from srlcli.analysis.thesis import RQ1_ROOMS, thesis_result
+from srlcli.analysis.thesis import RQ1_ROOMS, task_finding, thesis_result
 
 KEY = ("env", "target", "state", "encoder", "online", "variant")  # variant: "standardized" or "" (state.standardize)
 _KEY_DEFAULTS = {"encoder": "", "online": False, "variant": ""}  # records made before a field existed
@@ -114,6 +114,36 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             ours = verdict(est.low, est.high, solved_hits) if enough else "too few seeds"
             row.update(verdict=ours, agrees=agreement(thesis.solved, thesis.hits, est.low, est.high, ours)
                        if enough else "-")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def task_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples: int = 10000,
+              seed: int = 0) -> pd.DataFrame:
+    """One row per gym task and state source over its finished seeds: the mean episode reward of the last 10
+    episodes (each seed, mean, IQM and its bootstrap interval), the GTC of each ground-truth entry and KNN-MSE
+    (means over seeds), and the thesis's finding."""
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    for r in records:
+        if r.get("status") == "ok" and r.get("task") and r.get("metrics", {}).get("mean_reward_last10") is not None:
+            groups.setdefault(group_key(r), []).append(r)
+    rows = []
+    for key in sorted(groups, key=_order):
+        runs = sorted(groups[key], key=lambda r: r["seed"])
+        env, target, state, encoder, online, variant = key
+        reward = np.array([r["metrics"]["mean_reward_last10"] for r in runs], dtype=np.float64)
+        est = iqm_interval(reward, confidence, resamples, seed)
+        names = [k.removeprefix("gtc_") for k in runs[0]["metrics"] if k.startswith("gtc_") and k != "gtc_mean"]
+        row: dict[str, Any] = {"env": env, "source": source_label(runs[0]), "state": state, "encoder": encoder,
+                               "variant": variant, "seeds": len(runs),
+                               "seed_list": " ".join(str(r["seed"]) for r in runs),
+                               "reward_last10": " ".join(f"{v:.0f}" for v in reward),
+                               "reward_mean": float(reward.mean()), "reward_iqm": est.point,
+                               "ci_low": est.low, "ci_high": est.high,
+                               "gtc": " / ".join(f"{n} {_spread([r['metrics'].get(f'gtc_{n}') for r in runs])[0]:.2f}"
+                                                 for n in names) or "-",
+                               "thesis": task_finding(env, state)}
+        row["knn_mse"], row["knn_mse_sd"] = _spread([r["metrics"].get("knn_mse") for r in runs])
         rows.append(row)
     return pd.DataFrame(rows)
 

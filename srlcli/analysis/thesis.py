@@ -34,3 +34,17 @@ def thesis_result(env: str, target: int, state: str, encoder: str = "") -> Thesi
     if target != 0:  # RQ1's verdicts are for target 1; target 2 has a number alone (one run in three solved it)
         return ThesisResult(None, hits, "appendix F, fig. 5.28") if hits is not None else ThesisResult(None, None, "")
     return ThesisResult(env in SOLVED[state], hits, "5.2; 5.3, fig. 5.22" if hits is not None else "5.2")
+
+
+# The gym tasks from pixels (5.4.3): what the thesis says it found, per task and state source (it ran set 3).
+TASK_FINDINGS: dict[tuple[str, str], str] = {
+    ("pendulum", "gt"): "converges after episode 40 at about -144 mean episode reward (5.4.3)",
+    ("pendulum", "set3"): "states on a circle; on [s, s - s_prev] balances in most episodes after episode 90 "
+                          "(5.4.3, fig. 5.30)",
+    ("lunar_lander", "set3"): "one cluster of states per episode's landscape; no policy learned (5.4.3, fig. 5.31)",
+}
+
+
+def task_finding(env: str, state: str) -> str:
+    """The thesis's finding for a gym task and state source, or "-" where it reports none."""
+    return TASK_FINDINGS.get((env, state), "-")

@@ -1,6 +1,8 @@
 """The SRL dataset file: arrays of (o_t, a_t, r_{t+1}, d) plus ground truth, in one .npz (4.2.2).
 
-Ground truth (pose, target) is stored for evaluation only; the encoder never trains on it.
+Ground truth (pose, target) is stored for evaluation only; the encoder never trains on it. A gym pixel task
+(5.4.3) has no lidar (0 beams) and no target (0 columns), and its "pose" is the task's own state vector, named
+by its config's ``env.gym.ground_truth``.
 """
 
 from __future__ import annotations
@@ -22,14 +24,14 @@ SCHEMA_VERSION = 1
 # name -> (dtype, per-sample shape description); every array has the samples on axis 0.
 FIELDS: dict[str, tuple[str, str]] = {
     "camera": ("uint8", "[N, H, W, 3] camera image o_t"),
-    "lidar": ("float32", "[N, beams] lidar ranges o_t in metres"),
-    "action": ("float32", "[N, 2] action a_t = (v, w)"),
+    "lidar": ("float32", "[N, beams] lidar ranges o_t in metres (beams 0: a gym task)"),
+    "action": ("float32", "[N, A] action a_t: (v, w) in a room, the task's action in a gym task"),
     "reward": ("float32", "[N] reward r_{t+1} received after a_t"),
     "episode_end": ("bool", "[N] d: the last sample of its episode"),
     "terminal": ("bool", "[N] s_{t+1} is terminal (collision or target), not a time-out"),
     "outcome": ("int8", "[N] how the step ended: 0 running, 1 collision, 2 target, 3 time-out"),
-    "pose": ("float32", "[N, 3] ground-truth (x, y, theta) at o_t"),
-    "target": ("float32", "[N, 2] target (x, y)"),
+    "pose": ("float32", "[N, 3] ground-truth (x, y, theta) at o_t; [N, K] a gym task's state at o_t"),
+    "target": ("float32", "[N, 2] target (x, y); [N, 0] in a gym task"),
     "episode": ("int32", "[N] episode index"),
 }
 

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import gymnasium as gym
 import numpy as np
 
 from srlcli.data.dataset import FIELDS
 from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.sim.env import OUTCOMES, NavigationEnv
+from srlcli.schema import OUTCOMES
 
 
 def ou_action(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
@@ -20,7 +21,7 @@ def ou_action(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
 Policy = Callable[[dict, dict, np.ndarray], np.ndarray]
 
 
-def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, seed: int,
+def explore(env: gym.Env, samples: int, noise: OrnsteinUhlenbeckNoise, seed: int,
             on_step: Callable[[int, int], None] | None = None, policy: Policy | None = None,
             on_episode: Callable[[int], None] | None = None) -> dict[str, np.ndarray]:
     """Returns ``samples`` transitions gathered by OU random exploration, as the arrays of ``FIELDS``.
@@ -31,12 +32,15 @@ def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, see
     noise mapped onto the limits; ``on_episode(i)`` runs before episode i (to set a noise schedule, say).
     """
     obs_space = env.observation_space
+    obs, info = env.reset(seed=seed)
+    # a gym task has no lidar (0 beams); its ground truth "pose" is the task's own state, its target empty
+    lidar = obs_space["lidar"].shape if "lidar" in obs_space.spaces else (0,)
     out = {name: np.zeros((samples, *shape), dtype=FIELDS[name][0]) for name, shape in {
-        "camera": obs_space["camera"].shape, "lidar": obs_space["lidar"].shape, "action": (2,), "reward": (),
-        "episode_end": (), "terminal": (), "outcome": (), "pose": (3,), "target": (2,), "episode": (),
+        "camera": obs_space["camera"].shape, "lidar": lidar, "action": env.action_space.shape, "reward": (),
+        "episode_end": (), "terminal": (), "outcome": (), "pose": np.shape(info["pose"]),
+        "target": np.shape(info["target"]), "episode": (),
     }.items()}
     low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
-    obs, info = env.reset(seed=seed)
     noise.reset()
     episode = 0
     if on_episode is not None:
@@ -45,7 +49,8 @@ def explore(env: NavigationEnv, samples: int, noise: OrnsteinUhlenbeckNoise, see
         action = ou_action(noise(), low, high) if policy is None else policy(obs, info, noise())
         next_obs, reward, terminated, truncated, next_info = env.step(action)
         out["camera"][t] = obs["camera"]
-        out["lidar"][t] = obs["lidar"]
+        if lidar[0]:
+            out["lidar"][t] = obs["lidar"]
         out["action"][t] = action
         out["reward"][t] = reward
         out["pose"][t] = info["pose"]

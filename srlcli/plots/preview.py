@@ -15,7 +15,11 @@ from srlcli.schema import EnvConfig
 def dataset_preview(arrays: dict[str, np.ndarray], room: EnvConfig, max_range_m: float, path: Path,
                     frames: int = 8) -> None:
     """Writes a PNG: top-down map with start, targets and visited positions; ``frames`` camera images
-    evenly spread over the dataset, each above its lidar scan (polar, beam 0 straight ahead)."""
+    evenly spread over the dataset, each above its lidar scan (polar, beam 0 straight ahead). A gym task
+    (no lidar, no map) gets its frames above the reward of every sample."""
+    if room.gym is not None:
+        _task_preview(arrays, room, path, frames)
+        return
     pose = arrays["pose"]
     n = len(pose)
     picks = np.linspace(0, n - 1, num=min(frames, n)).astype(int)
@@ -44,4 +48,26 @@ def dataset_preview(arrays: dict[str, np.ndarray], room: EnvConfig, max_range_m:
         scan.set_ylim(0, max_range_m)
         scan.set_xticks([])
         scan.set_yticks([])
+    save_figure(fig, path)
+
+
+def _task_preview(arrays: dict[str, np.ndarray], task: EnvConfig, path: Path, frames: int) -> None:
+    reward = arrays["reward"]
+    n = len(reward)
+    picks = np.linspace(0, n - 1, num=min(frames, n)).astype(int)
+    fig = Figure(figsize=(max(10.0, 1.6 * len(picks)), 5.0))
+    grid = fig.add_gridspec(2, len(picks), height_ratios=[1.2, 1.0], hspace=0.4)
+    for col, i in enumerate(picks):
+        cam = fig.add_subplot(grid[0, col])
+        cam.imshow(arrays["camera"][i], interpolation="nearest")
+        cam.set_title(f"#{i}", fontsize=8)
+        cam.axis("off")
+    ax = fig.add_subplot(grid[1, :])
+    ax.plot(np.arange(n), reward, linewidth=0.5)
+    ax.plot(picks, reward[picks], "r+", markersize=10, label="frames above")
+    ax.set_xlabel("sample")
+    ax.set_ylabel("reward r_{t+1}")
+    ax.legend(loc="lower right", fontsize=8)
+    episodes = int(arrays["episode"][-1]) + 1
+    fig.suptitle(f"{task.description or task.name}: {n} samples, {episodes} episodes")
     save_figure(fig, path)

@@ -1,7 +1,8 @@
 """DDPG as the thesis runs it (2.1.3, 4.2.1), in one file: networks, replay memory, noise schedule, update.
 
 Read top to bottom: the actor maps a state to (v, w) inside the room's limits (sigmoid * zeta for v,
-tanh * w_max for w); the critic maps (state, action) to a Q-value; both have target copies moved by
+tanh * w_max for w), or, in a gym task, to any Box action (tanh onto each dimension's [low, high]); the
+critic maps (state, action) to a Q-value; both have target copies moved by
 Polyak averaging with rho. The critic loss is eq. 4.2, masking terminal transitions only (a time-out
 still bootstraps). The caller takes one minibatch update per environment step, at the end of the episode.
 """
@@ -51,12 +52,42 @@ class Actor(nn.Module):
         return torch.stack([torch.sigmoid(out[:, 0]), torch.tanh(out[:, 1])], dim=1) * self.scale
 
 
+class BoxActor(nn.Module):
+    """pi(s) -> a in a Box: each dimension tanh(.) mapped linearly onto [low, high] (a gym task's actions)."""
+
+    def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float]):
+        super().__init__()
+        low_t, high_t = torch.tensor(low, dtype=torch.float32), torch.tensor(high, dtype=torch.float32)
+        self.net = mlp([state_dim, *hidden, len(low_t)])
+        self.register_buffer("centre", (high_t + low_t) / 2)
+        self.register_buffer("half_range", (high_t - low_t) / 2)
+
+    def forward(self, s: Tensor) -> Tensor:
+        return self.centre + torch.tanh(run_mlp(self.net, s)) * self.half_range
+
+
+HEADS = ("navigation", "box")  # Actor's (v, w) heads for the rooms; BoxActor's for a gym task
+
+
+def make_actor(state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
+               heads: str = "navigation") -> nn.Module:
+    """The actor for an action space [low, high]: the thesis's (v, w) heads (low = (0, -w_max), high = (v_max,
+    w_max)) or tanh heads onto any Box."""
+    if heads == "navigation":
+        if len(low) != 2 or low[0] != 0 or low[1] != -high[1]:
+            raise ValueError(f"the (v, w) heads need low = (0, -w_max), got low {list(low)}, high {list(high)}")
+        return Actor(state_dim, hidden, high[0], high[1])
+    if heads == "box":
+        return BoxActor(state_dim, hidden, low, high)
+    raise ValueError(f"heads must be one of {', '.join(HEADS)}, got {heads!r}")
+
+
 class Critic(nn.Module):
     """Q(s, a) -> one value per row."""
 
-    def __init__(self, state_dim: int, hidden: Sequence[int]):
+    def __init__(self, state_dim: int, hidden: Sequence[int], action_dim: int = 2):
         super().__init__()
-        self.net = mlp([state_dim + 2, *hidden, 1])
+        self.net = mlp([state_dim + action_dim, *hidden, 1])
 
     def forward(self, s: Tensor, a: Tensor) -> Tensor:
         return run_mlp(self.net, torch.cat([s, a], dim=1)).squeeze(1)
@@ -70,11 +101,11 @@ class ReplayMemory:
     update has pushed the memory out of the cache, separate arrays cost five cache misses per transition.
     """
 
-    def __init__(self, capacity: int, state_dim: int):
+    def __init__(self, capacity: int, state_dim: int, action_dim: int = 2):
         self.capacity = capacity
-        d = state_dim
-        self.data = np.zeros((capacity, 2 * d + 4), np.float32)
-        self.columns = (slice(0, d), slice(d, d + 2), d + 2, slice(d + 3, 2 * d + 3), 2 * d + 3)
+        d, k = state_dim, action_dim
+        self.data = np.zeros((capacity, 2 * d + k + 2), np.float32)
+        self.columns = (slice(0, d), slice(d, d + k), d + k, slice(d + k + 1, 2 * d + k + 1), 2 * d + k + 1)
         self.s, self.a, self.r, self.s2, self.terminal = (self.data[:, c] for c in self.columns)
         self.size = 0
         self.next = 0
@@ -137,13 +168,16 @@ class UpdateLog:
 class DDPG:
     """Actor, critic, their targets and optimisers; ``update`` is one minibatch step of both."""
 
-    def __init__(self, state_dim: int, hidden: Sequence[int], v_max: float, w_max: float, gamma: float,
-                 rho: float, lr_critic: float, lr_actor: float, device: torch.device | str = "cpu"):
+    def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
+                 gamma: float, rho: float, lr_critic: float, lr_actor: float, device: torch.device | str = "cpu",
+                 heads: str = "navigation"):
+        """``low``, ``high``: the action limits, (0, -w_max) and (v_max, w_max) for the thesis's (v, w) heads."""
         self.gamma, self.rho, self.device = gamma, rho, torch.device(device)
-        self.actor = Actor(state_dim, hidden, v_max, w_max).to(self.device)
-        self.critic = Critic(state_dim, hidden).to(self.device)
-        self.actor_target = Actor(state_dim, hidden, v_max, w_max).to(self.device)
-        self.critic_target = Critic(state_dim, hidden).to(self.device)
+        k = len(low)
+        self.actor = make_actor(state_dim, hidden, low, high, heads).to(self.device)
+        self.critic = Critic(state_dim, hidden, k).to(self.device)
+        self.actor_target = make_actor(state_dim, hidden, low, high, heads).to(self.device)
+        self.critic_target = Critic(state_dim, hidden, k).to(self.device)
         self.actor_target.load_state_dict(self.actor.state_dict())
         self.critic_target.load_state_dict(self.critic.state_dict())
         for p in (*self.actor_target.parameters(), *self.critic_target.parameters()):
@@ -156,8 +190,8 @@ class DDPG:
         self._targets = [*self.actor_target.parameters(), *self.critic_target.parameters()]
         self._sources = [*self._actor_params, *self._critic_params]
         self._one = torch.ones((), dtype=torch.float32, device=self.device)  # d loss / d loss; Adam step increment
-        self.low = np.array([0.0, -w_max], np.float32)
-        self.high = np.array([v_max, w_max], np.float32)
+        self.low = np.asarray(low, np.float32)
+        self.high = np.asarray(high, np.float32)
 
     @torch.inference_mode()  # no autograd bookkeeping at all: cheaper than no_grad for a one-row forward
     def act(self, s: np.ndarray, noise: np.ndarray | None = None) -> tuple[np.ndarray, float]:

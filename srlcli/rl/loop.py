@@ -24,6 +24,7 @@ from srlcli.rl.reward import RewardForLearning, robot_paths
 from srlcli.rl.state import StateProvider
 from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
+from srlcli.sim.gym_task import PixelTask
 
 TRAJECTORY_FIELDS = ("episode", "step", "pose", "q", "action", "reward")
 
@@ -64,21 +65,27 @@ class OnlineSrl:
 class RlLoop:
     """DDPG in one room on one state source; ``run_episode`` plays and learns one episode."""
 
-    def __init__(self, env: NavigationEnv, state: StateProvider, state_dim: int,
+    def __init__(self, env: NavigationEnv | PixelTask, state: StateProvider, state_dim: int,
                  rl: DdpgConfig, seed: int, device: torch.device, online: OnlineSrl | None = None):
         self.env, self.state, self.rl, self.seed, self.device, self.online = env, state, rl, seed, device, online
-        act = env.room.action
-        self.agent = DDPG(state_dim, rl.hidden, act.v_max_mps, act.w_max_radps, rl.gamma, rl.rho,
-                          rl.lr_critic, rl.lr_actor, device)
-        self.replay = ReplayMemory(rl.replay_size, state_dim)
-        clearance = env.robot_cfg.collision_distance_m
-        # one path field for the path rewards and the start curriculum, where either is on
-        paths = robot_paths(env.room, clearance) if rl.reward.distance == "path" or rl.start_curriculum else None
-        self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, paths)
-        self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths) if rl.start_curriculum else None
+        low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
+        task = env.room.gym is not None
+        self.agent = DDPG(state_dim, rl.hidden, low, high, rl.gamma, rl.rho, rl.lr_critic, rl.lr_actor, device,
+                          heads="box" if task else "navigation")
+        self.replay = ReplayMemory(rl.replay_size, state_dim, len(low))
+        self.learning_reward = self.curriculum = None  # a gym task's DDPG learns from the task's own reward
+        if not task:
+            clearance = env.robot_cfg.collision_distance_m
+            # one path field for the path rewards and the start curriculum, where either is on
+            paths = robot_paths(env.room, clearance) if rl.reward.distance == "path" or rl.start_curriculum else None
+            self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, paths)
+            self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths) if rl.start_curriculum else None
         self.rng = np.random.default_rng(seed)
         n = rl.noise
-        self.noise = OrnsteinUhlenbeckNoise(2, n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
+        self.noise = OrnsteinUhlenbeckNoise(len(low), n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
+        # the OU sample in the action's units: the rooms' (v, w) take it as it is (m/s and rad/s, as the thesis);
+        # a gym task's Box gets it per unit of half its range, so that sigma means the same for any task
+        self.noise_scale = (high - low) / 2 if task else np.ones(len(low))
         self.episode = 0  # episodes done
         self.schedule_start = 0  # episode at which the noise schedule last (re)started
         self.logs: list[EpisodeLog] = []
@@ -102,7 +109,7 @@ class RlLoop:
         s = self.state(obs, info)
         poses, qs, actions, rewards = [], [], [], []
         while True:
-            action, q = agent.act(s, self.noise())
+            action, q = agent.act(s, self.noise() * self.noise_scale)
             if not np.isfinite(action).all():  # a diverged actor (or state): stop before the env drives on it
                 raise RlDivergedError(f"the action turned {action.tolist()} at episode {self.episode + 1}, step "
                                       f"{len(rewards) + 1} (state {np.asarray(s).tolist()})")
@@ -110,7 +117,8 @@ class RlLoop:
             qs.append(q)
             next_obs, reward, terminated, truncated, next_info = env.step(action)
             s2 = self.state(next_obs, next_info)
-            learned = self.learning_reward(reward, info, next_info, terminated)  # eq. 4.3 unless rl.reward says
+            learned = reward if self.learning_reward is None else \
+                self.learning_reward(reward, info, next_info, terminated)  # eq. 4.3 unless rl.reward says
             self.replay.add(s, action, learned, s2, terminated)  # a time-out is not terminal: it bootstraps
             info = next_info
             if self.online is not None:

@@ -10,8 +10,8 @@ import torch
 
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.rl.ddpg import Actor, linear_sigma
-from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState
+from srlcli.rl.ddpg import linear_sigma, make_actor
+from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState, VelocityState
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
@@ -29,12 +29,14 @@ class ActorPolicy:
             raise ArtefactError(f"the actor at {path} was trained in room '{config['env']['name']}', "
                                 f"not '{env_name}'")
         low, high = payload["action_low"], payload["action_high"]
-        self.actor = Actor(payload["state_dim"], payload["hidden"], high[0], high[1])
+        self.actor = make_actor(payload["state_dim"], payload["hidden"], low, high, payload.get("heads", "navigation"))
         self.actor.load_state_dict(payload["state_dict"])
         self.actor.eval()
         self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)
         if payload["state_source"] == "gt":
-            self.state: Any = GroundTruthState(config["state"].get("heading", "angle"))
+            gym = config["env"].get("gym")
+            self.state: Any = GroundTruthState(config["state"].get("heading", "angle"),
+                                               tuple(gym["ground_truth"]) if gym else None)
         else:
             encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
             if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
@@ -45,16 +47,21 @@ class ActorPolicy:
             if "standardize" in payload["encoder"]:  # the states as the RL run saw them
                 z = payload["encoder"]["standardize"]
                 self.state = StandardizedState(self.state, np.asarray(z["mean"]), np.asarray(z["std"]))
+        if config["state"].get("velocity"):  # [s, s - s_prev], as the RL run's DDPG saw it
+            self.state = VelocityState(self.state)
         if config["state"].get("append"):  # the extras the RL run's DDPG saw after its state
             self.state = AugmentedState(self.state, list(config["state"]["append"]))
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
-        self.noise = OrnsteinUhlenbeckNoise(2, n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])
+        self.noise = OrnsteinUhlenbeckNoise(len(low), n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])
+        # as the RL loop: a gym task's noise per unit of half the action range, the rooms' as it is
+        box = payload.get("heads", "navigation") == "box"
+        self.noise_scale = (self.high - self.low) / 2 if box else np.ones(len(low), np.float32)
 
     @torch.no_grad()
     def __call__(self, obs: dict, info: dict, noise: np.ndarray) -> np.ndarray:
         s = torch.as_tensor(self.state(obs, info)).unsqueeze(0)
-        return np.clip(self.actor(s)[0].numpy() + noise, self.low, self.high)
+        return np.clip(self.actor(s)[0].numpy() + noise * self.noise_scale, self.low, self.high)
 
     def on_episode(self, episode: int) -> None:
         """The actor's training schedule: sigma decays linearly over its decay period, episode by episode; a

@@ -38,20 +38,24 @@ class GroundTruthState:
 
     ``heading="sincos"`` gives (x_r, y_r, cos theta_r, sin theta_r, x_t, y_t) instead: the angle in (-pi, pi]
     jumps where the robot faces the -x direction, so a policy that must drive that way sees two far-apart
-    states for one heading; cos and sin are continuous there."""
+    states for one heading; cos and sin are continuous there.
+
+    In a gym task (``task_names``: its ground-truth names) s is the task's own observation vector."""
 
     needs_camera = False
 
-    def __init__(self, heading: str = "angle"):
-        if heading not in ("angle", "sincos"):
-            raise ValueError(f"heading must be angle or sincos, got {heading!r}")
-        self.heading = heading
-        self.dim = len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
+    def __init__(self, heading: str = "angle", task_names: tuple[str, ...] | None = None):
+        if heading not in ("angle", "sincos") or (task_names is not None and heading != "angle"):
+            raise ValueError(f"heading must be angle or sincos (a gym task: angle), got {heading!r}")
+        self.heading, self.task = heading, task_names is not None
+        self.dim = len(task_names) if self.task else len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
 
     def reset(self) -> None:
         """Nothing to forget between episodes."""
 
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
+        if self.task:
+            return np.asarray(info["pose"], np.float32)
         x, y, theta = (float(v) for v in info["pose"])
         pose = [x, y, theta] if self.heading == "angle" else [x, y, math.cos(theta), math.sin(theta)]
         return np.concatenate([pose, info["target"]]).astype(np.float32)
@@ -113,6 +117,26 @@ def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     s = np.asarray(states, np.float64)
     std = s.std(axis=0)
     return s.mean(axis=0).astype(np.float32), np.where(std > 1e-8, std, 1.0).astype(np.float32)
+
+
+class VelocityState:
+    """[s_t, s_t - s_{t-1}] of another state source, zeros for the difference at an episode's first step
+    (thesis 5.4.3: the pendulum's learned state holds its position, and balancing needs its speed too)."""
+
+    def __init__(self, source: StateProvider):
+        self.source = source
+        self.dim, self.needs_camera = 2 * source.dim, source.needs_camera
+        self.previous: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self.source.reset()
+        self.previous = None
+
+    def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
+        s = np.asarray(self.source(obs, info), np.float32)
+        velocity = np.zeros_like(s) if self.previous is None else s - self.previous
+        self.previous = s
+        return np.concatenate([s, velocity]).astype(np.float32)
 
 
 class AugmentedState:

@@ -9,7 +9,7 @@ from enum import Enum
 from omegaconf import MISSING
 
 from srlcli.schema.checks import check, check_device, check_precision, check_run_name
-from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder
+from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder, validate_encoder_fits
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
 # The names a config may give; srlcli/rl/ uses them (state.APPENDABLE is keyed on them: tests/test_layout.py).
@@ -93,6 +93,8 @@ class StateConfig:
     append: list[str] = field(default_factory=list)
     # state=gt: the heading as the angle theta_r (the thesis's) or as (cos, sin), continuous at theta = +-pi
     heading: str = "angle"
+    # DDPG sees [s_t, s_t - s_{t-1}] (zeros at an episode's start), as the thesis's pendulum (5.4.3); off: s_t
+    velocity: bool = False
 
 
 @dataclass
@@ -167,6 +169,21 @@ def validate_state(state: StateConfig) -> None:
         check(online.init in ("run", "random"), "state.online.init", online.init, "use run or random")
 
 
+def _validate_task_options(cfg: TrainRlConfig) -> None:
+    """A gym task has no room: the options made of the room's geometry are refused there."""
+    task = f"task '{cfg.env.name}'"
+    reward = cfg.rl.reward
+    check(reward.collision == "thesis" and not reward.shaping and reward.distance == "euclidean", "rl.reward",
+          f"collision={reward.collision} shaping={reward.shaping:g} distance={reward.distance}",
+          f"{task} learns from its own reward: leave rl.reward at its defaults")
+    check(cfg.rl.start_curriculum == 0, "rl.start_curriculum", cfg.rl.start_curriculum,
+          f"{task} starts where Gymnasium puts it: use 0")
+    check(cfg.state.heading == "angle", "state.heading", cfg.state.heading,
+          f"{task}'s ground truth is its own observation: use angle (the default)")
+    check("target" not in cfg.state.append, "state.append", list(cfg.state.append), f"{task} has no target")
+    check(not cfg.state.online.enabled, "state.online.enabled", True, f"not built for {task} yet: use state=srl")
+
+
 def validate_train_rl(cfg: TrainRlConfig) -> None:
     """Raises ConfigError naming the first train-rl key outside its range."""
     validate_robot(cfg.robot)
@@ -174,6 +191,10 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     validate_encoder(cfg.encoder, cfg.env)
     validate_ddpg(cfg.rl)
     validate_state(cfg.state)
+    if cfg.env.gym is not None:
+        _validate_task_options(cfg)
+    if cfg.state.source == StateSource.srl:
+        validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     check(cfg.checkpoint_every >= 1, "checkpoint_every", cfg.checkpoint_every, "must be >= 1")
     check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")

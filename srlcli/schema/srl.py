@@ -109,6 +109,12 @@ def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
               "must be >= 1 (or null: the room's env.sequence_length)")
 
 
+def validate_encoder_fits(e: EncoderConfig, env: EnvConfig) -> None:
+    """Raises ConfigError when the encoder needs a sensor the env does not give (a gym task has no lidar)."""
+    check(env.gym is None or e.arch == "rgb_pooled", "encoder", e.name,
+          f"task '{env.name}' gives the camera alone: use encoder=rgb_pooled (fig. 4.6)")
+
+
 def validate_priors(p: PriorSetConfig) -> None:
     """Raises ConfigError naming the first prior-set key outside its range or an unknown prior."""
     check(len(p.weights) >= 1, "priors.weights", dict(p.weights), "need at least one prior")
@@ -134,6 +140,7 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
     validate_env(cfg.env, cfg.robot)
     validate_priors(cfg.priors)
     validate_encoder(cfg.encoder, cfg.env)
+    validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")
     check_run_name(cfg.run)

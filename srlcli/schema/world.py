@@ -103,9 +103,28 @@ class ActionLimits:
 
 
 @dataclass
+class GymTaskConfig:
+    """A Gymnasium task seen from its rendered frames (thesis 5.4.3): ``env.gym`` in conf/env/pendulum.yaml and
+    conf/env/lunar_lander.yaml. The frames are rendered headless (``rgb_array``) and area-resized to
+    ``image_hw``; the task's own observation vector is the ground truth, kept for evaluation only (or for
+    DDPG's ground-truth baseline)."""
+
+    id: str = MISSING  # a Gymnasium id: Pendulum-v1, LunarLanderContinuous-v3
+    image_hw: list[int] = field(default_factory=lambda: [100, 100])  # the camera observation (H, W)
+    ground_truth: list[str] = MISSING  # names of the task's observation vector's entries, in order
+    # what a terminated episode's last reward says: at least target_reward is the goal reached (the lander at
+    # rest, +100), anything else a failure (a crash, -100); null: the task has no goal (the pendulum)
+    target_reward: float | None = None
+    samples: int = 30000  # what srl collect stores by default for this task (the thesis's count)
+
+
+@dataclass
 class EnvConfig:
     name: str = MISSING
     description: str = ""
+    # set for a Gymnasium pixel task instead of a room: then the room keys below (walls, targets, start,
+    # reward, action, target_radius_m) are unused and max_steps is the task's episode length
+    gym: GymTaskConfig | None = None
     walls: list[WallConfig] = MISSING
     blocks: list[BlockConfig] = field(default_factory=list)
     shading: bool = True
@@ -121,6 +140,19 @@ class EnvConfig:
     # Training length L of a recurrent encoder in this room (4.2.3); unset: 8. Unset keys (None) are left
     # out of artefact identities, so rooms without one keep the identity they had.
     sequence_length: int | None = None
+
+
+def ground_truth_names(env: EnvConfig) -> tuple[str, ...]:
+    """The names of the ground truth a dataset stores as "pose": (x, y, theta) in a room, a gym task's own."""
+    return tuple(env.gym.ground_truth) if env.gym is not None else ("x", "y", "theta")
+
+
+def observed_shapes(env: EnvConfig, robot: RobotConfig) -> tuple[list[int], int | None]:
+    """What an encoder sees in this env: the camera's [H, W, 3] and the lidar's beams (None: a gym task has
+    the camera alone)."""
+    if env.gym is not None:
+        return [*env.gym.image_hw, 3], None
+    return [robot.camera.height_px, robot.camera.width_px, 3], robot.lidar.num_beams
 
 
 def _check_xy(key: str, value: list[float]) -> None:
@@ -151,7 +183,11 @@ def validate_robot(robot: RobotConfig, prefix: str = "robot") -> None:
 
 
 def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> None:
-    """Raises ConfigError naming the first room key outside its range or the robot's limits."""
+    """Raises ConfigError naming the first room key outside its range or the robot's limits (a gym task's keys,
+    for ``env.gym``)."""
+    if env.gym is not None:
+        _validate_gym_task(env, prefix)
+        return
     act = env.action
     check(0 < act.v_max_mps <= robot.max_v_mps, f"{prefix}.action.v_max_mps", act.v_max_mps,
           f"must be in (0, robot.max_v_mps={robot.max_v_mps}]")
@@ -191,6 +227,17 @@ def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> Non
     for i, target in enumerate(env.targets):
         _check_inside(f"{prefix}.targets[{i}]", (target[0], target[1]), env)
     _check_start_clearance(env, robot, prefix)
+
+
+def _validate_gym_task(env: EnvConfig, prefix: str) -> None:
+    task = env.gym
+    check(isinstance(task.id, str) and bool(task.id), f"{prefix}.gym.id", task.id, "need a Gymnasium id")
+    check(len(task.image_hw) == 2 and all(isinstance(v, int) and v >= 8 for v in task.image_hw),
+          f"{prefix}.gym.image_hw", list(task.image_hw), "need [height, width], each >= 8 pixels")
+    check(len(task.ground_truth) >= 1 and len(set(task.ground_truth)) == len(task.ground_truth),
+          f"{prefix}.gym.ground_truth", list(task.ground_truth), "need distinct names, one per observation entry")
+    check(env.max_steps >= 1, f"{prefix}.max_steps", env.max_steps, "must be >= 1")
+    check(env.target == 0, f"{prefix}.target", env.target, f"task '{env.name}' has no targets to choose from")
 
 
 def _distance_to_segment(p: tuple[float, float], a: list[float], b: list[float]) -> float:

@@ -52,6 +52,8 @@ class NavigationEnv(gym.Env):
         self._action = np.zeros(2)
         self._camera: np.ndarray | None = None
 
+    ground_truth_names = ("x", "y", "theta")  # info["pose"], in order
+
     def _observe(self) -> dict[str, np.ndarray]:
         obs = {"lidar": self.world.read_lidar(self.np_random)}
         if self.use_camera:

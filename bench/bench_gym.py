@@ -1,0 +1,183 @@
+"""PixelTask pixel steps/s against the bare Gymnasium render floor, in the same run.
+
+For each task (Pendulum-v1 and LunarLanderContinuous-v3, conf/env/pendulum.yaml and lunar_lander.yaml), measured
+``--repeats`` times, interleaved (floor, task, floor, task, ...) so that machine noise hits both alike, and the
+median of the repeats kept:
+
+* floor: the bare ``gymnasium.make(id, render_mode="rgb_array", max_episode_steps=env.max_steps)``, per step one
+         ``env.step(action)`` and one ``env.render()`` (the full-size frame, no resize, nothing else).
+* task:  ``srlcli.sim.gym_task.PixelTask.step`` (the same step and render, plus the area resize to
+         ``env.gym.image_hw``, action checks, clipping and the info dict).
+
+Both sides run the same actions (sampled once from the task's seeded action space), start from
+``reset(seed=--seed)``, take ``--warmup`` untimed steps first and reset on episode end (resets are not timed).
+The bar: the pixel task keeps at least 0.8x the bare render floor (informative: PASS / MISS).
+
+Run: ``.venv/bin/python bench/bench_gym.py [--steps 500] [--repeats 3] [--profile]``. Always exits 0 (it is a
+measurement, not a test).
+"""
+
+from __future__ import annotations
+
+import os
+
+# the tasks draw with pygame: headless, before anything imports it
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+# isort: split
+import argparse
+import cProfile
+import io
+import pstats
+import statistics
+import time
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from srlcli.config import load_room
+from srlcli.sim.gym_task import PixelTask
+
+BAR = 0.8  # PixelTask steps/s must be at least this fraction of the bare render floor's
+TASKS = ("pendulum", "lunar_lander")
+
+
+@dataclass
+class Result:
+    steps: int
+    times_s: list[float] = field(default_factory=list)
+    resets: int = 0
+
+    @property
+    def median_s(self) -> float:
+        return statistics.median(self.times_s)
+
+    @property
+    def rate(self) -> float:
+        """Steps per second of the median repeat."""
+        return self.steps / self.median_s
+
+
+def floor_run(env: gym.Env, actions: np.ndarray, seed: int, warmup: int) -> tuple[float, int]:
+    """Bare env.step + env.render over actions (the first ``warmup`` untimed); returns (timed seconds, resets)."""
+    env.reset(seed=seed)
+    elapsed, resets, clock = 0.0, 0, time.perf_counter
+    step, render = env.step, env.render
+    for k, action in enumerate(actions):
+        t0 = clock()
+        _, _, terminated, truncated, _ = step(action)
+        render()
+        t1 = clock()
+        if k >= warmup:
+            elapsed += t1 - t0
+        if terminated or truncated:
+            env.reset()
+            resets += k >= warmup
+    return elapsed, resets
+
+
+def task_run(task: PixelTask, actions: np.ndarray, seed: int, warmup: int) -> tuple[float, int]:
+    """PixelTask.step over actions (the first ``warmup`` untimed); returns (timed seconds, resets)."""
+    task.reset(seed=seed)
+    elapsed, resets, clock = 0.0, 0, time.perf_counter
+    step = task.step
+    for k, action in enumerate(actions):
+        t0 = clock()
+        _, _, terminated, truncated, _ = step(action)
+        t1 = clock()
+        if k >= warmup:
+            elapsed += t1 - t0
+        if terminated or truncated:
+            task.reset()
+            resets += k >= warmup
+    return elapsed, resets
+
+
+def profile_task(task: PixelTask, actions: np.ndarray, seed: int, top: int) -> str:
+    """cProfile of PixelTask.step over actions; returns the top functions by internal time."""
+    task.reset(seed=seed)
+    prof = cProfile.Profile()
+    prof.enable()
+    for action in actions:
+        _, _, terminated, truncated, _ = task.step(action)
+        if terminated or truncated:
+            task.reset()
+    prof.disable()
+    buf = io.StringIO()
+    pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(top)
+    return buf.getvalue()
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS, help="tasks, conf/env/<name>.yaml")
+    p.add_argument("--steps", type=int, default=500, help="timed steps per repeat, floor and task (default 500)")
+    p.add_argument("--warmup", type=int, default=20, help="untimed steps before each measurement")
+    p.add_argument("--repeats", type=int, default=3, help="interleaved repeats per measurement; the median is kept")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--profile", action="store_true", help="also print a cProfile of PixelTask.step per task")
+    args = p.parse_args(argv)
+    if min(args.steps, args.repeats) < 1 or args.warmup < 0:
+        p.error("--steps and --repeats must be >= 1, --warmup >= 0")
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    console = Console()
+    if not console.is_terminal:  # piped (make, CI): rich would wrap the table at 80 columns
+        console.width = 110
+    rows, profiles, verdicts, ids = [], [], [], []
+    for name in args.tasks:
+        room = load_room(name)
+        task = PixelTask(room)
+        floor = gym.make(room.gym.id, render_mode="rgb_array", max_episode_steps=room.max_steps)
+        try:
+            space = task.action_space
+            space.seed(args.seed)
+            actions = np.stack([space.sample() for _ in range(args.warmup + args.steps)])
+            floor.reset(seed=args.seed)
+            frame_hw = np.asarray(floor.render()).shape[:2]
+            results = {"floor": Result(args.steps), "task": Result(args.steps)}
+            for _ in range(args.repeats):  # interleaved rounds: floor, task
+                for key, run, env in (("floor", floor_run, floor), ("task", task_run, task)):
+                    elapsed, resets = run(env, actions, args.seed, args.warmup)
+                    results[key].times_s.append(elapsed)
+                    results[key].resets = resets
+            if args.profile:
+                profiles.append((name, profile_task(task, actions, args.seed, top=20)))
+        finally:
+            task.close()
+            floor.close()
+        f, t = results["floor"], results["task"]
+        ratio = t.rate / f.rate
+        h, w = room.gym.image_hw
+        rows.append((name, f"{frame_hw[1]}x{frame_hw[0]}", f"{w}x{h}", f"{f.resets}/{t.resets}",
+                     f"{f.rate:,.0f}", f"{1e3 / f.rate:.2f}", f"{t.rate:,.0f}", f"{1e3 / t.rate:.2f}",
+                     f"{ratio:.2f}x", "PASS" if ratio >= BAR else "MISS"))
+        verdicts.append((name, ratio))
+        ids.append(f"{name} = {room.gym.id}")
+
+    console.print(f"median of {args.repeats} interleaved repeats of {args.steps} steps, {args.warmup} warm-up "
+                  f"steps each, seed {args.seed}; resets are not timed", markup=False, highlight=False)
+    table = Table(title="pixel task throughput against the bare render floor", caption=", ".join(ids))
+    for col, justify in (("task", "left"), ("frame", "right"), ("camera", "right"), ("resets", "right"),
+                         ("floor steps/s", "right"), ("floor ms/step", "right"), ("task steps/s", "right"),
+                         ("task ms/step", "right"), ("task / floor", "right"), (f">= {BAR}x", "left")):
+        table.add_column(col, justify=justify, no_wrap=col == "task")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+    for name, text in profiles:
+        print(f"cProfile of PixelTask.step, {name}:\n{text}", flush=True)
+    for name, ratio in verdicts:
+        console.print(f"{name}: task/floor = {ratio:.2f}x (bar: the pixel task keeps at least {BAR}x the bare "
+                      f"render floor) {'PASS' if ratio >= BAR else 'MISS'}", markup=False, highlight=False)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,21 @@
+# @package _global_
+# Thesis 5.4.3: Gymnasium's Pendulum-v1 from 100 x 100 RGB frames. 18000 frames of OU exploration, an encoder
+# trained with prior set 3 on the camera alone (the pooled encoder of fig. 4.6), then DDPG on
+# [s_t, s_t - s_{t-1}] of the learned state, beside DDPG on the ground truth (cos theta, sin theta, theta dot).
+# Episodes are Gymnasium's 200 steps; 150 of them, the noise decaying over all.
+#   srl sweep -m +experiment=gym_pendulum [hydra/launcher=joblib]
+# On a two-core CPU the thesis's 20 epochs of the encoder take about 40 min a seed at rgb_pooled_small's
+# widths; priors.epochs=5 (named in the report) makes the experiment fit in under an hour.
+defaults:
+  - override /env: pendulum
+  - override /encoder: rgb_pooled
+  - override /priors: set3
+rl:
+  episodes: 150
+hydra:
+  sweep:
+    dir: ${out_root}/multirun/gym_pendulum
+  sweeper:
+    params:
+      state: gt,srl_velocity
+      seed: 0,1,2
