@@ -335,8 +335,8 @@ def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
 def summary_markdown(frame: pd.DataFrame) -> str:
     """The results table: per room and state source, hits in the last 100 (mean over seeds, each seed),
     GTC, and what the thesis found; failed jobs listed with their reasons."""
-    lines = ["| env | target | state | seeds | hits in last 100 (mean; each seed) | GTC x / y / theta | "
-             "KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| env | target | state | seeds | hits in last 100 (mean; each seed) | reward of the last 10 (mean) | "
+             "GTC x / y / theta | KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|---|"]
     ok = frame[frame["status"] == "ok"]
     for (env, target, state, encoder), g in ok.groupby(["env", "target", "state", "encoder"], sort=False):
         hits = g["hits_last100"].dropna().astype(int).tolist() if "hits_last100" in g else []
@@ -346,8 +346,10 @@ def summary_markdown(frame: pd.DataFrame) -> str:
         solved = g["thesis_solved"].iloc[0]
         thesis = "-" if solved is None or pd.isna(solved) else ("yes" if solved else "no")
         mean = f"{sum(hits) / len(hits):.0f}; {', '.join(map(str, hits))}" if hits else "-"
+        reward = (f"{g['mean_reward_last10'].mean():.1f}" if "mean_reward_last10" in g
+                  and g["mean_reward_last10"].notna().any() else "-")
         shown = f"{state} ({encoder})" if encoder else state
-        lines.append(f"| {env} | {target} | {shown} | {len(g)} | {mean} | {gtc} | {knn} | {thesis} |")
+        lines.append(f"| {env} | {target} | {shown} | {len(g)} | {mean} | {reward} | {gtc} | {knn} | {thesis} |")
     failed = frame[frame["status"] != "ok"]
     if len(failed):
         lines += ["", "Failed jobs:", ""]

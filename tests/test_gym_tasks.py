@@ -1,0 +1,199 @@
+"""The gym tasks from pixels (thesis 5.4.3): Pendulum-v1 and LunarLanderContinuous-v3 through the same
+pipeline as the rooms, seen from their own frames, with their observation as ground truth."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+import srlcli.sim  # noqa: F401  (registers the ids)
+from srlcli.rl.ddpg import DDPG, BoxActor, make_actor
+from srlcli.rl.state import GroundTruthState, VelocityState
+from srlcli.sim.gym_task import PixelTask, area_resize
+
+
+@pytest.fixture
+def task(room):
+    envs = []
+
+    def _make(name: str, *overrides: str, camera: bool = True) -> PixelTask:
+        env = PixelTask(room(name, *overrides), camera=camera)
+        envs.append(env)
+        return env
+
+    yield _make
+    for env in envs:
+        env.close()
+
+
+# -- the frames ------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("shape", [(500, 500), (400, 600)])  # the pendulum's and the lander's own frames
+def test_the_area_resize_is_the_mean_of_each_block(shape):
+    frame = np.random.default_rng(0).integers(0, 256, (*shape, 3), dtype=np.uint8)
+    out = area_resize(frame, 100, 100)
+    bh, bw = shape[0] // 100, shape[1] // 100
+    expected = np.rint(frame.reshape(100, bh, 100, bw, 3).astype(np.float64).mean(axis=(1, 3))).astype(np.uint8)
+    assert out.shape == (100, 100, 3) and out.dtype == np.uint8 and out.flags["C_CONTIGUOUS"]
+    np.testing.assert_array_equal(out, expected)
+    # a size that does not divide the frame still gives the asked size, each pixel within the frame's range
+    odd = area_resize(np.full((500, 500, 3), 200, np.uint8), 30, 30)
+    assert odd.shape == (30, 30, 3) and (odd == 200).all()
+
+
+def test_the_pendulum_is_seen_from_its_own_frame_at_100_by_100(task):
+    env = task("pendulum")
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs) and obs["camera"].shape == (100, 100, 3)
+    inner = env.inner.unwrapped
+    theta, theta_dot = inner.state
+    np.testing.assert_allclose(info["pose"], [np.cos(theta), np.sin(theta), theta_dot], rtol=1e-6)
+    assert info["target"].shape == (0,) and info["outcome"] == "running"
+    np.testing.assert_array_equal(obs["camera"], area_resize(inner.render(), 100, 100))
+    assert len(np.unique(obs["camera"].reshape(-1, 3), axis=0)) > 2  # the pole is drawn, not a blank frame
+    steps, outcome = 0, "running"
+    while outcome == "running":
+        obs, reward, terminated, truncated, info = env.step(np.array([2.0]))
+        steps, outcome = steps + 1, info["outcome"]
+        assert reward <= 0 and not terminated
+    assert steps == 200 and truncated and outcome == "timeout"  # Gymnasium's 200 steps, never terminated
+    # actions beyond the torque limits are clipped to them; NaN is refused
+    env.reset()
+    _, _, _, _, info = env.step(np.array([7.0]))
+    np.testing.assert_allclose(info["action"], [2.0])
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan]))
+
+
+def test_the_same_seed_gives_the_same_frames_and_ground_truth(task):
+    runs = []
+    for _ in range(2):
+        env = task("pendulum")
+        obs, info = env.reset(seed=7)
+        frames, truth = [obs["camera"]], [info["pose"]]
+        rng = np.random.default_rng(0)
+        for _ in range(5):
+            obs, _, _, _, info = env.step(rng.uniform(-2, 2, 1))
+            frames.append(obs["camera"])
+            truth.append(info["pose"])
+        runs.append((np.stack(frames), np.stack(truth)))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
+
+
+def test_the_lander_ends_in_a_crash_or_at_rest_and_says_which(task):
+    env = task("lunar_lander")
+    obs, info = env.reset(seed=0)
+    assert obs["camera"].shape == (100, 100, 3) and info["pose"].shape == (8,)
+    assert env.action_space.shape == (2,)
+    for _ in range(1000):  # engines off: it falls, and lands or crashes
+        _, reward, terminated, truncated, info = env.step(np.zeros(2))
+        if terminated or truncated:
+            break
+    assert terminated
+    assert info["outcome"] == ("target" if reward >= 100 else "collision")
+    assert abs(reward) == pytest.approx(100)  # Gymnasium's own: +100 at rest, -100 for a crash
+
+
+def test_the_tasks_are_registered_and_pass_the_gymnasium_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    for name in ("srl/Pendulum-v0", "srl/LunarLander-v0"):
+        env = gymnasium.make(name)
+        try:
+            assert isinstance(env.unwrapped, PixelTask)
+            check_env(env.unwrapped, skip_render_check=True)
+        finally:
+            env.close()
+
+
+def test_without_the_camera_nothing_is_drawn(task):
+    env = task("pendulum", camera=False)
+    obs, info = env.reset(seed=0)
+    assert obs == {} and info["pose"].shape == (3,)
+    assert env.inner.unwrapped.screen is None  # the frame was never rendered
+
+
+# -- what DDPG sees and does -----------------------------------------------------------------------------------
+def test_the_box_actor_maps_tanh_onto_each_dimension_of_the_action_space():
+    torch.manual_seed(0)
+    actor = BoxActor(3, [16], low=[-2.0, 0.0], high=[2.0, 1.0])
+    out = actor(torch.randn(500, 3) * 50)  # saturated: the bounds are reached, never passed
+    assert (out[:, 0] >= -2).all() and (out[:, 0] <= 2).all() and (out[:, 1] >= 0).all() and (out[:, 1] <= 1).all()
+    with torch.no_grad():
+        for layer in actor.net:
+            if isinstance(layer, torch.nn.Linear):
+                layer.weight.zero_()
+                layer.bias.zero_()
+    np.testing.assert_allclose(actor(torch.zeros(1, 3)).detach().numpy(), [[0.0, 0.5]])  # tanh(0): the centre
+    with pytest.raises(ValueError, match=r"low = \(0, -w_max\)"):
+        make_actor(3, [16], low=[-2.0], high=[2.0], heads="navigation")
+    agent = DDPG(3, [16], low=[-2.0], high=[2.0], gamma=0.99, rho=0.995, lr_critic=1e-3, lr_actor=1e-4,
+                 heads="box")
+    action, _ = agent.act(np.zeros(3, np.float32), np.array([10.0]))
+    assert action.shape == (1,) and action[0] == pytest.approx(2.0)  # clipped to the limit
+
+
+def test_the_velocity_state_is_the_difference_of_successive_states_from_zero_at_the_start():
+    state = VelocityState(GroundTruthState(task_names=("cos_theta", "sin_theta", "theta_dot")))
+    assert state.dim == 6
+    infos = [{"pose": np.array(p, np.float64), "target": np.zeros(0)}
+             for p in ([1.0, 0.0, 0.5], [0.8, 0.6, 0.25], [0.6, 0.8, -0.5])]
+    np.testing.assert_allclose(state({}, infos[0]), [1.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(state({}, infos[1]), [0.8, 0.6, 0.25, -0.2, 0.6, -0.25], rtol=1e-6)
+    np.testing.assert_allclose(state({}, infos[2])[3:], [-0.2, 0.2, -0.75], rtol=1e-6)
+    state.reset()  # a new episode starts from zero again
+    np.testing.assert_allclose(state({}, infos[2])[3:], [0.0, 0.0, 0.0])
+
+
+# -- the stages ------------------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
+    proc = srl("sweep", "-m", "+experiment=gym_pendulum", "encoder=rgb_pooled_small", "priors.epochs=1",
+               "priors.batch_size=64", "collect.samples=400", "rl.episodes=3", "env.max_steps=40", "seed=0",
+               "hydra.sweep.dir=outputs/multirun/pendulum", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    with np.load(tmp_path / "outputs/pendulum/data/train.npz") as npz:
+        assert npz["camera"].shape == (400, 100, 100, 3) and npz["lidar"].shape == (400, 0)
+        assert npz["pose"].shape == (400, 3) and npz["target"].shape == (400, 0)
+        np.testing.assert_allclose(npz["pose"][:, 0] ** 2 + npz["pose"][:, 1] ** 2, 1.0, rtol=1e-5)  # cos, sin
+        assert npz["action"].shape == (400, 1) and (np.abs(npz["action"]) <= 2.0 + 1e-6).all()
+        assert set(np.unique(npz["outcome"])) <= {0, 3}  # running or timed out: the pendulum never terminates
+    actor = torch.load(tmp_path / "outputs/pendulum/rl/set3-rgb_pooled_small-velocity-target0-seed0/actor.pt",
+                       weights_only=False)
+    assert actor["state_dim"] == 10 and actor["heads"] == "box" and actor["action_high"] == [2.0]
+    gt_actor = torch.load(tmp_path / "outputs/pendulum/rl/gt-target0-seed0/actor.pt", weights_only=False)
+    assert gt_actor["state_dim"] == 3
+    metrics = json.loads((tmp_path / "outputs/pendulum/srl/set3-rgb_pooled_small-seed0/metrics.json").read_text())
+    assert set(metrics["train"]["gtc"]) == {"cos_theta", "sin_theta", "theta_dot", "mean"}
+    assert "knn_mse" in metrics["train"] and "knn_mse_xy" not in metrics["train"]
+    figures = {p.name for p in (tmp_path / "outputs/pendulum/srl/set3-rgb_pooled_small-seed0/figures").iterdir()}
+    assert "pca.png" in figures and "positions_reward.png" not in figures  # no room map for a task
+    report = tmp_path / "outputs/multirun/pendulum/report"
+    tasks = pd.read_csv(report / "tasks.csv")
+    assert sorted(tasks["state"]) == ["gt", "set3"] and (tasks["seeds"] == 1).all()
+    episodes = pd.read_csv(tmp_path / "outputs/pendulum/rl/gt-target0-seed0/episodes.csv")
+    gt_row = tasks[tasks["state"] == "gt"].iloc[0]
+    assert gt_row["reward_mean"] == pytest.approx(episodes["reward"].tail(10).mean(), rel=1e-4)
+    text = (report / "report.md").read_text()
+    assert "## Gym tasks from pixels" in text and "## Target hits" not in text
+    assert "velocity srl_epochs=1" in text  # the variant is named
+
+
+@pytest.mark.parametrize("args, needle", [
+    (("state=gt", "rl.reward.shaping=1"), "task 'pendulum' learns from its own reward"),
+    (("state=gt", "rl.episodes=300", "rl.start_curriculum=100"), "task 'pendulum' starts where Gymnasium puts it"),
+    (("state=srl", "encoder=early_fusion"), "task 'pendulum' gives the camera alone: use encoder=rgb_pooled"),
+    (("state=srl", "encoder=rgb_pooled", "state.append=[target]"), "task 'pendulum' has no target"),
+])
+def test_room_options_are_refused_in_a_task_in_one_line_with_exit_2(srl, tmp_path, args, needle):
+    proc = srl("train-rl", "env=pendulum", *args, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and needle in line, line
+    assert not Path(tmp_path / "outputs").exists()
