@@ -13,8 +13,12 @@ Both sides run the same actions (sampled once from the task's seeded action spac
 ``reset(seed=--seed)``, take ``--warmup`` untimed steps first and reset on episode end (resets are not timed).
 The bar: the pixel task keeps at least 0.8x the bare render floor (informative: PASS / MISS).
 
-Run: ``.venv/bin/python bench/bench_gym.py [--steps 500] [--repeats 3] [--profile]``. Always exits 0 (it is a
-measurement, not a test).
+Then, for the pixel encoders of conf/encoder/ (``--encoders``), one training step's time: forward, a loss and
+backward, and an Adam step on 2 x 256 frames of 100 x 100 (the batch a continuous prior set trains on), at the
+sweeps' one thread and at two; the median of ``--repeats`` after one untimed step.
+
+Run: ``.venv/bin/python bench/bench_gym.py [--steps 500] [--repeats 3] [--profile] [--encoders ...]``. Always
+exits 0 (it is a measurement, not a test).
 """
 
 from __future__ import annotations
@@ -35,11 +39,14 @@ from dataclasses import dataclass, field
 
 import gymnasium as gym
 import numpy as np
+import torch
+from omegaconf import OmegaConf
 from rich.console import Console
 from rich.table import Table
 
-from srlcli.config import load_room
+from srlcli.config import compose_config, load_room
 from srlcli.sim.gym_task import PixelTask
+from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
 BAR = 0.8  # PixelTask steps/s must be at least this fraction of the bare render floor's
 TASKS = ("pendulum", "lunar_lander")
@@ -111,6 +118,27 @@ def profile_task(task: PixelTask, actions: np.ndarray, seed: int, top: int) -> s
     return buf.getvalue()
 
 
+def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 512) -> float:
+    """The median time of one training step of conf/encoder/<name>.yaml on ``frames`` random 100 x 100 frames."""
+    cfg = compose_config("train_srl", ["env=pendulum", f"encoder={name}"]).encoder
+    torch.set_num_threads(threads)
+    torch.manual_seed(0)
+    encoder = build_encoder(cfg.arch, ObservationSpec((100, 100, 3), None),
+                            **encoder_options(OmegaConf.to_container(cfg, resolve=True)))
+    opt = torch.optim.Adam(encoder.parameters())
+    obs = {"camera": torch.randint(0, 256, (frames, 100, 100, 3), dtype=torch.uint8),
+           "lidar": torch.zeros(frames, 0)}
+    times = []
+    for k in range(repeats + 1):
+        t0 = time.perf_counter()
+        encoder(obs).pow(2).mean().backward()
+        opt.step()
+        opt.zero_grad()
+        if k:  # the first step allocates: untimed
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS, help="tasks, conf/env/<name>.yaml")
@@ -119,6 +147,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--repeats", type=int, default=3, help="interleaved repeats per measurement; the median is kept")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--profile", action="store_true", help="also print a cProfile of PixelTask.step per task")
+    p.add_argument("--encoders", nargs="*", default=["rgb_pooled", "rgb_pooled_small"],
+                   help="pixel encoders (conf/encoder/) whose training step to time; none: skip")
     args = p.parse_args(argv)
     if min(args.steps, args.repeats) < 1 or args.warmup < 0:
         p.error("--steps and --repeats must be >= 1, --warmup >= 0")
@@ -176,6 +206,13 @@ def main(argv=None) -> int:
     for name, ratio in verdicts:
         console.print(f"{name}: task/floor = {ratio:.2f}x (bar: the pixel task keeps at least {BAR}x the bare "
                       f"render floor) {'PASS' if ratio >= BAR else 'MISS'}", markup=False, highlight=False)
+    if args.encoders:
+        steps = Table(title="one encoder training step on 2 x 256 frames of 100 x 100 (s, median)")
+        for col in ("encoder", "1 thread", "2 threads"):
+            steps.add_column(col, justify="left" if col == "encoder" else "right")
+        for name in args.encoders:
+            steps.add_row(name, *(f"{encoder_step_seconds(name, t, args.repeats):.2f}" for t in (1, 2)))
+        console.print(steps)
     return 0
 
 
