@@ -197,3 +197,42 @@ def test_room_options_are_refused_in_a_task_in_one_line_with_exit_2(srl, tmp_pat
     line = proc.stderr.strip()
     assert "\n" not in line and needle in line, line
     assert not Path(tmp_path / "outputs").exists()
+
+
+def test_the_task_table_holds_each_seeds_last_ten_episode_reward_with_its_iqm_and_the_thesis_finding():
+    from srlcli.analysis.seeds import task_rows
+
+    def record(state: str, seed: int, reward: float, **gtc: float) -> dict:
+        metrics = {"hits_last100": 0, "mean_reward_last10": reward, **{f"gtc_{k}": v for k, v in gtc.items()}}
+        if gtc:
+            metrics["gtc_mean"], metrics["knn_mse"] = float(np.mean(list(gtc.values()))), 0.5 + seed
+        return {"env": "pendulum", "target": 0, "state": state, "encoder": "" if state == "gt" else "rgb_pooled",
+                "online": False, "variant": "" if state == "gt" else "velocity", "seed": seed, "status": "ok",
+                "task": True, "metrics": metrics}
+
+    records = [record("gt", s, r) for s, r in enumerate((-150.0, -140.0, -160.0))]
+    records += [record("set3", s, r, cos_theta=c, sin_theta=0.9) for s, r, c in
+                ((0, -300.0, 0.95), (1, -500.0, 0.91), (2, -250.0, 0.93))]
+    records.append({**record("gt", 3, -900.0), "status": "failed"})  # a failed job is no seed
+    records.append({**record("gt", 4, -1.0), "task": False})  # a room's record is not a task's row
+    rows = task_rows(records, resamples=200).set_index("state")
+    assert list(rows.index) == ["gt", "set3"] and list(rows["seeds"]) == [3, 3]
+    assert rows.loc["gt", "reward_last10"] == "-150 -140 -160" and rows.loc["gt", "reward_mean"] == pytest.approx(-150)
+    assert rows.loc["gt", "ci_low"] <= rows.loc["gt", "reward_iqm"] <= rows.loc["gt", "ci_high"]
+    assert rows.loc["set3", "gtc"] == "cos_theta 0.93 / sin_theta 0.90"
+    assert rows.loc["set3", "knn_mse"] == pytest.approx(1.5) and np.isnan(rows.loc["gt", "knn_mse"])
+    assert "circle" in rows.loc["set3", "thesis"] and "-144" in rows.loc["gt", "thesis"]
+
+
+def test_a_task_sweeps_variant_names_the_velocity_state_and_shortened_encoder_training():
+    from srlcli.config import compose_config
+    from srlcli.schema import SweepConfig, to_object
+    from srlcli.sweep import job_variant
+
+    def variant(*overrides: str) -> str:
+        return job_variant(to_object(compose_config("sweep", ["env=pendulum", "encoder=rgb_pooled", *overrides]),
+                                     SweepConfig))
+
+    assert variant("state=srl") == ""
+    assert variant("state=srl_velocity", "priors.epochs=5", "rl.episodes=150") == "episodes=150 velocity srl_epochs=5"
+    assert variant("state=gt", "priors.epochs=5") == ""  # the ground truth trains no encoder
