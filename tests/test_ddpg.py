@@ -262,28 +262,55 @@ def _pinned_run(state_source: str, episodes: int) -> dict:
 
 
 # Recorded from the loop before its speed-ups (commit 189bc36): every speed-up must leave the results
-# bit-identical. The last bits of a float depend on the CPU's kernels (here x86-64 AVX512, torch 2.13 CPU
-# build), so on another machine or torch these may need recording again, from the code before a change.
+# bit-identical. The last bits of a float depend on the CPU's kernels and the torch build (torch 2.13 CPU build
+# here), so the record is kept per kernel set torch dispatches to (torch.backends.cpu.get_cpu_capability()):
+# AVX512 recorded at 189bc36 on an AVX512 machine, AVX2 recorded from b373e50 (the code before the gym tasks)
+# on an AVX2-only machine. A machine of another kernel set needs its record made from the code before a change.
 PINNED = {
-    "gt": {"episodes": [(37, "collision", -49.02327489348816, -20.0, 0.15, 12.279339999564597, 1.5461390485634674),
-                        (40, "timeout", -33.53057296417069, -1.5433491806987996, 0.10666666666666666,
-                         3.7386246904730798, 1.4925416737794877),
-                        (40, "timeout", -35.75890912117979, -1.0086343407580682, 0.06333333333333332,
-                         0.5206772358622402, 1.5160322427749633),
-                        (40, "timeout", -44.24888814362968, -0.9579410385644012, 0.01999999999999999,
-                         1.250389173394069, 1.7624089181423188)],
-           "trajectories": "21c8e54a6f2f85b1553aa9657a3c10a09e17196716e1e6e5043ae8822c3fbfbe",
-           "learnt": "d74f0fc920b05d3f7157235f26fb78a4c496e6d9a468ae127d53e93d26129214"},
-    "srl": {"episodes": [(35, "collision", -44.81120511721759, -20.0, 0.15, 14.319568418179239, 1.0521363729877131),
-                         (18, "target", 7.703301369757217, 20.0, 0.08499999999999999, 15.601161780870623,
-                          1.1846554179986317),
-                         (40, "timeout", -30.40597949198169, -1.1870357957563833, 0.01999999999999999,
-                          11.291938437521457, 0.6300379261374474)],
-            "trajectories": "8aebd0d8788c1e0a4dd2f682783198a97d78005d662ed99d802a7c8680904509",
-            "learnt": "bebeb98e85e7cfbe248fcd63c481ad32e808bea43882eacfe5f82a5b66cdc6e2"},
+    "AVX512": {
+        "gt": {"episodes": [(37, "collision", -49.02327489348816, -20.0, 0.15, 12.279339999564597, 1.5461390485634674),
+                            (40, "timeout", -33.53057296417069, -1.5433491806987996, 0.10666666666666666,
+                             3.7386246904730798, 1.4925416737794877),
+                            (40, "timeout", -35.75890912117979, -1.0086343407580682, 0.06333333333333332,
+                             0.5206772358622402, 1.5160322427749633),
+                            (40, "timeout", -44.24888814362968, -0.9579410385644012, 0.01999999999999999,
+                             1.250389173394069, 1.7624089181423188)],
+               "trajectories": "21c8e54a6f2f85b1553aa9657a3c10a09e17196716e1e6e5043ae8822c3fbfbe",
+               "learnt": "d74f0fc920b05d3f7157235f26fb78a4c496e6d9a468ae127d53e93d26129214"},
+        "srl": {"episodes": [(35, "collision", -44.81120511721759, -20.0, 0.15, 14.319568418179239, 1.0521363729877131),
+                             (18, "target", 7.703301369757217, 20.0, 0.08499999999999999, 15.601161780870623,
+                              1.1846554179986317),
+                             (40, "timeout", -30.40597949198169, -1.1870357957563833, 0.01999999999999999,
+                              11.291938437521457, 0.6300379261374474)],
+                "trajectories": "8aebd0d8788c1e0a4dd2f682783198a97d78005d662ed99d802a7c8680904509",
+                "learnt": "bebeb98e85e7cfbe248fcd63c481ad32e808bea43882eacfe5f82a5b66cdc6e2"},
+    },
+    "AVX2": {
+        "gt": {"episodes": [(37, "collision", -49.02327488275992, -20.0,
+                             0.15, 12.279340404312354, 1.5461390517853402),
+                            (40, "timeout", -33.53057293038216, -1.5433491784017161,
+                             0.10666666666666666, 3.7386247128248216, 1.492541679739952),
+                            (40, "timeout", -35.75890883928532, -1.00863432742934,
+                             0.06333333333333332, 0.5206772429402917, 1.51603222489357),
+                            (40, "timeout", -44.24888802696407, -0.9579410469216114,
+                             0.01999999999999999, 1.2503891777712852, 1.7624089211225509)],
+               "trajectories": "c1b855eaa288ab22422c6f734a1112a2a27f13afcf1bf4f8de0f7b7e0bee3a16",
+               "learnt": "0854934b9bbb861bb4ff567d47c4283b157a94d0bb95cd0b7877538bcdbc6bdc"},
+        "srl": {"episodes": [(35, "collision", -44.81120518817007, -20.0,
+                              0.15, 14.319568410302912, 1.0521363743713923),
+                             (18, "target", 7.703301388719721, 20.0,
+                              0.08499999999999999, 15.601161794530022, 1.1846554146872625),
+                             (40, "timeout", -30.40597979517278, -1.1870358126702905,
+                              0.01999999999999999, 11.29193843603134, 0.6300379432737827)],
+                "trajectories": "603412e3343d6798f72f6c1497f53ddea9d5b27fb02f6bb75d716e2d4df533ba",
+                "learnt": "3a753ffe6ab107a01838cdfb70b2b5c68efe8c909700908054fb58f37755f21e"},
+    },
 }
 
 
 @pytest.mark.parametrize("state_source, episodes", [("gt", 4), ("srl", 3)])
 def test_the_same_seed_gives_bit_identical_episodes_networks_and_replay(state_source, episodes):
-    assert _pinned_run(state_source, episodes) == PINNED[state_source]
+    kernels = torch.backends.cpu.get_cpu_capability()
+    assert kernels in PINNED, (f"no record of this loop for the {kernels} kernels: make one from the code before "
+                               "the change (see PINNED)")
+    assert _pinned_run(state_source, episodes) == PINNED[kernels][state_source]
