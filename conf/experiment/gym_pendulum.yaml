@@ -4,8 +4,8 @@
 # [s_t, s_t - s_{t-1}] of the learned state, beside DDPG on the ground truth (cos theta, sin theta, theta dot).
 # Episodes are Gymnasium's 200 steps; 150 of them, the noise decaying over all.
 #   srl sweep -m +experiment=gym_pendulum [hydra/launcher=joblib]
-# On a two-core CPU the thesis's 20 epochs of the encoder take about 40 min a seed at rgb_pooled_small's
-# widths; priors.epochs=5 (named in the report) makes the experiment fit in under an hour.
+# On a two-core AVX2 CPU one epoch of the encoder takes about 7.5 min a seed even at rgb_pooled_small's widths, so
+# docs/results/gym.md ran encoder=rgb_pooled_small priors.epochs=5 (named in the report): 92 min for the six jobs.
 defaults:
   - override /env: pendulum
   - override /encoder: rgb_pooled
