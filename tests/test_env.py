@@ -15,7 +15,7 @@ from srlcli.sim.env import NavigationEnv
 from srlcli.sim.registration import ROOMS, TASKS, env_id
 from srlcli.sim.world import Pose, World
 
-ROOM_FILES = sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml"))
+ENV_FILES = sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml"))  # the rooms and the gym tasks
 STOP = np.array([0.0, 0.0], dtype=np.float32)
 
 
@@ -177,7 +177,7 @@ def test_gymnasium_check_env_passes_on_small_square():
 
 
 def test_every_room_file_is_registered():
-    assert sorted([*ROOMS, *TASKS]) == ROOM_FILES and set(TASKS) == {"pendulum", "lunar_lander"}
+    assert sorted([*ROOMS, *TASKS]) == ENV_FILES and set(TASKS) == {"pendulum", "lunar_lander"}
     assert env_id("small_square") == "srl/SmallSquare-v0"
 
 
@@ -234,7 +234,7 @@ def _in_block(point, world: World, margin: float) -> bool:
     return False
 
 
-@pytest.mark.parametrize("room_name", ROOM_FILES)
+@pytest.mark.parametrize("room_name", ROOMS)
 def test_every_room_builds_with_a_free_start_and_targets_inside(make_env, room_name):
     env = make_env(room_name)
     world = env.world
