@@ -30,6 +30,7 @@ control_dt_s: 1.0
 # curriculum over 500 episodes (rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path) finds the
 # target from nearer starts but not round the divider from the room's start (0, 12, 0 hits). Single ground-truth
 # runs (srl train-rl state=gt env=detour seed=S, seeds 0-2; at b373e50, the sincos runs at f20ebca) with that
-# curriculum and one more change each: rl.reward.collision=timeout 0, 6, 0 hits (the policy reaches the divider's end and runs into the east
-# wall); state.heading=sincos (the heading continuous where the way back west crosses +-pi) 0, 1, 0; both of
-# them with rl.replay_size=50000, seeds 0-1: 3, 0. Not solved: no setting found yet.
+# curriculum and one more change each: rl.reward.collision=timeout 0, 6, 0 hits (the policy reaches the
+# divider's end and runs into the east wall); state.heading=sincos (the heading continuous where the way back
+# west crosses +-pi) 0, 1, 0; both of them with rl.replay_size=50000, seeds 0-1: 3, 0. Not solved: no setting
+# found yet.
