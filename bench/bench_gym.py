@@ -30,9 +30,6 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 # isort: split
 import argparse
-import cProfile
-import io
-import pstats
 import statistics
 import time
 from dataclasses import dataclass, field
@@ -40,6 +37,7 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 import torch
+from bench_env import profile_env  # bench/ is on the path of a script run from it
 from omegaconf import OmegaConf
 from rich.console import Console
 from rich.table import Table
@@ -68,15 +66,16 @@ class Result:
         return self.steps / self.median_s
 
 
-def floor_run(env: gym.Env, actions: np.ndarray, seed: int, warmup: int) -> tuple[float, int]:
-    """Bare env.step + env.render over actions (the first ``warmup`` untimed); returns (timed seconds, resets)."""
+def timed_run(env: gym.Env, actions: np.ndarray, seed: int, warmup: int, render: bool) -> tuple[float, int]:
+    """env.step (and env.render, for the bare floor) over actions, the first ``warmup`` untimed; returns (timed
+    seconds, resets)."""
     env.reset(seed=seed)
     elapsed, resets, clock = 0.0, 0, time.perf_counter
-    step, render = env.step, env.render
+    step, draw = env.step, (env.render if render else lambda: None)
     for k, action in enumerate(actions):
         t0 = clock()
         _, _, terminated, truncated, _ = step(action)
-        render()
+        draw()
         t1 = clock()
         if k >= warmup:
             elapsed += t1 - t0
@@ -84,38 +83,6 @@ def floor_run(env: gym.Env, actions: np.ndarray, seed: int, warmup: int) -> tupl
             env.reset()
             resets += k >= warmup
     return elapsed, resets
-
-
-def task_run(task: PixelTask, actions: np.ndarray, seed: int, warmup: int) -> tuple[float, int]:
-    """PixelTask.step over actions (the first ``warmup`` untimed); returns (timed seconds, resets)."""
-    task.reset(seed=seed)
-    elapsed, resets, clock = 0.0, 0, time.perf_counter
-    step = task.step
-    for k, action in enumerate(actions):
-        t0 = clock()
-        _, _, terminated, truncated, _ = step(action)
-        t1 = clock()
-        if k >= warmup:
-            elapsed += t1 - t0
-        if terminated or truncated:
-            task.reset()
-            resets += k >= warmup
-    return elapsed, resets
-
-
-def profile_task(task: PixelTask, actions: np.ndarray, seed: int, top: int) -> str:
-    """cProfile of PixelTask.step over actions; returns the top functions by internal time."""
-    task.reset(seed=seed)
-    prof = cProfile.Profile()
-    prof.enable()
-    for action in actions:
-        _, _, terminated, truncated, _ = task.step(action)
-        if terminated or truncated:
-            task.reset()
-    prof.disable()
-    buf = io.StringIO()
-    pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(top)
-    return buf.getvalue()
 
 
 def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 512) -> float:
@@ -173,12 +140,12 @@ def main(argv=None) -> int:
             frame_hw = np.asarray(floor.render()).shape[:2]
             results = {"floor": Result(args.steps), "task": Result(args.steps)}
             for _ in range(args.repeats):  # interleaved rounds: floor, task
-                for key, run, env in (("floor", floor_run, floor), ("task", task_run, task)):
-                    elapsed, resets = run(env, actions, args.seed, args.warmup)
+                for key, env, render in (("floor", floor, True), ("task", task, False)):
+                    elapsed, resets = timed_run(env, actions, args.seed, args.warmup, render)
                     results[key].times_s.append(elapsed)
                     results[key].resets = resets
             if args.profile:
-                profiles.append((name, profile_task(task, actions, args.seed, top=20)))
+                profiles.append((name, profile_env(task, actions, args.seed, top=20)))
         finally:
             task.close()
             floor.close()
