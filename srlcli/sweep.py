@@ -123,7 +123,8 @@ def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "episodes=500" (other than
-    conf/rl/ddpg.yaml's 250), "heading=sincos", "velocity" ([s, s - s_prev]), several of them joined by spaces,
+    conf/rl/ddpg.yaml's 250), "heading=sincos", "gt=cos_theta,sin_theta" (a task's ground truth in part), "velocity" ([s, s - s_prev];
+    "velocity*20" with its difference scaled), several of them joined by spaces,
     or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior set's file says."""
     reward = c.rl.reward
     departures = (  # (departs, label), in the order they are named
@@ -137,7 +138,9 @@ def job_variant(c: SweepConfig) -> str:
         (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
         (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
         (c.state.heading != "angle", f"heading={c.state.heading}"),
-        (c.state.velocity, "velocity"),
+        (c.state.source == StateSource.gt and c.state.ground_truth is not None,
+         f"gt={','.join(c.state.ground_truth or [])}"),
+        (c.state.velocity, "velocity" if c.state.velocity_scale == 1 else f"velocity*{c.state.velocity_scale:g}"),
         (c.state.source != StateSource.gt and c.priors.epochs != _set_epochs(c.priors.name),
          f"srl_epochs={c.priors.epochs}"),
     )

@@ -201,13 +201,14 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
     task_names = ground_truth_names(c.env) if c.env.gym is not None else None
-    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names)
+    keep = tuple(c.state.ground_truth) if c.state.ground_truth is not None else None
+    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
     if c.state.standardize:
         mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
         state = StandardizedState(state, mean, std)
     if c.state.velocity:
-        state = VelocityState(state)
+        state = VelocityState(state, c.state.velocity_scale)
     if c.state.append:
         state = AugmentedState(state, list(c.state.append))
     online = None

@@ -2,6 +2,8 @@
 # Thesis 5.4.3: Gymnasium's Pendulum-v1 from 100 x 100 RGB frames. 18000 frames of OU exploration, an encoder
 # trained with prior set 3 on the camera alone (the pooled encoder of fig. 4.6), then DDPG on
 # [s_t, s_t - s_{t-1}] of the learned state, beside DDPG on the ground truth (cos theta, sin theta, theta dot).
+# Three more rows: the same difference as a rate per second (state=srl_velocity_rate, not the thesis's), and the
+# two forms on the exact position (state=gt_position_velocity[_rate]), which tell the formulation from the encoder.
 # Episodes are Gymnasium's 200 steps; 150 of them, the noise decaying over all.
 #   srl sweep -m +experiment=gym_pendulum [hydra/launcher=joblib]
 # On a two-core AVX2 CPU one epoch of the encoder takes about 7.5 min a seed even at rgb_pooled_small's widths, so
@@ -17,5 +19,5 @@ hydra:
     dir: ${out_root}/multirun/gym_pendulum
   sweeper:
     params:
-      state: gt,srl_velocity
+      state: gt,gt_position_velocity,gt_position_velocity_rate,srl_velocity,srl_velocity_rate
       seed: 0,1,2

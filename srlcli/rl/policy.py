@@ -35,8 +35,10 @@ class ActorPolicy:
         self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)
         if payload["state_source"] == "gt":
             gym = config["env"].get("gym")
+            keep = config["state"].get("ground_truth")
             self.state: Any = GroundTruthState(config["state"].get("heading", "angle"),
-                                               tuple(gym["ground_truth"]) if gym else None)
+                                               tuple(gym["ground_truth"]) if gym else None,
+                                               tuple(keep) if keep is not None else None)
         else:
             encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
             if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
@@ -48,7 +50,7 @@ class ActorPolicy:
                 z = payload["encoder"]["standardize"]
                 self.state = StandardizedState(self.state, np.asarray(z["mean"]), np.asarray(z["std"]))
         if config["state"].get("velocity"):  # [s, s - s_prev], as the RL run's DDPG saw it
-            self.state = VelocityState(self.state)
+            self.state = VelocityState(self.state, config["state"].get("velocity_scale", 1.0))
         if config["state"].get("append"):  # the extras the RL run's DDPG saw after its state
             self.state = AugmentedState(self.state, list(config["state"]["append"]))
         n = config["rl"]["noise"]

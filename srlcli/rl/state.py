@@ -40,22 +40,32 @@ class GroundTruthState:
     jumps where the robot faces the -x direction, so a policy that must drive that way sees two far-apart
     states for one heading; cos and sin are continuous there.
 
-    In a gym task (``task_names``: its ground-truth names) s is the task's own observation vector."""
+    In a gym task (``task_names``: its ground-truth names) s is the task's own observation vector, or the
+    entries of it that ``keep`` names."""
 
     needs_camera = False
 
-    def __init__(self, heading: str = "angle", task_names: tuple[str, ...] | None = None):
+    def __init__(self, heading: str = "angle", task_names: tuple[str, ...] | None = None,
+                 keep: tuple[str, ...] | None = None):
+        """``keep``: in a gym task, the entries of its ground truth to give, in the task's order (None: all)."""
         if heading not in ("angle", "sincos") or (task_names is not None and heading != "angle"):
             raise ValueError(f"heading must be angle or sincos (a gym task: angle), got {heading!r}")
+        if keep is not None and (task_names is None or not keep or not set(keep) <= set(task_names)):
+            raise ValueError(f"keep must name entries of a gym task's ground truth {task_names}, got {keep}")
         self.heading, self.task = heading, task_names is not None
-        self.dim = len(task_names) if self.task else len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
+        self.entries = None if keep is None else np.array([i for i, n in enumerate(task_names) if n in keep])
+        if self.task:
+            self.dim = len(task_names) if self.entries is None else len(self.entries)
+        else:
+            self.dim = len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
 
     def reset(self) -> None:
         """Nothing to forget between episodes."""
 
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         if self.task:
-            return np.asarray(info["pose"], np.float32)
+            state = np.asarray(info["pose"], np.float32)
+            return state if self.entries is None else state[self.entries]
         x, y, theta = (float(v) for v in info["pose"])
         pose = [x, y, theta] if self.heading == "angle" else [x, y, math.cos(theta), math.sin(theta)]
         return np.concatenate([pose, info["target"]]).astype(np.float32)
@@ -120,11 +130,14 @@ def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class VelocityState:
-    """[s_t, s_t - s_{t-1}] of another state source, zeros for the difference at an episode's first step
-    (thesis 5.4.3: the pendulum's learned state holds its position, and balancing needs its speed too)."""
+    """[s_t, scale * (s_t - s_{t-1})] of another state source, zeros for the difference at an episode's first
+    step (thesis 5.4.3: the pendulum's learned state holds its position, and balancing needs its speed too).
+    ``scale`` 1 is the thesis's difference; 1 / dt makes it a rate per second."""
 
-    def __init__(self, source: StateProvider):
-        self.source = source
+    def __init__(self, source: StateProvider, scale: float = 1.0):
+        if not (math.isfinite(scale) and scale > 0):
+            raise ValueError(f"scale must be a finite number > 0, got {scale}")
+        self.source, self.scale = source, np.float32(scale)
         self.dim, self.needs_camera = 2 * source.dim, source.needs_camera
         self.previous: np.ndarray | None = None
 
@@ -134,7 +147,7 @@ class VelocityState:
 
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         s = np.asarray(self.source(obs, info), np.float32)
-        velocity = np.zeros_like(s) if self.previous is None else s - self.previous
+        velocity = np.zeros_like(s) if self.previous is None else (s - self.previous) * self.scale
         self.previous = s
         return np.concatenate([s, velocity]).astype(np.float32)
 

@@ -95,6 +95,12 @@ class StateConfig:
     heading: str = "angle"
     # DDPG sees [s_t, s_t - s_{t-1}] (zeros at an episode's start), as the thesis's pendulum (5.4.3); off: s_t
     velocity: bool = False
+    # state.velocity: the difference times this (1: the thesis's s_t - s_{t-1}; 1 / dt: a rate per second, on
+    # the scale of the state itself rather than one step's small change)
+    velocity_scale: float = 1.0
+    # state=gt in a gym task: which of its ground-truth entries DDPG sees (null: all of them, the baseline);
+    # e.g. the pendulum's [cos_theta, sin_theta] with state.velocity, the thesis's [s, s - s_prev] on exact positions
+    ground_truth: list[str] | None = None
 
 
 @dataclass
@@ -157,6 +163,13 @@ def validate_state(state: StateConfig) -> None:
           "must be angle (theta_r, the thesis's) or sincos (cos and sin of theta_r)")
     check(state.source == StateSource.gt or state.heading == "angle", "state.heading", state.heading,
           "only for state=gt (a learned state has no heading to encode)")
+    check(math.isfinite(state.velocity_scale) and state.velocity_scale > 0, "state.velocity_scale",
+          state.velocity_scale, "must be a finite number > 0 (1: the thesis's s_t - s_{t-1})")
+    check(state.velocity or state.velocity_scale == 1, "state.velocity_scale", state.velocity_scale,
+          "scales [s, s - s_prev]'s difference: set state.velocity=true too, or leave it at 1")
+    if state.ground_truth is not None:
+        check(state.source == StateSource.gt, "state.ground_truth", list(state.ground_truth),
+              "only for state=gt (it picks entries of a gym task's ground truth)")
     if state.standardize:
         check(state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
         check(not online.enabled, "state.standardize", True,
@@ -181,6 +194,10 @@ def _validate_task_options(cfg: TrainRlConfig) -> None:
     check(cfg.state.heading == "angle", "state.heading", cfg.state.heading,
           f"{task}'s ground truth is its own observation: use angle (the default)")
     check("target" not in cfg.state.append, "state.append", list(cfg.state.append), f"{task} has no target")
+    if cfg.state.ground_truth is not None:
+        names, chosen = list(cfg.env.gym.ground_truth), list(cfg.state.ground_truth)
+        check(len(chosen) >= 1 and len(set(chosen)) == len(chosen) and set(chosen) <= set(names),
+              "state.ground_truth", chosen, f"distinct names among {task}'s {', '.join(names)}, at least one")
     check(not cfg.state.online.enabled, "state.online.enabled", True, f"not built for {task} yet: use state=srl")
 
 
@@ -193,6 +210,9 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     validate_state(cfg.state)
     if cfg.env.gym is not None:
         _validate_task_options(cfg)
+    else:
+        check(cfg.state.ground_truth is None, "state.ground_truth", cfg.state.ground_truth,
+              f"room '{cfg.env.name}' has its own ground-truth state (state.heading chooses its form): use null")
     if cfg.state.source == StateSource.srl:
         validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
