@@ -151,6 +151,20 @@ def test_the_velocity_state_is_the_difference_of_successive_states_from_zero_at_
     np.testing.assert_allclose(state({}, infos[2])[3:], [0.0, 0.0, 0.0])
 
 
+def test_the_velocity_as_a_rate_is_the_difference_over_the_step_and_the_ground_truth_can_keep_the_position():
+    names = ("cos_theta", "sin_theta", "theta_dot")
+    position = GroundTruthState(task_names=names, keep=("sin_theta", "cos_theta"))  # kept in the task's order
+    state = VelocityState(position, scale=20.0)  # 1 / the pendulum's 0.05 s step
+    assert position.dim == 2 and state.dim == 4
+    infos = [{"pose": np.array(p, np.float64), "target": np.zeros(0)} for p in ([1.0, 0.0, 0.5], [0.8, 0.6, 0.25])]
+    np.testing.assert_allclose(state({}, infos[0]), [1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(state({}, infos[1]), [0.8, 0.6, -4.0, 12.0], rtol=1e-6)
+    with pytest.raises(ValueError, match="keep"):
+        GroundTruthState(task_names=names, keep=("theta",))
+    with pytest.raises(ValueError, match="scale"):
+        VelocityState(position, scale=0.0)
+
+
 # -- the stages ------------------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
@@ -176,9 +190,15 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     assert "pca.png" in figures and "positions_reward.png" not in figures  # no room map for a task
     report = tmp_path / "outputs/multirun/pendulum/report"
     tasks = pd.read_csv(report / "tasks.csv")
-    assert sorted(tasks["state"]) == ["gt", "set3"] and (tasks["seeds"] == 1).all()
+    assert sorted(tasks["state"]) == ["gt"] * 3 + ["set3"] * 2 and (tasks["seeds"] == 1).all()
+    assert {v.replace("episodes=3", "").strip() for v in tasks["variant"].fillna("")} == {
+        "", "gt=cos_theta,sin_theta velocity", "gt=cos_theta,sin_theta velocity*20",
+        "velocity srl_epochs=1", "velocity*20 srl_epochs=1"}
+    position = torch.load(tmp_path / "outputs/pendulum/rl/gt-position-velocity-rate-target0-seed0/actor.pt",
+                          weights_only=False)
+    assert position["state_dim"] == 4  # (cos, sin) and their rate
     episodes = pd.read_csv(tmp_path / "outputs/pendulum/rl/gt-target0-seed0/episodes.csv")
-    gt_row = tasks[tasks["state"] == "gt"].iloc[0]
+    gt_row = tasks[(tasks["state"] == "gt") & ~tasks["variant"].fillna("").str.contains("velocity")].iloc[0]
     assert gt_row["reward_mean"] == pytest.approx(episodes["reward"].tail(10).mean(), rel=1e-4)
     text = (report / "report.md").read_text()
     assert "## Gym tasks from pixels" in text and "## Target hits" not in text
@@ -190,6 +210,10 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     (("state=gt", "rl.episodes=300", "rl.start_curriculum=100"), "task 'pendulum' starts where Gymnasium puts it"),
     (("state=srl", "encoder=early_fusion"), "task 'pendulum' gives the camera alone: use encoder=rgb_pooled"),
     (("state=srl", "encoder=rgb_pooled", "state.append=[target]"), "task 'pendulum' has no target"),
+    (("state=gt", "state.velocity_scale=20"), "set state.velocity=true too"),
+    (("state=gt", "state.ground_truth=[cos_theta,theta]"), "distinct names among task 'pendulum''s cos_theta"),
+    (("state=srl", "encoder=rgb_pooled", "state.ground_truth=[cos_theta]"), "only for state=gt"),
+    (("env=small_square", "state=gt", "state.ground_truth=[x_r]"), "room 'small_square' has its own ground-truth"),
 ])
 def test_room_options_are_refused_in_a_task_in_one_line_with_exit_2(srl, tmp_path, args, needle):
     proc = srl("train-rl", "env=pendulum", *args, cwd=tmp_path)
@@ -236,3 +260,6 @@ def test_a_task_sweeps_variant_names_the_velocity_state_and_shortened_encoder_tr
     assert variant("state=srl") == ""
     assert variant("state=srl_velocity", "priors.epochs=5", "rl.episodes=150") == "episodes=150 velocity srl_epochs=5"
     assert variant("state=gt", "priors.epochs=5") == ""  # the ground truth trains no encoder
+    assert variant("state=srl_velocity_rate") == "velocity*20"
+    assert variant("state=gt_position_velocity") == "gt=cos_theta,sin_theta velocity"
+    assert variant("state=gt_position_velocity_rate") == "gt=cos_theta,sin_theta velocity*20"
