@@ -13,7 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
               ("state", "heading"): "angle", ("state", "velocity"): False,
               ("state", "velocity_scale"): 1.0,
-              ("rl", "start_curriculum"): 0,
+              ("rl", "start_curriculum"): 0, ("rl", "curriculum_gate"): 0.0,
               ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default
               ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from srlcli.config import compose_config, load_robot, load_room
-from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, StartCurriculum
+from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, LEVELS, WINDOW, StartCurriculum
 from srlcli.rl.reward import PATH_MARGIN_M, robot_paths
 from srlcli.sim.geodesic import PathDistance
 
@@ -38,6 +38,41 @@ def test_curriculum_starts_move_back_along_the_path_heading_down_it(name):
         off = abs(math.atan2(math.sin(theta - best), math.cos(theta - best)))
         assert off <= HEADING_NOISE_RAD + math.radians(20)
     assert curriculum.start(11, rng) is None  # then the room's own start
+
+
+def test_a_gated_curriculum_moves_back_a_level_only_after_enough_hits_at_this_one():
+    room = load_room("detour")
+    target = room.targets[room.target]
+    path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)
+    full = path(room.start.x, room.start.y, target)
+    curriculum = StartCurriculum(room, 200, robot_paths(room, CLEARANCE), gate=0.8)
+    hit, miss = "target", "collision"
+    assert curriculum.level([]) == 1
+    assert curriculum.level([hit] * (WINDOW - 1)) == 1  # a level lasts at least WINDOW episodes
+    assert curriculum.level([hit] * WINDOW) == 2
+    assert curriculum.level([miss] * 50) == 1  # without hits the start stays near the target
+    assert curriculum.level([hit, miss] * 30) == 1  # 50 % < 80 %
+    assert curriculum.level([hit] * WINDOW + [miss] * 3 + [hit] * 7) == 2  # 7 of the last 10
+    assert curriculum.level([hit] * WINDOW + [miss] * 3 + [hit] * 8) == 3  # now 8 of the last 10
+    rng = np.random.default_rng(0)
+    for level in (1, 4, 7, LEVELS):
+        outcomes = [hit] * (WINDOW * (level - 1))
+        x, y, _ = curriculum.start(len(outcomes) + 1, rng, outcomes)
+        goal = max(full * level / LEVELS, room.target_radius_m + 0.1 + BAND_M)
+        assert goal - BAND_M - 0.03 <= path(x, y, target) <= goal + 0.03
+    done = [hit] * (WINDOW * LEVELS)
+    assert curriculum.start(len(done) + 1, rng, done) is None  # every level passed: the room's own start
+    assert curriculum.start(201, rng, [miss] * 200) is None  # and after its K episodes in any case
+    with pytest.raises(ValueError, match="outcomes"):
+        curriculum.start(5, rng)
+
+
+def test_train_rl_refuses_a_gate_without_a_curriculum_in_one_line(srl, tmp_path):
+    proc = srl("train-rl", "state=gt", "rl.curriculum_gate=0.8", cwd=tmp_path)
+    assert proc.returncode == 2
+    line = proc.stderr.strip()
+    assert "\n" not in line and "rl.curriculum_gate" in line and "rl.start_curriculum" in line
+    assert not (tmp_path / "outputs").exists()
 
 
 def test_curriculum_starts_lie_inside_the_room_clear_of_its_walls():
@@ -112,3 +147,8 @@ def test_the_curriculum_at_its_default_leaves_run_identities_and_job_variants_as
                            ())["rl"]["start_curriculum"] == 150
     variant = job_variant(to_object(compose_config("sweep", ["state=gt", "rl.start_curriculum=150"]), SweepConfig))
     assert variant == "start_curriculum=150"
+    assert "curriculum_gate" not in plain["rl"]
+    gated = ["state=gt", "rl.start_curriculum=150", "rl.curriculum_gate=0.8"]
+    assert config_identity(compose_config("train_rl", gated), ())["rl"]["curriculum_gate"] == 0.8
+    variant = job_variant(to_object(compose_config("sweep", gated), SweepConfig))
+    assert variant == "start_curriculum=150 curriculum_gate=0.8"

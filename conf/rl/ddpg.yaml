@@ -11,6 +11,7 @@ lr_critic: 1.0e-3
 lr_actor: 1.0e-4
 updates_per_step: 1
 start_curriculum: 0   # K > 0: the first K episodes start near the target, moving back along the path (rl/curriculum.py)
+curriculum_gate: 0.0  # g > 0: the start moves back a tenth of the path once its last 10 episodes hit at rate >= g
 noise:
   theta: 0.35
   mu: 0.0

@@ -8,6 +8,12 @@ position whose path distance to the target is about e / K of the fixed start's, 
 step along the shortest path) give or take 45 degrees. From episode K + 1 on, every episode starts at
 the room's own start, so the hits counted over the last episodes are the thesis's task. The reward, the
 network and the noise schedule are untouched; only where the first K episodes begin changes.
+
+With a gate (``rl.curriculum_gate`` g > 0) the start moves back only as fast as the policy follows: the path
+is cut into LEVELS stages, level l starting at l / LEVELS of the fixed start's path distance, and the next level
+begins once the last WINDOW episodes of this one hit the target at a rate of at least g. After the last level
+the episodes start at the room's own start, and from episode K + 1 on they do in any case. The level is a
+function of the episodes' outcomes so far, so a resumed run continues where it stopped.
 """
 
 from __future__ import annotations
@@ -21,18 +27,23 @@ from srlcli.sim.geodesic import PathDistance
 
 HEADING_NOISE_RAD = math.pi / 4  # a start's heading: down the path, plus or minus this
 BAND_M = 0.3  # a start's path distance lies in [goal - BAND_M, goal]
+LEVELS = 10  # a gated curriculum's stages along the path
+WINDOW = 10  # a gated level ends once the hit rate over its last WINDOW episodes reaches the gate
 
 
 class StartCurriculum:
     """``start(episode, rng)``: the pose (x, y, theta) episode ``episode`` (1-based) starts at, or None for
     the room's own start."""
 
-    def __init__(self, room: EnvConfig, episodes: int, paths: PathDistance):
+    def __init__(self, room: EnvConfig, episodes: int, paths: PathDistance, gate: float = 0.0):
         """``paths``: the room's ``rl.reward.robot_paths``; the starts are its reachable cells, so they keep the
-        collision distance and the path's margin from every wall."""
+        collision distance and the path's margin from every wall. ``gate``: 0 for the schedule by episode, or
+        the hit rate that moves a gated curriculum to its next level."""
         if episodes < 1:
             raise ValueError(f"a start curriculum needs at least one episode, got {episodes}")
-        self.episodes = episodes
+        if not 0.0 <= gate <= 1.0:
+            raise ValueError(f"a curriculum's gate is a hit rate in [0, 1], got {gate}")
+        self.episodes, self.gate = episodes, gate
         self.path = paths
         target = tuple(float(v) for v in room.targets[room.target])
         field = self.path.field(target)
@@ -47,10 +58,32 @@ class StartCurriculum:
         """The path distance episode ``episode`` of the curriculum starts at (at most the start's)."""
         return max(self.start_distance * episode / self.episodes, self.min_distance + BAND_M)
 
-    def start(self, episode: int, rng: np.random.Generator) -> tuple[float, float, float] | None:
+    def level(self, outcomes: list[str]) -> int:
+        """A gated curriculum's level (1 to LEVELS, or LEVELS + 1 when done) after episodes with ``outcomes``."""
+        level, hits = 1, []
+        for outcome in outcomes[:self.episodes]:
+            hits.append(outcome == "target")
+            if len(hits) >= WINDOW and np.mean(hits[-WINDOW:]) >= self.gate:
+                level, hits = level + 1, []
+            if level > LEVELS:
+                break
+        return level
+
+    def start(self, episode: int, rng: np.random.Generator,
+              outcomes: list[str] | None = None) -> tuple[float, float, float] | None:
+        """``outcomes``: the outcomes of the episodes before ``episode``, which a gated curriculum needs."""
         if episode > self.episodes:
             return None
-        goal = self.goal_distance(episode)
+        if self.gate:
+            if outcomes is None or len(outcomes) != episode - 1:
+                raise ValueError(f"a gated curriculum needs the outcomes of the {episode - 1} episodes before "
+                                 f"episode {episode}")
+            level = self.level(outcomes)
+            if level > LEVELS:
+                return None
+            goal = max(self.start_distance * level / LEVELS, self.min_distance + BAND_M)
+        else:
+            goal = self.goal_distance(episode)
         near = np.flatnonzero((self.distances <= goal) & (self.distances >= max(goal - BAND_M, self.min_distance)))
         if not len(near):  # a room too narrow for the band here: the cell closest to the goal distance
             near = np.array([int(np.argmin(np.abs(self.distances - goal)))])

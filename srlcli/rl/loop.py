@@ -79,7 +79,8 @@ class RlLoop:
             # one path field for the path rewards and the start curriculum, where either is on
             paths = robot_paths(env.room, clearance) if rl.reward.distance == "path" or rl.start_curriculum else None
             self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, paths)
-            self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths) if rl.start_curriculum else None
+            self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths, rl.curriculum_gate) \
+                if rl.start_curriculum else None
         self.rng = np.random.default_rng(seed)
         n = rl.noise
         self.noise = OrnsteinUhlenbeckNoise(len(low), n.theta, n.sigma_max, self.rng, mu=n.mu, dt=n.dt)
@@ -101,7 +102,8 @@ class RlLoop:
         env, agent, rl = self.env, self.agent, self.rl
         # a start curriculum's pose for the first episodes (its draws only where one is set: the defaults' random
         # streams stay as they were)
-        pose = self.curriculum.start(self.episode + 1, self.rng) if self.curriculum is not None else None
+        pose = None if self.curriculum is None else \
+            self.curriculum.start(self.episode + 1, self.rng, [log.outcome for log in self.logs])
         obs, info = env.reset(options={"start": pose} if pose is not None else None)
         self.state.reset()  # a recurrent encoder starts the episode from its zero hidden state
         self.noise.reset()

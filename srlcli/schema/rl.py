@@ -62,6 +62,9 @@ class DdpgConfig:
     # K > 0: a reverse start curriculum (rl/curriculum.py) over the first K episodes; 0: every episode starts at
     # the room's start, as in the thesis
     start_curriculum: int = 0
+    # g > 0: the curriculum's start moves back a level (a tenth of the path) only once the last 10 episodes of
+    # its level hit at a rate of at least g; 0: back by the episode number alone
+    curriculum_gate: float = 0.0
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
     reward: RlRewardConfig = field(default_factory=RlRewardConfig)
 
@@ -148,6 +151,10 @@ def validate_ddpg(rl: DdpgConfig) -> None:
     check(0 <= rl.start_curriculum <= rl.episodes - own, "rl.start_curriculum", rl.start_curriculum,
           f"must be in [0, {rl.episodes - own}]: the last {own} of rl.episodes={rl.episodes}, where hits are "
           "counted, start at the room's own start")
+    check(0 <= rl.curriculum_gate <= 1, "rl.curriculum_gate", rl.curriculum_gate,
+          "must be a hit rate in [0, 1] (0: the curriculum moves back by the episode number)")
+    check(not rl.curriculum_gate or rl.start_curriculum, "rl.curriculum_gate", rl.curriculum_gate,
+          "gates a start curriculum: set rl.start_curriculum=<episodes> too, or leave it at 0")
 
 
 def validate_state(state: StateConfig) -> None:
