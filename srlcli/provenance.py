@@ -11,7 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
 ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
-              ("state", "heading"): "angle", ("state", "velocity"): False,
+              ("env", "gym", "draw_action"): True, ("state", "heading"): "angle", ("state", "velocity"): False,
               ("state", "velocity_scale"): 1.0,
               ("rl", "start_curriculum"): 0, ("rl", "curriculum_gate"): 0.0,
               ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default

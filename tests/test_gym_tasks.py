@@ -70,6 +70,22 @@ def test_the_pendulum_is_seen_from_its_own_frame_at_100_by_100(task):
         env.step(np.array([np.nan]))
 
 
+def test_the_pendulum_pole_frame_leaves_out_the_arrow_of_the_last_torque(task):
+    def frames(env: PixelTask) -> list[np.ndarray]:
+        env.reset(seed=5)
+        out = []
+        for torque in (2.0, -2.0, 0.5):  # the same pole, another last torque to draw
+            env.inner.unwrapped.last_u = torque
+            out.append(env._observe()["camera"])
+        return out
+
+    drawn, pole = frames(task("pendulum")), frames(task("pendulum_pole"))
+    assert not np.array_equal(drawn[0], drawn[1]) and not np.array_equal(drawn[1], drawn[2])
+    assert np.array_equal(pole[0], pole[1]) and np.array_equal(pole[1], pole[2])
+    assert not np.array_equal(pole[0], drawn[0])  # the arrow is what the two frames differ in
+    assert len(np.unique(pole[0].reshape(-1, 3), axis=0)) > 2  # and the pole is still drawn
+
+
 def test_the_same_seed_gives_the_same_frames_and_ground_truth(task):
     runs = []
     for _ in range(2):
@@ -214,6 +230,7 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     (("state=gt", "state.ground_truth=[cos_theta,theta]"), "distinct names among task 'pendulum''s cos_theta"),
     (("state=srl", "encoder=rgb_pooled", "state.ground_truth=[cos_theta]"), "only for state=gt"),
     (("env=small_square", "state=gt", "state.ground_truth=[x_r]"), "room 'small_square' has its own ground-truth"),
+    (("env=lunar_lander", "state=gt", "env.gym.draw_action=false"), "only the pendulum's arrow can be left out"),
 ])
 def test_room_options_are_refused_in_a_task_in_one_line_with_exit_2(srl, tmp_path, args, needle):
     proc = srl("train-rl", "env=pendulum", *args, cwd=tmp_path)

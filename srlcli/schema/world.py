@@ -116,6 +116,9 @@ class GymTaskConfig:
     # rest, +100), anything else a failure (a crash, -100); null: the task has no goal (the pendulum)
     target_reward: float | None = None
     samples: int = 30000  # what srl collect stores by default for this task (the thesis's count)
+    # Gymnasium draws the pendulum's last torque as an arrow round the pivot, so its frame shows the agent's
+    # own previous action beside the pole; false renders the pole alone (the pendulum only)
+    draw_action: bool = True
 
 
 @dataclass
@@ -238,6 +241,8 @@ def _validate_gym_task(env: EnvConfig, prefix: str) -> None:
           f"{prefix}.gym.ground_truth", list(task.ground_truth), "need distinct names, one per observation entry")
     check(env.max_steps >= 1, f"{prefix}.max_steps", env.max_steps, "must be >= 1")
     check(env.target == 0, f"{prefix}.target", env.target, f"task '{env.name}' has no targets to choose from")
+    check(task.draw_action or task.id.startswith("Pendulum-"), f"{prefix}.gym.draw_action", task.draw_action,
+          f"only the pendulum's arrow can be left out; {task.id} draws its frame as it is: use true")
 
 
 def _distance_to_segment(p: tuple[float, float], a: list[float], b: list[float]) -> float:

@@ -87,6 +87,8 @@ class PixelTask(gym.Env):
         if not self.use_camera:  # the ground-truth baseline: no frame to draw
             return {}
         height, width = self.task.image_hw
+        if not self.task.draw_action:  # the pendulum draws its arrow only while it holds a last torque
+            self.inner.unwrapped.last_u = None
         self._camera = area_resize(np.asarray(self.inner.render(), np.uint8), height, width)
         return {"camera": self._camera}
 
