@@ -32,5 +32,9 @@ control_dt_s: 1.0
 # runs (srl train-rl state=gt env=detour seed=S, seeds 0-2; at b373e50, the sincos runs at f20ebca) with that
 # curriculum and one more change each: rl.reward.collision=timeout 0, 6, 0 hits (the policy reaches the
 # divider's end and runs into the east wall); state.heading=sincos (the heading continuous where the way back
-# west crosses +-pi) 0, 1, 0; both of them with rl.replay_size=50000, seeds 0-1: 3, 0. Not solved: no setting
-# found yet.
+# west crosses +-pi) 0, 1, 0; both of them with rl.replay_size=50000, seeds 0-1: 3, 0. A gated curriculum
+# (srl calibrate env=detour name=gated rl.episodes=500 rl.start_curriculum=300 rl.curriculum_gate=0.8
+# rl.reward.distance=path, at 9e8b213) moves the start back only while the policy hits: it reaches level 6 of
+# 10 (starts at the divider's end) and stays there, and from the room's start every episode then crashes into
+# the divider's near side (0, 0, 0 hits); with rl.reward.collision=timeout as well (name=gated_timeout) 0, 0, 0.
+# Not solved: no setting found yet.

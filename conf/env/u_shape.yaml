@@ -32,4 +32,8 @@ control_dt_s: 1.0
 # (srl calibrate env=u_shape name=curriculum rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path)
 # seeds 0 and 2 solve it (100 hits each) and seed 1 crashes near the start (0 hits): 2 of 3 seeds. Seed 1 with
 # that curriculum and rl.reward.collision=timeout, or state.heading=sincos, or both with rl.replay_size=50000
-# (srl train-rl state=gt env=u_shape seed=1 ...; at b373e50, the sincos runs at f20ebca): 0 hits each.
+# (srl train-rl state=gt env=u_shape seed=1 ...; at b373e50, the sincos runs at f20ebca): 0 hits each. A gated
+# curriculum (srl calibrate env=u_shape name=gated rl.episodes=500 rl.start_curriculum=300
+# rl.curriculum_gate=0.8 rl.reward.distance=path, at 9e8b213) solves seed 0 (100 hits) and now seed 1 (84), but
+# seed 2 never gets past level 2 of 10 (0 hits); with rl.reward.collision=timeout as well (name=gated_timeout)
+# 0, 1, 41. Still no setting that solves every seed.
