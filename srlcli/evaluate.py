@@ -43,8 +43,10 @@ def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
         if mask.sum() > c.knn.k:
             subsets[f"{name}_near_wall"] = mask
         for sub, m in subsets.items():
+            whole = sub == name  # the previous action needs consecutive samples: not on the near-wall subset
             result = representation_metrics(rep.states[m], rep.pose[m], rep.reward[m], c.knn.k, c.knn.samples,
-                                            c.seed, rep.names)
+                                            c.seed, rep.names, rep.action if whole else None,
+                                            rep.episode if whole else None)
             metrics[sub] = result
             for gt, row in result["pc_correlation"].items():
                 pc_rows.append({"set": sub, "ground_truth": gt, **row})
@@ -81,6 +83,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         console.print(f"SRL {m['run']}: GTC " + " ".join(f"{k} {v:.2f}" for k, v in g.items() if k != "mean")
                       + f" (mean {g['mean']:.2f}), {knn}, PC1-2 explain "
                       f"{sum(t['explained_variance'][:2]):.0%}" + (
+                          f", previous action R^2 {t['previous_action_r2']:.2f}"
+                          if t.get("previous_action_r2") is not None else "") + (
                           f"; test GTC mean {m['test']['gtc']['mean']:.2f}" if "test" in m else ""))
     if rl_files is not None:
         out["rl"] = m = evaluate_rl(c, rl_files)

@@ -85,6 +85,8 @@ class Representation:
     reward: np.ndarray
     lidar: np.ndarray
     names: tuple[str, ...] = ("x", "y", "theta")
+    action: np.ndarray | None = None  # [N, A] a_t, for previous_action_r2
+    episode: np.ndarray | None = None  # [N] the episode of each sample
 
 
 def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path]) -> Representation:
@@ -102,7 +104,7 @@ def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, 
     arrays = load_dataset(data_file).arrays
     n = len(states)  # a max_samples run encoded the first n samples
     return Representation(states, arrays["pose"][:n], arrays["reward"][:n], arrays["lidar"][:n],
-                          ground_truth_names(c.env))
+                          ground_truth_names(c.env), arrays["action"][:n], arrays["episode"][:n])
 
 
 def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path],
@@ -120,4 +122,5 @@ def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path
     data = SrlData.from_arrays(dataset.arrays, torch.device("cpu"))
     states = encode_dataset(encoder, data)
     a = dataset.arrays
-    return Representation(states, a["pose"], a["reward"], a["lidar"], ground_truth_names(c.env))
+    return Representation(states, a["pose"], a["reward"], a["lidar"], ground_truth_names(c.env), a["action"],
+                          a["episode"])

@@ -12,6 +12,7 @@ from srlcli.analysis.metrics import (
     knn_mse,
     near_wall,
     pc_correlation,
+    previous_action_r2,
     representation_metrics,
     reward_smoothness,
     rl_metrics,
@@ -130,3 +131,21 @@ def test_the_crash_optimum_is_collisions_that_come_ever_sooner():
     assert crash_optimum(_episodes(["timeout"] * 4 + ["collision"] * 4, [150] * 4 + [5] * 4))["detected"]
     assert not crash_optimum(_episodes(["collision"], [5]))["detected"]
     assert rl_metrics(crashing)["crash_optimum"]["detected"]
+
+
+def test_previous_action_r2_is_high_where_the_state_shows_the_last_action_and_near_zero_where_it_does_not():
+    rng = np.random.default_rng(0)
+    n = 3000
+    action = rng.uniform(-2, 2, (n, 1))
+    episode = np.repeat(np.arange(n // 200), 200)
+    world = rng.normal(size=(n, 2))  # a state of the world alone, independent of the actions
+    shows = np.hstack([world, np.roll(action, 1, axis=0)])  # s_t holds a_{t-1}, as a frame that draws it
+    assert previous_action_r2(shows, action, episode) > 0.9
+    assert abs(previous_action_r2(world, action, episode)) < 0.1
+    # a_{t-1} of an episode's first sample is the previous episode's: those samples are left out
+    first = np.flatnonzero(np.diff(episode, prepend=-1))
+    crossing = shows.copy()
+    crossing[first, 2] = rng.uniform(-2, 2, len(first))
+    assert previous_action_r2(crossing, action, episode) == pytest.approx(previous_action_r2(shows, action, episode))
+    assert previous_action_r2(world[:20], action[:20], episode[:20]) is None  # too few samples
+

@@ -9,7 +9,9 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from sklearn.neighbors import NearestNeighbors
+from sklearn.metrics import r2_score
+from sklearn.model_selection import cross_val_predict
+from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
 
 from srlcli.analysis.representation import pearson_matrix, principal_components
 from srlcli.schema import OUTCOMES as STEP_OUTCOMES
@@ -117,6 +119,21 @@ def knn_mse(states: np.ndarray, ground_truth: np.ndarray, k: int = 5, samples: i
     return float(np.mean(np.sum((gt[nbrs] - gt[query][:, None, :]) ** 2, axis=-1)))
 
 
+def previous_action_r2(states: np.ndarray, action: np.ndarray, episode: np.ndarray, k: int = 10,
+                       folds: int = 5) -> float | None:
+    """How much of the agent's previous action a_{t-1} the state s_t holds: the R^2 (averaged over the action's
+    dimensions) of a k-nearest-neighbour regression of a_{t-1} from s_t, out of sample (``folds``-fold, in the
+    dataset's order), over the samples whose previous step is in the same episode. Near 0 for a state made of
+    the world alone under random exploration; high where the observation shows the last action (the
+    pendulum's frame draws its torque). None with too few samples."""
+    follows = np.flatnonzero(episode[1:] == episode[:-1]) + 1
+    if len(follows) < folds * (k + 1):
+        return None
+    x, y = states[follows].astype(np.float64), action[follows - 1].astype(np.float64).reshape(len(follows), -1)
+    predicted = cross_val_predict(KNeighborsRegressor(n_neighbors=k), x, y, cv=folds)
+    return float(r2_score(y, predicted))
+
+
 def reward_smoothness(states: np.ndarray, reward: np.ndarray, k: int = 5, samples: int = 2000,
                       seed: int = 0) -> np.ndarray:
     """|r_i - r_j| for each query sample i and each of its k state-space neighbours j, [samples * k]: small
@@ -134,10 +151,11 @@ def near_wall(lidar: np.ndarray, within_m: float) -> np.ndarray:
 
 
 def representation_metrics(states: np.ndarray, pose: np.ndarray, reward: np.ndarray, k: int = 5,
-                           samples: int = 2000, seed: int = 0,
-                           names: tuple[str, ...] = GROUND_TRUTH) -> dict[str, Any]:
+                           samples: int = 2000, seed: int = 0, names: tuple[str, ...] = GROUND_TRUTH,
+                           action: np.ndarray | None = None, episode: np.ndarray | None = None) -> dict[str, Any]:
     """Every representation number of one state set: explained variance, PC correlations, GTC, KNN-MSE
-    and the mean reward difference between state-space neighbours. KNN-MSE is on (x, y) in a room
+    and the mean reward difference between state-space neighbours; with ``action`` and ``episode``, how much
+    of the previous action the state holds (``previous_action_r2``). KNN-MSE is on (x, y) in a room
     (``knn_mse_xy``) and on the whole ground truth ``names`` of a gym task (``knn_mse``)."""
     room = tuple(names) == GROUND_TRUTH
     knn = {"knn_mse_xy": knn_mse(states, pose[:, :2], k, samples, seed)} if room else \
@@ -145,4 +163,6 @@ def representation_metrics(states: np.ndarray, pose: np.ndarray, reward: np.ndar
     return {"samples": int(len(states)), "explained_variance": explained_variance(states).tolist(),
             "pc_correlation": pc_correlation(states, pose, names=tuple(names)).to_dict(orient="index"),
             "gtc": gtc(states, pose, tuple(names)), **knn,
-            "neighbour_reward_difference": float(reward_smoothness(states, reward, k, samples, seed).mean())}
+            "neighbour_reward_difference": float(reward_smoothness(states, reward, k, samples, seed).mean()),
+            **({} if action is None or episode is None else
+               {"previous_action_r2": previous_action_r2(states, action, episode)})}
