@@ -126,7 +126,31 @@ def job_variant(c: SweepConfig) -> str:
     "episodes=500" (other than conf/rl/ddpg.yaml's 250), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
     ground truth in part), "velocity" ([s, s - s_prev]; "velocity*20" with its difference scaled), several of
     them joined by spaces, or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior
-    set's file says."""The epochs conf/priors/<prior_set>.yaml trains for (None for a set that is not a shipped file)."""
+    set's file says."""
+    reward = c.rl.reward
+    departures = (  # (departs, label), in the order they are named
+        (c.state.source != StateSource.gt and c.priors.reward_variation != "next",
+         f"reward_variation={c.priors.reward_variation}"),
+        (c.state.standardize, "standardized"),
+        (bool(c.state.append), "".join(f"+{x}" for x in c.state.append)),
+        (reward.collision != "thesis", f"collision={reward.collision}"),
+        (bool(reward.shaping), f"shaping={reward.shaping:g}"),
+        (reward.distance != "euclidean", f"distance={reward.distance}"),
+        (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
+        (bool(c.rl.curriculum_gate), f"curriculum_gate={c.rl.curriculum_gate:g}"),
+        (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
+        (c.state.heading != "angle", f"heading={c.state.heading}"),
+        (c.state.source == StateSource.gt and c.state.ground_truth is not None,
+         f"gt={','.join(c.state.ground_truth or [])}"),
+        (c.state.velocity, "velocity" if c.state.velocity_scale == 1 else f"velocity*{c.state.velocity_scale:g}"),
+        (c.state.source != StateSource.gt and c.priors.epochs != _set_epochs(c.priors.name),
+         f"srl_epochs={c.priors.epochs}"),
+    )
+    return " ".join(label for departs, label in departures if departs)
+
+
+def _set_epochs(prior_set: str) -> int | None:
+    """The epochs conf/priors/<prior_set>.yaml trains for (None for a set that is not a shipped file)."""
     path = conf_dir() / "priors" / f"{prior_set}.yaml"
     return OmegaConf.load(path).get("epochs") if path.exists() else None
 
