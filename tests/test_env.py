@@ -177,7 +177,7 @@ def test_gymnasium_check_env_passes_on_small_square():
 
 
 def test_every_room_file_is_registered():
-    assert sorted([*ROOMS, *TASKS]) == ENV_FILES and set(TASKS) == {"pendulum", "lunar_lander"}
+    assert sorted([*ROOMS, *TASKS]) == ENV_FILES and set(TASKS) == {"pendulum", "pendulum_pole", "lunar_lander"}
     assert env_id("small_square") == "srl/SmallSquare-v0"
 
 
