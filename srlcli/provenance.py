@@ -10,7 +10,10 @@ from omegaconf import DictConfig, OmegaConf
 
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
-ADDED_KEYS = {("priors", "reward_variation"): "next", ("state", "standardize"): False, ("state", "append"): [],
+ADDED_KEYS = {("priors", "reward_variation"): "next",
+              ("priors", "objective"): {}, ("priors", "fit"): "gradient", ("priors", "vae_beta"): 1.0,
+              ("priors", "decoder_hidden"): [50, 50], ("priors", "model_hidden"): [32, 16],
+              ("state", "standardize"): False, ("state", "append"): [],
               ("env", "gym", "draw_action"): True, ("state", "heading"): "angle", ("state", "velocity"): False,
               ("state", "velocity_scale"): 1.0,
               ("rl", "start_curriculum"): 0, ("rl", "curriculum_gate"): 0.0,

@@ -1,4 +1,5 @@
-"""srl train-srl: learn a state encoder from an srl collect dataset with robotic priors (thesis 3.2, 4.2.2)."""
+"""srl train-srl: learn a state encoder from an srl collect dataset with robotic priors (thesis 3.2, 4.2.2), or
+with another SRL method (docs/methods.md)."""
 
 from __future__ import annotations
 
@@ -99,9 +100,12 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     if recurrent:
         options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
     encoder = build_encoder(c.encoder.arch, spec, **options).to(device).set_precision(precision.dtype)
-    data = SrlData.from_arrays(arrays, device, length, c.priors.reward_variation)
+    supervised = "supervised" in c.priors.objective  # the one method that reads the ground truth
+    data = SrlData.from_arrays(arrays, device, length, c.priors.reward_variation, ground_truth=supervised)
     meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
             "env": c.env.name, "priors": c.priors.name,
+            **({"trained_on_ground_truth": "pose (method supervised: a ceiling, not learned from the robot's "
+                                          "own data alone)"} if supervised else {}),
             "dataset": {"path": str(data_file), "sha256": file_sha256(data_file), "samples": len(arrays["reward"])},
             "precision": {"name": precision.name, "reason": precision.reason},
             "srl_version": __version__, "git_commit": git_commit()}
@@ -150,18 +154,24 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
         np.savez(f, states=states, dataset_sha256=np.array(meta["dataset"]["sha256"]))
     files["train_state"].unlink(missing_ok=True)  # complete: nothing left to resume
     frame = pd.DataFrame(rows)
-    loss_curves(frame, list(c.priors.weights), f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
+    terms = [k for k in rows[-1] if k not in ("epoch", "total", "seconds") and not k.startswith("yield_")]
+    loss_curves(frame, terms, f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
                 files["losses_plot"])
     corr = ground_truth_correlation(states, arrays["pose"], ground_truth_names(c.env))
     last = rows[-1]
     yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()
                        if k.startswith("yield_") and k != "yield_none") or "none needed (no pair conditions)"
     sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
+    trained_how = {"pca": f"fitted by PCA of the raw observations in {seconds:.1f} s, residual variance per value "
+                          f"{last['total']:.4g}",
+                   "random": "left untrained at its seeded initialisation (fit=random)"}.get(c.priors.fit)
+    if trained_how is None:
+        trained_how = (f"{c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
+                       f"({trained_epochs * steps / seconds:.2f} steps/s; precision {precision.name}: "
+                       f"{precision.reason}), final loss {last['total']:.4g}, partners found: {yields}")
+    ceiling = "[bold]trained on the ground-truth pose[/] (supervised: the ceiling, not an SRL method); "
     console.print(
-        f"wrote [bold]{run_dir}[/]: {c.priors.epochs} epochs x {steps} steps{sequences} in {seconds:.1f} s "
-        f"({trained_epochs * steps / seconds:.2f} steps/s; precision {precision.name}: {precision.reason}), "
-        f"final loss {last['total']:.4g}, "
-        f"partners found: {yields}; "
+        f"wrote [bold]{run_dir}[/]: {trained_how}; {ceiling if supervised else ''}"
         "ground-truth |r| (evaluation only) max over state dims / PCs: "
         + ", ".join(f"{k} {v['state']:.2f}/{v['pc']:.2f}" for k, v in corr.items()))
     return run_dir

@@ -146,7 +146,7 @@ def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace):
 @pytest.mark.parametrize(("args", "needle"), [
     (("env=l_shape",), "no dataset for env 'l_shape'"),
     (("env=l_shape",), "run `srl collect env=l_shape` first"),
-    (("priors=set9",), "unknown priors 'set9'; choose one of: no_conditions, set1"),
+    (("priors=set9",), "unknown priors 'set9'; choose one of: autoencoder, forward, forward_autoencoder"),
     (("+priors.weights.smoothness=1.0",), "unknown prior 'smoothness'"),
     (("priors=set1", "priors.eps=0.0", *FAST), "no anchor found a partner under condition 'action'"),
     (("encoder=resnet",), "unknown encoder 'resnet'"),

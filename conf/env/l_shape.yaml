@@ -3,7 +3,7 @@
 # sits near the end of the other arm, about 4 m and one 90-degree turn away, so random OU exploration from
 # the start rarely reaches it (the under-explored region the thesis describes). The straight line from
 # start to target passes 0.35 m from the inner corner.
-# Calibrated with DDPG on ground truth (issue 4): the first version (1.6 m x 4.5 m arms, target radius
+# Calibrated with DDPG on ground truth: the first version (1.6 m x 4.5 m arms, target radius
 # 0.25 m, start and target on the arms' centre lines) gave 0 hits in the last 100 of 250 episodes: the
 # policy learned to crash within ~7 steps (about -26) rather than time out (about -180) and never found
 # the target. Shorter arms, then wider ones, then a 0.4 m target radius still gave 0 (seed 0); moving

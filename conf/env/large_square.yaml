@@ -2,7 +2,7 @@
 # about 1.2 m of it, so near a wall (away from the corners) only one wall is in view; and the lidar
 # (3.5 m) sees no wall at all from the middle. Target 1 near a corner (RQ1), target 2 near the middle
 # of the north wall (RQ2). v_max is raised to 0.25 m/s for the larger distances (4.1.1).
-# Calibrated with DDPG on ground truth (issue 4): target 1 first sat at (2.2, 2.2), 0.8 m from the walls;
+# Calibrated with DDPG on ground truth: target 1 first sat at (2.2, 2.2), 0.8 m from the walls;
 # seed 1 then hit it in only 82 of the last 100 episodes, overshooting past it into the north wall. At
 # (2.0, 2.0) seeds 0, 1, 2 hit it in 100, 92 and 99 of the last 100.
 name: large_square

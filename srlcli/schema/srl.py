@@ -11,7 +11,7 @@ from srlcli.schema.checks import check, check_device, check_precision, check_run
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
 # The names a config may give; srlcli/srl/ keys its registries on them (tests/test_layout.py holds them equal).
-ARCHITECTURE_NAMES = ("late_fusion", "early_fusion", "rgb_pooled", "recurrent")  # srl.encoders.ARCHITECTURES
+ARCHITECTURE_NAMES = ("late_fusion", "early_fusion", "rgb_pooled", "recurrent", "pca")  # srl.encoders.ARCHITECTURES
 CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
 PRIOR_NAMES = (  # srl.priors.PRIORS
     "temporal_coherence", "temporal_coherence_continuous",
@@ -22,6 +22,10 @@ PRIOR_NAMES = (  # srl.priors.PRIORS
     "repeatability_unconditioned",
 )
 REWARD_VARIATIONS = ("next", "eq3_5", "algorithm4")  # the readings of Delta r_t (srl.pairing.PairMemory.from_arrays)
+# The other SRL methods' losses a prior set may weigh (srl.methods.METHODS; docs/methods.md), and how an encoder is
+# fitted: by gradient on the weighted losses, by PCA of the raw observations, or not at all (random weights).
+METHOD_NAMES = ("autoencoder", "vae", "inverse", "forward", "reward", "supervised")
+FITS = ("gradient", "pca", "random")
 
 
 @dataclass
@@ -29,7 +33,7 @@ class EncoderConfig:
     """One of conf/encoder/: the architecture (fig. 4.5-4.7) and its widths."""
 
     name: str = MISSING
-    arch: str = MISSING  # late_fusion | early_fusion | rgb_pooled
+    arch: str = MISSING  # late_fusion | early_fusion | rgb_pooled | recurrent | pca
     state_dim: int = 5
     camera_channels: list[int] = field(default_factory=lambda: [4, 8])
     lidar_channels: list[int] = field(default_factory=lambda: [8])
@@ -66,6 +70,14 @@ class PriorSetConfig:
     # memory entries, "eq3_5" r_{t+1} - r_t as eq. 3.5 defines it, "algorithm4" |r_{t+2} - r_{t+1}|: algorithm 4
     # as printed, with its norm (a rise and a fall of equal size match)
     reward_variation: str = "next"
+    # Other SRL methods (docs/methods.md); the defaults are the robotic priors alone, as before these keys existed
+    # (srlcli.provenance.ADDED_KEYS leaves them out of identities at these values).
+    objective: dict[str, float] = field(default_factory=dict)  # method (srl.methods.METHODS) -> weight; {}: none
+    fit: str = "gradient"  # gradient (the weighted losses, Adam) | pca (of the raw observations) | random (untrained)
+    vae_beta: float = 1.0  # weight of the VAE's KL term; 1: SRL Zoo's kullbackLeiblerLoss default (Kingma & Welling)
+    decoder_hidden: list[int] = field(default_factory=lambda: [50, 50])  # SRL Zoo's DenseAutoEncoder decoder
+    # The inverse, forward and reward models' MLPs: SRL Zoo's reward net (its inverse and forward nets are linear)
+    model_hidden: list[int] = field(default_factory=lambda: [32, 16])
 
 
 @dataclass
@@ -116,8 +128,22 @@ def validate_encoder_fits(e: EncoderConfig, env: EnvConfig) -> None:
 
 
 def validate_priors(p: PriorSetConfig) -> None:
-    """Raises ConfigError naming the first prior-set key outside its range or an unknown prior."""
-    check(len(p.weights) >= 1, "priors.weights", dict(p.weights), "need at least one prior")
+    """Raises ConfigError naming the first prior-set key outside its range, an unknown prior or method."""
+    check(p.fit in FITS, "priors.fit", p.fit, f"use {', '.join(FITS)}")
+    if p.fit == "gradient":
+        check(len(p.weights) + len(p.objective) >= 1, "priors.weights", dict(p.weights),
+              "need at least one prior (or a method in priors.objective)")
+    else:
+        check(not p.weights and not p.objective, "priors.fit", p.fit,
+              "trains no loss: leave priors.weights and priors.objective empty")
+    for method, weight in p.objective.items():
+        if method not in METHOD_NAMES:
+            raise ConfigError(f"priors.objective.{method}: unknown method '{method}'; "
+                              f"known methods: {', '.join(METHOD_NAMES)}")
+        check(weight >= 0, f"priors.objective.{method}", weight, "must be >= 0")
+    check(p.vae_beta >= 0, "priors.vae_beta", p.vae_beta, "must be >= 0")
+    for key in ("decoder_hidden", "model_hidden"):
+        check(all(h >= 1 for h in getattr(p, key)), f"priors.{key}", list(getattr(p, key)), "each must be >= 1")
     for prior, weight in p.weights.items():
         if prior not in PRIOR_NAMES:
             raise ConfigError(f"priors.weights.{prior}: unknown prior '{prior}'; "
@@ -134,6 +160,14 @@ def validate_priors(p: PriorSetConfig) -> None:
           "(|r_{t+2} - r_{t+1}|, algorithm 4 with its norm)")
 
 
+def validate_method_fits(p: PriorSetConfig, e: EncoderConfig) -> None:
+    """Raises ConfigError when the prior set's method cannot train this encoder (PCA, recurrent)."""
+    check((p.fit == "pca") == (e.arch == "pca"), "priors.fit", p.fit,
+          "fit=pca fits encoder=pca (and encoder=pca is fitted by nothing else): use method=pca")
+    check(e.arch != "recurrent" or (p.fit == "gradient" and not p.objective), "priors", p.name,
+          "the other SRL methods (priors.objective, fit) train non-recurrent encoders only")
+
+
 def validate_train_srl(cfg: TrainSrlConfig) -> None:
     """Raises ConfigError naming the first train-srl key outside its range or an unknown prior."""
     validate_robot(cfg.robot)
@@ -141,6 +175,7 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
     validate_priors(cfg.priors)
     validate_encoder(cfg.encoder, cfg.env)
     validate_encoder_fits(cfg.encoder, cfg.env)
+    validate_method_fits(cfg.priors, cfg.encoder)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     check(cfg.max_samples >= 0, "max_samples", cfg.max_samples, "must be >= 0 (0: all)")
     check_run_name(cfg.run)

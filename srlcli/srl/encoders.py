@@ -15,6 +15,7 @@ is what every training sample saw.
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -251,9 +252,31 @@ class RecurrentEncoder(_Encoder):
         return self.recur(self.features(flat).reshape(b, t, -1), hidden)
 
 
+class PcaEncoder(_Encoder):
+    """The PCA baseline (docs/methods.md): s = (x - mean) @ components^T, x the raw observation flattened
+    (camera / 255, then the lidar in metres), sklearn's PCA projection. ``mean`` [D] and ``components``
+    [state_dim, D] are buffers fitted by srl.methods.fit_pca, never by gradient; no training noise."""
+
+    def __init__(self, spec: ObservationSpec, state_dim: int = 5):
+        super().__init__(spec, state_dim, 0.0)
+        size = (math.prod(spec.camera_shape) if spec.camera_shape else 0) + (spec.lidar_beams or 0)
+        self.register_buffer("mean", torch.zeros(size))
+        self.register_buffer("components", torch.zeros(state_dim, size))
+
+    def flatten(self, obs: dict[str, Tensor]) -> Tensor:
+        """The raw observations as PCA sees them: [B, H * W * 3 + beams] float32."""
+        parts = [obs["camera"].reshape(obs["camera"].shape[0], -1).float() / 255.0] if self.spec.camera_shape else []
+        if self.spec.lidar_beams:
+            parts.append(obs["lidar"].float())
+        return torch.cat(parts, dim=1)
+
+    def forward(self, obs: dict[str, Tensor]) -> Tensor:
+        return (self.flatten(obs) - self.mean) @ self.components.T
+
+
 # Keyed on srlcli.schema.ARCHITECTURE_NAMES, in its order (tests/test_layout.py).
 ARCHITECTURES = {"late_fusion": LateFusionEncoder, "early_fusion": EarlyFusionEncoder,
-                 "rgb_pooled": RgbPooledEncoder, "recurrent": RecurrentEncoder}
+                 "rgb_pooled": RgbPooledEncoder, "recurrent": RecurrentEncoder, "pca": PcaEncoder}
 
 
 def encoder_options(config: dict) -> dict:

@@ -9,6 +9,10 @@ for every pair condition the prior set uses, encodes all needed observations in 
 with Adam. A recurrent encoder (4.2.3) gets each anchor and partner as its sequence of training length L,
 o_{t-L+1} .. o_{t+1}, and is judged on the states after L and L + 1 steps. Nothing here touches files: the
 caller gets a callback after every epoch.
+
+A prior set's ``objective`` adds the other SRL methods' losses (srl.methods: autoencoder, VAE, inverse, forward
+and reward models, supervised), computed on the anchors' own transitions by heads trained alongside; its
+``fit`` pca or random fits the encoder without gradient (a PCA of the observations) or leaves it untrained.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from torch.profiler import record_function
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
 from srlcli.srl.memory import check_sequences, sequence_schedule, sequence_windows
+from srlcli.srl.methods import MethodHeads, fit_pca
 from srlcli.srl.pairing import CONDITIONS, PairMemory, find_action_partners, find_partners
 from srlcli.srl.priors import PRIORS
 
@@ -50,13 +55,16 @@ class SrlData:
     memory: PairMemory
     episode_end: np.ndarray  # [N] bool, the last sample forced True
     sequence_length: int = 0  # L for a recurrent encoder; 0: single observations
+    # [N, P] the ground truth, standardised per dimension (each weighs the same in a regression onto it), only for
+    # the one method that trains on it (supervised); None otherwise
+    pose: Tensor | None = None
 
     @classmethod
     def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device, sequence_length: int = 0,
-                    reward_variation: str = "next") -> SrlData:
+                    reward_variation: str = "next", ground_truth: bool = False) -> SrlData:
         """The dataset fields as tensors on ``device``; with ``sequence_length`` L, only samples with L-1
         earlier steps in their episode are anchors or partners; ``reward_variation``: which Delta r the
-        reward-variation priors see (PairMemory.from_arrays)."""
+        reward-variation priors see (PairMemory.from_arrays); ``ground_truth``: the pose too (else None)."""
         end = np.asarray(arrays["episode_end"], bool).copy()
         end[-1] = True
         memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, max(sequence_length - 1, 0),
@@ -64,7 +72,7 @@ class SrlData:
         as_tensor = lambda a: torch.as_tensor(a).to(device)  # noqa: E731
         return cls(as_tensor(arrays["camera"]), as_tensor(arrays["lidar"].astype(np.float32)),
                    as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory,
-                   end, sequence_length)
+                   end, sequence_length, as_tensor(_standardized(arrays["pose"])) if ground_truth else None)
 
     def observations(self, index: Tensor) -> dict[str, Tensor]:
         """Observations at ``index`` of any shape ([B] or [B, T]), keeping that shape in front."""
@@ -81,6 +89,13 @@ class SrlData:
 
     def steps_per_epoch(self, requested_batch: int) -> int:
         return len(self.memory.candidates) // self.batch_size(requested_batch)
+
+
+def _standardized(values: np.ndarray) -> np.ndarray:
+    """(values - mean) / std per column, float32 [N, P] (a constant column only centred)."""
+    v = np.asarray(values, np.float64)
+    std = v.std(axis=0)
+    return ((v - v.mean(axis=0)) / np.where(std > 0, std, 1.0)).astype(np.float32)
 
 
 @dataclass
@@ -123,8 +138,9 @@ def l2_penalty(model: nn.Module) -> Tensor:
 class PriorLoss:
     """Computes the prior set's loss for one batch of anchors; remembers which conditions it needs."""
 
-    def __init__(self, priors: PriorSetConfig, data: SrlData, rng: np.random.Generator):
-        self.cfg, self.data, self.rng = priors, data, rng
+    def __init__(self, priors: PriorSetConfig, data: SrlData, rng: np.random.Generator,
+                 methods: MethodHeads | None = None):
+        self.cfg, self.data, self.rng, self.methods = priors, data, rng, methods
         self.terms = _terms(priors)
         # Only priors over pairs need partners (temporal coherence looks at t1 alone).
         self.conditions = sorted({t.condition for t in self.terms if "s2" in t.args}, key=list(CONDITIONS).index)
@@ -149,12 +165,29 @@ class PriorLoss:
 
     def __call__(self, encoder: nn.Module, anchors: np.ndarray,
                  partners: dict[str, np.ndarray]) -> tuple[Tensor, dict[str, Tensor]]:
-        """Returns (weighted prior loss without L2, {prior: unweighted loss}) for anchors [B]."""
+        """Returns (weighted prior and method loss without L2, {prior or method term: unweighted loss}) for
+        anchors [B]."""
         heads = [anchors] + [partners[c] for c in self.conditions]
         nexts = [True] + [c in self.needs_next for c in self.conditions]
-        encoded = iter(self.encode(encoder, heads, nexts))
+        encoded = self.encode(encoder, heads, nexts)
         with record_function("srl.priors"):
-            return self._priors(anchors, partners, encoded)
+            total, values = self._priors(anchors, partners, iter(encoded))
+        if self.methods is None:
+            return total, values
+        with record_function("srl.methods"):
+            terms = self.methods.losses(*encoded[0], **self._transitions(anchors))
+        return total + sum(self.methods.weights[k] * v for k, v in terms.items()), {**values, **terms}
+
+    def _transitions(self, anchors: np.ndarray) -> dict[str, Tensor | dict[str, Tensor]]:
+        """What the methods read of the anchors' transitions: a_t, r_{t+1}, and o_t, o_{t+1} or the pose at
+        t and t+1 where a method needs them."""
+        index = torch.as_tensor(anchors, device=self.data.camera.device)
+        batch = {"a1": self.data.action[index], "r1": self.data.reward[index]}
+        if self.methods.needs_observations:
+            batch["o1"], batch["o1_next"] = self.data.observations(index), self.data.observations(index + 1)
+        if self.methods.needs_pose and self.data.pose is not None:
+            batch["pose1"], batch["pose1_next"] = self.data.pose[index], self.data.pose[index + 1]
+        return batch
 
     def _priors(self, anchors: np.ndarray, partners: dict[str, np.ndarray],
                 encoded) -> tuple[Tensor, dict[str, Tensor]]:
@@ -257,14 +290,25 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
     """
     if encoder.recurrent != bool(data.sequence_length):
         raise ValueError("a recurrent encoder trains on SrlData with a sequence_length, any other without one")
+    if priors.fit != "gradient":
+        return _fit_without_gradient(encoder, data, priors, seed, on_epoch)
+    if encoder.recurrent and priors.objective:
+        raise ValueError("the other SRL methods (priors.objective) train non-recurrent encoders only")
     priors = training_priors(priors, data.sequence_length)
     if data.sequence_length:
         check_sequences(data.episode_end, data.sequence_length, priors.batch_size)
     check_partners(priors, data, seed)
     rng = np.random.default_rng(seed)
-    loss_fn = PriorLoss(priors, data, rng)
+    methods = None  # the methods' training-only heads, trained with the encoder (not in encoder.pt)
+    if priors.objective:
+        methods = MethodHeads(priors.objective, encoder.spec, encoder.state_dim, int(data.action.shape[1]),
+                              priors.vae_beta, priors.decoder_hidden, priors.model_hidden).to(data.camera.device)
+        if resume is not None:
+            methods.load_state_dict(resume["methods"])
+    loss_fn = PriorLoss(priors, data, rng, methods)
     # foreach: one multi-tensor kernel per Adam operation instead of one per parameter; bit-identical.
-    optimizer = torch.optim.Adam(encoder.parameters(), lr=priors.lr, foreach=True)
+    parameters = encoder.parameters() if methods is None else [*encoder.parameters(), *methods.parameters()]
+    optimizer = torch.optim.Adam(parameters, lr=priors.lr, foreach=True)
     candidates = data.memory.candidates
     batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
     history: list[EpochLog] = []
@@ -278,7 +322,7 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
         encoder.train()
         start = time.perf_counter()
         order = rng.permutation(candidates)
-        sums = {t.name: 0.0 for t in loss_fn.terms}
+        sums = {t.name: 0.0 for t in loss_fn.terms} | {term: 0.0 for term in (methods.weights if methods else {})}
         sums["total"] = 0.0
         found_epoch = {c: 0 for c in loss_fn.conditions}
         for step in range(steps_per_epoch):
@@ -309,11 +353,28 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
                        time.perf_counter() - start, steps_per_epoch)
         history.append(log)
         if on_state is not None:
+            heads = {} if methods is None else {"methods": {k: v.cpu() for k, v in methods.state_dict().items()}}
             on_state({"epoch": epoch, "optimizer": optimizer.state_dict(), "rng": rng.bit_generator.state,
-                      "torch_rng": torch.get_rng_state()})
+                      "torch_rng": torch.get_rng_state(), **heads})
         if on_epoch is not None:
             on_epoch(log)
     return history
+
+
+def _fit_without_gradient(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, seed: int,
+                          on_epoch: Callable[[EpochLog], None] | None) -> list[EpochLog]:
+    """``fit`` pca: fits the PCA encoder to all of ``data``'s observations; random: leaves the encoder as
+    initialised. Returns one EpochLog, numbered as the last epoch (the run is complete): the PCA's left-out
+    variance per observation value as its loss, or no loss (NaN) for random weights."""
+    start = time.perf_counter()
+    terms = {}
+    if priors.fit == "pca":
+        terms["pca_residual_variance"] = fit_pca(encoder, data.observations, int(data.camera.shape[0]), seed)
+    log = EpochLog(priors.epochs, sum(terms.values()) if terms else float("nan"), terms, {},
+                   time.perf_counter() - start, 0)
+    if on_epoch is not None:
+        on_epoch(log)
+    return [log]
 
 
 @torch.no_grad()
