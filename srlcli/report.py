@@ -153,7 +153,17 @@ def _task_lines(c: ReportConfig, tasks: pd.DataFrame) -> list[str]:
         lines.append(f"| {t['env']} | {t['source']} | {t['seeds']} | {t['reward_last10']} | {t['reward_mean']:.1f} | "
                      f"{t['reward_iqm']:.1f} [{t['ci_low']:.1f}, {t['ci_high']:.1f}] | {t['gtc']} | {knn} | "
                      f"{t['thesis']} |")
-    return lines
+    return lines + _reference_lines(tasks, "task", "")
+
+
+def _reference_lines(rows: pd.DataFrame, what: str, unit: str) -> list[str]:
+    """One line after a table: per room or task, the KNN-MSE of its ground truth scored as its own state (SRL
+    Zoo's ground-truth row: the floor on the same samples), averaged over the learned-state rows that have it."""
+    if "knn_mse_reference" not in rows or not rows["knn_mse_reference"].notna().any():
+        return []
+    floor = rows.dropna(subset=["knn_mse_reference"]).groupby("env", sort=False)["knn_mse_reference"].mean()
+    return ["", f"KNN-MSE of the ground truth itself, the floor a perfect state reaches on the same samples, per "
+                f"{what}: " + ", ".join(f"{env} {value:.4f}{unit}" for env, value in floor.items()) + "."]
 
 
 def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, sweeps: list[dict[str, Any]],
@@ -209,7 +219,7 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
                      f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
                      f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
-    return lines
+    return lines + _reference_lines(rows, "room", " m^2")
 
 
 def _closing_lines(c: ReportConfig, lines: list[str], improvement: pd.DataFrame, records: list[dict[str, Any]],

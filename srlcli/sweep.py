@@ -222,7 +222,7 @@ def _report(record: dict[str, Any], console) -> None:
              "mean_reward_last10": "mean episode reward, last 10",
              "solved_after": "solved after episode (10-episode hit rate >= 0.9 to the end)",
              "gtc_x": "GTC x", "gtc_y": "GTC y", "gtc_theta": "GTC theta", "gtc_mean": "GTC mean",
-             "knn_mse": "KNN-MSE (x, y) [m^2]"}
+             "knn_mse": "KNN-MSE (x, y) [m^2]", "knn_mse_reference": "KNN-MSE of the ground truth itself"}
     for key, value in _flat_metrics(record).items():
         table.add_row(names.get(key, key), str(value))
     console.print(table)
@@ -246,6 +246,9 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
         train = metrics["srl"]["train"]
         out.update({f"gtc_{k}": v for k, v in train["gtc"].items()},
                    knn_mse=train["knn_mse_xy"] if "knn_mse_xy" in train else train["knn_mse"])
+        reference = train.get("knn_mse_xy_reference", train.get("knn_mse_reference"))
+        if reference is not None:  # metrics of an SRL run evaluated before the reference existed have none
+            out["knn_mse_reference"] = reference
     return out
 
 

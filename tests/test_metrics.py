@@ -102,9 +102,18 @@ def test_representation_metrics_gathers_every_number(pose):
     reward = -np.hypot(pose[:, 0], pose[:, 1])
     m = representation_metrics(np.column_stack([pose, pose[:, :2] ** 2]), pose, reward)
     assert set(m) == {"samples", "explained_variance", "pc_correlation", "gtc", "knn_mse_xy",
-                      "neighbour_reward_difference"}
+                      "knn_mse_xy_reference", "neighbour_reward_difference"}
     assert len(m["explained_variance"]) == 5 and m["gtc"]["mean"] == pytest.approx(1)
     assert set(m["pc_correlation"]) == {"x", "y", "theta"}
+
+
+def test_the_knn_mse_reference_is_the_ground_truth_scored_as_its_own_state(pose):
+    rng = np.random.default_rng(3)
+    noisy = pose[:, :2] + rng.normal(0, 0.3, (len(pose), 2))
+    m = representation_metrics(noisy, pose, np.zeros(len(pose)), seed=4)
+    assert m["knn_mse_xy_reference"] == pytest.approx(knn_mse(pose[:, :2], pose[:, :2], seed=4))
+    # the neighbours of the ground truth itself are its closest samples: no state does better
+    assert m["knn_mse_xy_reference"] < m["knn_mse_xy"]
 
 
 def _episodes(outcomes: list[str], steps: list[int]) -> pd.DataFrame:

@@ -31,7 +31,7 @@ def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str
                       "online": False, "seed": seed, "status": "ok", "seconds": 60.0, "commit": commit,
                       "metrics": {"hits_last100": h, "solved_after": 150 + seed if h >= 90 else None,
                                   "gtc_mean": 0.6 + 0.01 * seed, "gtc_x": 0.7, "gtc_y": 0.7, "gtc_theta": 0.4,
-                                  "knn_mse": 0.01}}
+                                  "knn_mse": 0.01, "knn_mse_reference": 0.002 + 0.001 * seed}}
             if episodes:
                 rl = folder / "rl" / f"{env}-{state}-{seed}"
                 rl.mkdir(parents=True)
@@ -141,6 +141,9 @@ def test_a_report_of_a_sweep_with_known_hits(srl, tmp_path):
     assert re.search(r"\| large_square \| 0 \| set3 \(early_fusion\) \| 5 \| 98 100 0† 84 95 \| 75\.4 \| 92\.3 \[", md)
     assert "98 (5.2; 5.3, fig. 5.22)" in md and "| set3 (early_fusion) | set1 (early_fusion) | 5 / 3 | 0.80 [" in md
     assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
+    # the ground truth's own KNN-MSE per room: the mean over its rows of their seeds' means
+    assert small["knn_mse_reference"] == pytest.approx(0.003)
+    assert "per room: small_square 0.0030 m^2, large_square 0.0035 m^2." in md
 
 
 def test_the_markdown_page_links_the_figures_of_its_folder(srl, tmp_path):

@@ -156,10 +156,13 @@ def representation_metrics(states: np.ndarray, pose: np.ndarray, reward: np.ndar
     """Every representation number of one state set: explained variance, PC correlations, GTC, KNN-MSE
     and the mean reward difference between state-space neighbours; with ``action`` and ``episode``, how much
     of the previous action the state holds (``previous_action_r2``). KNN-MSE is on (x, y) in a room
-    (``knn_mse_xy``) and on the whole ground truth ``names`` of a gym task (``knn_mse``)."""
+    (``knn_mse_xy``) and on the whole ground truth ``names`` of a gym task (``knn_mse``); ``*_reference`` is the
+    KNN-MSE of that ground truth used as the state: the floor a perfect state reaches on these samples."""
     room = tuple(names) == GROUND_TRUTH
-    knn = {"knn_mse_xy": knn_mse(states, pose[:, :2], k, samples, seed)} if room else \
-        {"knn_mse": knn_mse(states, pose[:, :len(names)], k, samples, seed)}
+    truth = pose[:, :2] if room else pose[:, :len(names)]
+    key = "knn_mse_xy" if room else "knn_mse"
+    # The reference (SRL Zoo's ground-truth row): the ground truth as its own state, its neighbours found in it.
+    knn = {key: knn_mse(states, truth, k, samples, seed), f"{key}_reference": knn_mse(truth, truth, k, samples, seed)}
     return {"samples": int(len(states)), "explained_variance": explained_variance(states).tolist(),
             "pc_correlation": pc_correlation(states, pose, names=tuple(names)).to_dict(orient="index"),
             "gtc": gtc(states, pose, tuple(names)), **knn,

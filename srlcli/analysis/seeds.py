@@ -108,7 +108,7 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             row.update(hits=" ".join(str(int(h)) for h in hits), hits_mean=float(hits.mean()), hits_iqm=est.point,
                        ci_low=est.low, ci_high=est.high, solved_seeds=len(done),
                        solved_after_median=float(np.median(done)) if done else float("nan"))
-            for name in ("gtc_mean", "gtc_x", "gtc_y", "gtc_theta", "knn_mse"):
+            for name in ("gtc_mean", "gtc_x", "gtc_y", "gtc_theta", "knn_mse", "knn_mse_reference"):
                 row[name], row[f"{name}_sd"] = _spread([r["metrics"].get(name) for r in runs])
             enough = len(runs) >= min_seeds
             ours = verdict(est.low, est.high, solved_hits) if enough else "too few seeds"
@@ -143,7 +143,8 @@ def task_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples
                                "gtc": " / ".join(f"{n} {_spread([r['metrics'].get(f'gtc_{n}') for r in runs])[0]:.2f}"
                                                  for n in names) or "-",
                                "thesis": task_finding(env, state)}
-        row["knn_mse"], row["knn_mse_sd"] = _spread([r["metrics"].get("knn_mse") for r in runs])
+        for name in ("knn_mse", "knn_mse_reference"):
+            row[name], row[f"{name}_sd"] = _spread([r["metrics"].get(name) for r in runs])
         rows.append(row)
     return pd.DataFrame(rows)
 
