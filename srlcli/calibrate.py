@@ -36,10 +36,13 @@ def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
 
 
 def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
-    """The straight-line and the shortest collision-free path distance from the start to the room's target."""
-    start, target = (c.env.start.x, c.env.start.y), c.env.targets[c.env.target]
-    path = PathDistance(c.env, c.robot.collision_distance_m)(*start, target)
-    return math.dist(start, target), path
+    """The straight-line and the shortest collision-free path distance from the start to the room's target (to
+    the farthest of its targets along the path where it draws one per episode)."""
+    start = (c.env.start.x, c.env.start.y)
+    targets = c.env.targets if c.env.target_draw == "episode" else [c.env.targets[c.env.target]]
+    paths = PathDistance(c.env, c.robot.collision_distance_m)
+    target = max(targets, key=lambda t: paths(*start, t))
+    return math.dist(start, target), paths(*start, target)
 
 
 def _command() -> str:

@@ -20,14 +20,7 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import (
-    AugmentedState,
-    EncoderState,
-    GroundTruthState,
-    StandardizedState,
-    VelocityState,
-    training_statistics,
-)
+from srlcli.rl.state import EncoderState, GroundTruthState, training_statistics, wrapped_state
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import (
     StateSource,
@@ -202,15 +195,12 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
     task_names = ground_truth_names(c.env) if c.env.gym is not None else None
     keep = tuple(c.state.ground_truth) if c.state.ground_truth is not None else None
-    state = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
+    statistics = None
     if c.state.standardize:
-        mean, std = _training_statistics(_encoder_file(c))
+        statistics = mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
-        state = StandardizedState(state, mean, std)
-    if c.state.velocity:
-        state = VelocityState(state, c.state.velocity_scale)
-    if c.state.append:
-        state = AugmentedState(state, list(c.state.append))
+    state = wrapped_state(EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep),
+                          statistics, c.state.velocity, c.state.velocity_scale, list(c.state.append))
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
@@ -236,7 +226,9 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     with atomic_write(files["episodes"]) as tmp:
         episodes.to_csv(tmp, index=False, float_format="%.6g")
     where = c.env.name
-    if c.env.gym is None:
+    if c.env.gym is None and c.env.target_draw == "episode":
+        where += f", a target drawn per episode from {len(c.env.targets)}"
+    elif c.env.gym is None:
         target = c.env.targets[c.env.target]
         where += f", target {c.env.target} ({target[0]:g}, {target[1]:g})"
     episode_rewards(episodes, f"{where}: state {c.state.tag}, seed {c.seed}", files["episodes_plot"])

@@ -11,7 +11,7 @@ import torch
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import linear_sigma, make_actor
-from srlcli.rl.state import AugmentedState, EncoderState, GroundTruthState, StandardizedState, VelocityState
+from srlcli.rl.state import EncoderState, GroundTruthState, wrapped_state
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
@@ -46,13 +46,11 @@ class ActorPolicy:
             if "precision" in payload["encoder"]:  # likewise the precision it ran in at rollout
                 encoder.set_precision(stream_dtype(payload["encoder"]["precision"]))
             self.state = EncoderState(encoder)
-            if "standardize" in payload["encoder"]:  # the states as the RL run saw them
-                z = payload["encoder"]["standardize"]
-                self.state = StandardizedState(self.state, np.asarray(z["mean"]), np.asarray(z["std"]))
-        if config["state"].get("velocity"):  # [s, s - s_prev], as the RL run's DDPG saw it
-            self.state = VelocityState(self.state, config["state"].get("velocity_scale", 1.0))
-        if config["state"].get("append"):  # the extras the RL run's DDPG saw after its state
-            self.state = AugmentedState(self.state, list(config["state"]["append"]))
+        # the states as the RL run's DDPG saw them: standardised, with their velocity, then its extras
+        z = payload["encoder"].get("standardize") if payload["state_source"] != "gt" else None
+        self.state = wrapped_state(self.state, None if z is None else (np.asarray(z["mean"]), np.asarray(z["std"])),
+                                   bool(config["state"].get("velocity")), config["state"].get("velocity_scale", 1.0),
+                                   list(config["state"].get("append") or []))
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
         self.noise = OrnsteinUhlenbeckNoise(len(low), n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])

@@ -172,3 +172,14 @@ class AugmentedState:
         parts = [self.source(obs, info)]
         parts += [np.asarray(info["target"] if x == "target" else info["action"], np.float32) for x in self.extras]
         return np.concatenate(parts).astype(np.float32)
+
+
+def wrapped_state(source: StateProvider, standardize: tuple[np.ndarray, np.ndarray] | None = None,
+                  velocity: bool = False, velocity_scale: float = 1.0, append: list[str] | None = None
+                  ) -> StateProvider:
+    """``source`` as DDPG sees it, in the one order train-rl and a replayed actor both use: standardised by
+    (mean, std), then [s, scale * (s - s_prev)] with ``velocity``, then the ``append`` extras."""
+    state = source if standardize is None else StandardizedState(source, *standardize)
+    if velocity:
+        state = VelocityState(state, velocity_scale)
+    return AugmentedState(state, list(append)) if append else state

@@ -69,6 +69,7 @@ from srlcli.schema.world import (
     ActionLimits,
     BlockConfig,
     CameraConfig,
+    CueConfig,
     DriveMode,
     EnvConfig,
     GymTaskConfig,
@@ -86,7 +87,7 @@ from srlcli.schema.world import (
 __all__ = [
     "APPENDABLE_NAMES", "ARCHITECTURE_NAMES", "COLLISION_OPTIONS", "CONTEXTS", "DISTANCE_OPTIONS", "PRIOR_NAMES",
     "OUTCOMES", "REWARD_VARIATIONS", "SWEEP_STAGES",
-    "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig",
+    "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig", "CueConfig",
     "DdpgConfig", "DdpgNoiseConfig", "DriveMode", "EncoderConfig", "EnvConfig", "EvaluateConfig", "GymTaskConfig",
     "KnnConfig",
     "LidarConfig", "OUNoiseConfig", "OnlineSrlConfig", "PlotConfig", "PoseConfig", "PriorSetConfig",

@@ -220,6 +220,9 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     else:
         check(cfg.state.ground_truth is None, "state.ground_truth", cfg.state.ground_truth,
               f"room '{cfg.env.name}' has its own ground-truth state (state.heading chooses its form): use null")
+        check(cfg.env.target_draw is None or cfg.rl.start_curriculum == 0, "rl.start_curriculum",
+              cfg.rl.start_curriculum, f"room '{cfg.env.name}' draws its target per episode and a start "
+              "curriculum walks back along the path to one target: use 0")
     if cfg.state.source == StateSource.srl:
         validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")

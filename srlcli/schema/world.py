@@ -80,6 +80,21 @@ class BlockConfig:
 
 
 @dataclass
+class CueConfig:
+    """A panel seen by the camera alone (no collision shape, so the lidar does not see it) whose colour names the
+    episode's active target: ``colors[i]`` while target i is active. With ``visible_steps`` n it shows that
+    colour in an episode's first n observations only (the reset's and the first n - 1 steps'), then
+    ``hidden_color``: after that no observation tells the targets apart, wherever the robot is."""
+
+    center: list[float] = MISSING
+    size_m: list[float] = MISSING
+    colors: list[Any] = MISSING  # [r, g, b] per target, in the order of env.targets (Any: [1, 0, 0] is taken)
+    yaw_rad: float = 0.0
+    visible_steps: int | None = None  # unset: always shown
+    hidden_color: list[float] | None = None  # [r, g, b] after visible_steps (the colour of the wall behind it)
+
+
+@dataclass
 class PoseConfig:
     x: float = 0.0
     y: float = 0.0
@@ -135,6 +150,11 @@ class EnvConfig:
     start: PoseConfig = field(default_factory=PoseConfig)
     targets: list[list[Any]] = MISSING  # [x, y] each; Any so that env.targets=[[1,1]] is taken (checked below)
     target: int = 0
+    # "episode": each episode's active target is drawn uniformly from ``targets`` with the env's seeded RNG
+    # (``target`` then unused); unset (None): every episode drives to targets[target]. Unset keys are left out
+    # of artefact identities, as ``cues`` below.
+    target_draw: str | None = None
+    cues: list[CueConfig] | None = None
     target_radius_m: float = 0.25
     reward: RewardConfig = field(default_factory=RewardConfig)
     action: ActionLimits = field(default_factory=ActionLimits)
@@ -164,7 +184,10 @@ def _check_xy(key: str, value: list[float]) -> None:
 
 
 def _check_color(key: str, value: list[float]) -> None:
-    check(len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value, "need [r, g, b] in [0, 1]")
+    numbers = isinstance(value, list | tuple) or hasattr(value, "__len__")
+    numbers = numbers and all(isinstance(c, int | float) and not isinstance(c, bool) for c in value)
+    check(numbers and len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value,
+          "need [r, g, b] in [0, 1]")
 
 
 def validate_robot(robot: RobotConfig, prefix: str = "robot") -> None:
@@ -218,6 +241,24 @@ def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> Non
         check(len(block.size_m) == 3 and all(s > 0 for s in block.size_m), f"{prefix}.blocks[{i}].size_m",
               block.size_m, "need [sx, sy, sz], each > 0")
         _check_color(f"{prefix}.blocks[{i}].color", block.color)
+    for i, cue in enumerate(env.cues or []):
+        _check_xy(f"{prefix}.cues[{i}].center", cue.center)
+        check(len(cue.size_m) == 3 and all(s > 0 for s in cue.size_m), f"{prefix}.cues[{i}].size_m", cue.size_m,
+              "need [sx, sy, sz], each > 0")
+        check(len(cue.colors) == len(env.targets), f"{prefix}.cues[{i}].colors", len(cue.colors),
+              f"need one [r, g, b] per target ({len(env.targets)})")
+        for j, color in enumerate(cue.colors):
+            _check_color(f"{prefix}.cues[{i}].colors[{j}]", color)
+        if cue.visible_steps is not None:
+            check(cue.visible_steps >= 1, f"{prefix}.cues[{i}].visible_steps", cue.visible_steps, "must be >= 1")
+            check(cue.hidden_color is not None, f"{prefix}.cues[{i}].hidden_color", None,
+                  "a cue shown for visible_steps needs the [r, g, b] it shows afterwards")
+            _check_color(f"{prefix}.cues[{i}].hidden_color", cue.hidden_color)
+    check(env.target_draw in (None, "episode"), f"{prefix}.target_draw", env.target_draw,
+          "choose episode (a target drawn per episode) or leave it unset (always env.target)")
+    if env.target_draw == "episode":
+        check(len(env.targets) >= 2, f"{prefix}.targets", len(env.targets),
+              "target_draw=episode needs at least two targets to draw from")
     _check_color(f"{prefix}.floor_color", env.floor_color)
     check(len(env.targets) >= 1, f"{prefix}.targets", len(env.targets), "need at least one target")
     for i, target in enumerate(env.targets):

@@ -48,6 +48,7 @@ class NavigationEnv(gym.Env):
         self.action_space = spaces.Box(np.array([0.0, -act.w_max_radps], dtype=np.float32),
                                        np.array([act.v_max_mps, act.w_max_radps], dtype=np.float32))
         self.target = np.asarray(room.targets[room.target], dtype=np.float64)
+        self._target_index = room.target
         self._steps = 0
         self._action = np.zeros(2)
         self._camera: np.ndarray | None = None
@@ -57,6 +58,7 @@ class NavigationEnv(gym.Env):
     def _observe(self) -> dict[str, np.ndarray]:
         obs = {"lidar": self.world.read_lidar(self.np_random)}
         if self.use_camera:
+            self.world.show_cues(self._target_index, self._steps)
             self._camera = obs["camera"] = self.world.read_camera()
         return obs
 
@@ -67,8 +69,19 @@ class NavigationEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Starts an episode at the room's start, or at ``options["start"]`` = (x, y, theta) where given (a
-        start curriculum's pose; the caller keeps it clear of walls)."""
+        start curriculum's pose; the caller keeps it clear of walls). The active target is the room's
+        ``target``, one drawn from ``targets`` with the env's RNG where the room draws one per episode
+        (``target_draw: episode``), or ``options["target"]`` (an index) where given; the cues show it."""
         super().reset(seed=seed)
+        index = self.room.target
+        if self.room.target_draw == "episode":
+            index = int(self.np_random.integers(len(self.room.targets)))
+        if options and options.get("target") is not None:
+            index = int(options["target"])
+            if not 0 <= index < len(self.room.targets):
+                raise ValueError(f"room '{self.room.name}' has targets 0..{len(self.room.targets) - 1}, got {index}")
+        self.target = np.asarray(self.room.targets[index], dtype=np.float64)
+        self._target_index = index
         start = self.room.start
         pose = Pose(start.x, start.y, start.theta_rad)
         if options and options.get("start") is not None:

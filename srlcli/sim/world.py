@@ -10,7 +10,7 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from srlcli.paths import asset_path
-from srlcli.schema import BlockConfig, DriveMode, EnvConfig, RobotConfig, WallConfig
+from srlcli.schema import BlockConfig, CueConfig, DriveMode, EnvConfig, RobotConfig, WallConfig
 from srlcli.sim import quiet_stdout
 from srlcli.sim.kinematics import unicycle_step, wheel_speeds
 from srlcli.sim.sensors import ROBOT_GROUP, ROOM_GROUP, Camera, Lidar
@@ -43,6 +43,10 @@ class World:
         self._room_bodies += [self._add_block(blk) for blk in room.blocks]
         for body in self._room_bodies:
             b.setCollisionFilterGroupMask(body, -1, ROOM_GROUP, ROOM_GROUP | ROBOT_GROUP)
+        # cue panels have no collision shape: the camera sees them, the lidar and the robot do not
+        self._cues = [(self._add_cue(cue), cue) for cue in room.cues or []]
+        self._shown: list[tuple[float, ...]] = [()] * len(self._cues)
+        self.show_cues(room.target, 0)
 
         start = room.start
         self.robot = b.loadURDF(str(asset_path(robot.urdf)), [start.x, start.y, 0.0], _quat_yaw(start.theta_rad),
@@ -96,6 +100,23 @@ class World:
         vis = b.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=[*block.color, 1.0])
         return b.createMultiBody(0.0, col, vis, basePosition=[block.center[0], block.center[1], half[2]],
                                  baseOrientation=_quat_yaw(block.yaw_rad))
+
+    def _add_cue(self, cue: CueConfig) -> int:
+        b = self.bullet
+        half = [0.5 * s for s in cue.size_m]
+        vis = b.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=[*cue.colors[0], 1.0])
+        return b.createMultiBody(0.0, -1, vis, basePosition=[cue.center[0], cue.center[1], half[2]],
+                                 baseOrientation=_quat_yaw(cue.yaw_rad))
+
+    def show_cues(self, target: int, step: int) -> None:
+        """Colours every cue panel as it is seen at an episode's ``step`` (0: the reset) with target ``target``
+        active: that target's colour, or its hidden colour after its visible steps."""
+        for i, (body, cue) in enumerate(self._cues):
+            shown = cue.visible_steps is None or step < cue.visible_steps
+            color = tuple(cue.colors[target] if shown else cue.hidden_color)
+            if color != self._shown[i]:
+                self.bullet.changeVisualShape(body, -1, rgbaColor=[*color, 1.0])
+                self._shown[i] = color
 
     def extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """Returns ((x_min, x_max), (y_min, y_max)) of the walls' centre lines."""

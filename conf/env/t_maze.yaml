@@ -1,0 +1,37 @@
+# A memory room (a T-maze, as Bakker's 2002 recurrent-RL T-maze): a corridor 2.1 m wide and long leads north
+# into a crossbar 2.1 m wide whose two arms end 2.1 m to the east and to the west. Each episode's target is
+# drawn between the ends of the two arms (target_draw: episode), and a cue panel on the crossbar's north wall,
+# straight ahead of the start, names it in the colour of that arm's end wall (red east, blue west) in the
+# episode's first 2 observations; afterwards it shows the north wall's own white. From then on camera and
+# lidar are the same for both targets wherever the robot is, so a policy on a state made from one
+# observation reaches at most about half of the targets; the ground-truth state holds the active target.
+name: t_maze
+description: "T-maze, target drawn per episode, a cue at the start (memory room)"
+walls:
+  - {start: [-1.05, -0.05], end: [1.05, -0.05], color: [0.10, 0.65, 0.15]}   # south, green
+  - {start: [1.05, -0.05], end: [1.05, 2.05], color: [0.90, 0.80, 0.10]}     # corridor east, yellow
+  - {start: [1.05, 2.05], end: [3.15, 2.05], color: [0.80, 0.15, 0.75]}      # east arm south, magenta
+  - {start: [3.15, 2.05], end: [3.15, 4.15], color: [0.80, 0.10, 0.10]}      # east arm's end, red
+  - {start: [3.15, 4.15], end: [-3.15, 4.15], color: [0.95, 0.95, 0.95]}     # north, white
+  - {start: [-3.15, 4.15], end: [-3.15, 2.05], color: [0.10, 0.25, 0.85]}    # west arm's end, blue
+  - {start: [-3.15, 2.05], end: [-1.05, 2.05], color: [0.10, 0.75, 0.80]}    # west arm south, cyan
+  - {start: [-1.05, 2.05], end: [-1.05, -0.05], color: [0.95, 0.50, 0.10]}   # corridor west, orange
+cues:
+  # on the north wall's face opposite the corridor: red while the east target is active, blue for the west
+  - center: [0.0, 4.085]
+    size_m: [2.0, 0.02, 1.0]
+    colors: [[0.80, 0.10, 0.10], [0.10, 0.25, 0.85]]
+    visible_steps: 2
+    hidden_color: [0.95, 0.95, 0.95]
+shading: true
+start: {x: 0.0, y: 0.5, theta_rad: 1.5707963267948966}
+targets:
+  - [2.5, 3.1]     # east arm's end
+  - [-2.5, 3.1]    # west arm's end
+target: 0
+target_draw: episode
+target_radius_m: 0.4
+reward: {terminal: 20.0, a: 0.2}
+action: {v_max_mps: 0.2, w_max_radps: 0.2}
+max_steps: 150
+control_dt_s: 1.0
