@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 ADDED_KEYS = {("priors", "reward_variation"): "next",
               ("priors", "objective"): {}, ("priors", "fit"): "gradient", ("priors", "vae_beta"): 1.0,
               ("priors", "decoder_hidden"): [50, 50], ("priors", "model_hidden"): [32, 16],
+              ("priors", "sequences"): "window", ("priors", "burn_in"): 0, ("priors", "tbptt"): 0,
               ("state", "standardize"): False, ("state", "append"): [],
               ("env", "gym", "draw_action"): True, ("state", "heading"): "angle", ("state", "velocity"): False,
               ("state", "velocity_scale"): 1.0,

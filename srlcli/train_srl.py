@@ -22,7 +22,7 @@ from srlcli.runtime import resolve_device, resolve_precision, seed_everything
 from srlcli.schema import TrainSrlConfig, ground_truth_names, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
-from srlcli.srl.memory import check_sequences, training_length
+from srlcli.srl.memory import check_sequences, head_context, training_length
 from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder, training_priors
 from srlcli.torchio import load_payload, save_payload
 
@@ -89,7 +89,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
     trained = training_priors(c.priors, length)  # the batch and lr used (smaller for sequences beyond 16)
     if recurrent:  # enough sequences of length L with their context, before anything is written
-        check_sequences(arrays["episode_end"], length, trained.batch_size, source=str(data_file))
+        check_sequences(arrays["episode_end"], head_context(length, c.priors.sequences, c.priors.burn_in) + 1,
+                        trained.batch_size, source=str(data_file))
     ensure_writable_dir(run_dir)
 
     seed_everything(c.seed)
@@ -101,7 +102,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
         options["sequence_length"] = length  # resolved from the room if the encoder config leaves it unset
     encoder = build_encoder(c.encoder.arch, spec, **options).to(device).set_precision(precision.dtype)
     supervised = "supervised" in c.priors.objective  # the one method that reads the ground truth
-    data = SrlData.from_arrays(arrays, device, length, c.priors.reward_variation, ground_truth=supervised)
+    data = SrlData.from_arrays(arrays, device, length, c.priors.reward_variation, ground_truth=supervised,
+                               sequences=c.priors.sequences, burn_in=c.priors.burn_in)
     meta = {"config": identity, "encoder_config": {"arch": c.encoder.arch, **options},
             "env": c.env.name, "priors": c.priors.name,
             **({"trained_on_ground_truth": "pose (method supervised: a ceiling, not learned from the robot's "
@@ -161,7 +163,10 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     last = rows[-1]
     yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()
                        if k.startswith("yield_") and k != "yield_none") or "none needed (no pair conditions)"
-    sequences = (f" (sequences of {length}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
+    how = {"window": f"sequences of {length}" + (f" after a burn-in of {c.priors.burn_in}" if c.priors.burn_in else ""),
+           "episode": "sequences from the episode's start" + (f", gradient cut every {c.priors.tbptt} steps"
+                                                               if c.priors.tbptt else "")}[c.priors.sequences]
+    sequences = (f" ({how}, batch {trained.batch_size}, lr {trained.lr:g})" if recurrent else "")
     trained_how = {"pca": f"fitted by PCA of the raw observations in {seconds:.1f} s, residual variance per value "
                           f"{last['total']:.4g}",
                    "random": "left untrained at its seeded initialisation (fit=random)"}.get(c.priors.fit)

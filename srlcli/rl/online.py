@@ -20,7 +20,8 @@ def retrain_encoder(encoder: nn.Module, memory: SrlMemory, priors: PriorSetConfi
     """Trains ``encoder`` in place on the memory with the priors for ``epochs`` epochs (on sequences of
     ``sequence_length`` for a recurrent encoder), its conv streams in ``stream_dtype`` (None: float32);
     returns the final loss. Leaves the encoder in eval mode, in the precision it had (rollout's)."""
-    data = SrlData.from_arrays(memory.arrays(), device, sequence_length, priors.reward_variation)
+    data = SrlData.from_arrays(memory.arrays(), device, sequence_length, priors.reward_variation,
+                               sequences=priors.sequences, burn_in=priors.burn_in)
     rollout_dtype = encoder.stream_dtype
     encoder.set_precision(stream_dtype)
     try:

@@ -13,6 +13,7 @@ from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_r
 # The names a config may give; srlcli/srl/ keys its registries on them (tests/test_layout.py holds them equal).
 ARCHITECTURE_NAMES = ("late_fusion", "early_fusion", "rgb_pooled", "recurrent", "pca")  # srl.encoders.ARCHITECTURES
 CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
+SEQUENCES = ("window", "episode")  # where a recurrent encoder's training sequence starts (priors.sequences)
 PRIOR_NAMES = (  # srl.priors.PRIORS
     "temporal_coherence", "temporal_coherence_continuous",
     "proportionality_action", "proportionality_reward", "proportionality_continuous",
@@ -78,6 +79,13 @@ class PriorSetConfig:
     decoder_hidden: list[int] = field(default_factory=lambda: [50, 50])  # SRL Zoo's DenseAutoEncoder decoder
     # The inverse, forward and reward models' MLPs: SRL Zoo's reward net (its inverse and forward nets are linear)
     model_hidden: list[int] = field(default_factory=lambda: [32, 16])
+    # How a recurrent encoder's training sequences run (the defaults are the thesis's, 4.2.3; docs/guide.md):
+    # "window": each sample's last L observations from the zero state, with ``burn_in`` B more in front that the
+    # LSTM runs through without gradient to set its hidden state (R2D2's burn-in); "episode": from its episode's
+    # first observation, the gradient cut every ``tbptt`` steps (truncated backpropagation; 0: never cut).
+    sequences: str = "window"
+    burn_in: int = 0
+    tbptt: int = 0
 
 
 @dataclass
@@ -166,6 +174,17 @@ def validate_method_fits(p: PriorSetConfig, e: EncoderConfig) -> None:
           "fit=pca fits encoder=pca (and encoder=pca is fitted by nothing else): use method=pca")
     check(e.arch != "recurrent" or (p.fit == "gradient" and not p.objective), "priors", p.name,
           "the other SRL methods (priors.objective, fit) train non-recurrent encoders only")
+    check(p.sequences in SEQUENCES, "priors.sequences", p.sequences,
+          "must be window (each sample's last L steps) or episode (from its episode's start)")
+    check(p.burn_in >= 0, "priors.burn_in", p.burn_in, "must be >= 0 (0: none)")
+    check(p.tbptt >= 0, "priors.tbptt", p.tbptt, "must be >= 0 (0: the gradient runs back to the episode's start)")
+    check(e.arch == "recurrent" or (p.sequences, p.burn_in, p.tbptt) == ("window", 0, 0), "priors.sequences",
+          f"{p.sequences} burn_in={p.burn_in} tbptt={p.tbptt}",
+          f"encoder '{e.name}' sees one observation; sequences, burn_in and tbptt train a recurrent encoder")
+    check(p.sequences == "window" or not p.burn_in, "priors.burn_in", p.burn_in,
+          "an episode sequence starts at the episode's start and has nothing to burn in: use 0, or sequences=window")
+    check(p.sequences == "episode" or not p.tbptt, "priors.tbptt", p.tbptt,
+          "truncates an episode sequence: set priors.sequences=episode too, or use 0")
 
 
 def validate_train_srl(cfg: TrainSrlConfig) -> None:

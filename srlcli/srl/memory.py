@@ -40,6 +40,12 @@ def sequence_schedule(length: int, batch_size: int, lr: float) -> tuple[int, flo
     return max(1, batch_size >> halvings), lr / 2 ** halvings
 
 
+def head_context(length: int, sequences: str = "window", burn_in: int = 0) -> int:
+    """How many earlier steps of its episode a sample needs to head a training sequence: L - 1 + B for a
+    window of L with a burn-in of B, none for a sequence from the episode's start (``sequences`` episode)."""
+    return 0 if sequences == "episode" else length - 1 + burn_in
+
+
 def steps_in_episode(episode_end: np.ndarray) -> np.ndarray:
     """Returns for every sample how many samples of its episode come before it (0 at an episode's start)."""
     end = np.asarray(episode_end, bool)

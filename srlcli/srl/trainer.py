@@ -31,7 +31,13 @@ from torch.profiler import record_function
 
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
-from srlcli.srl.memory import check_sequences, sequence_schedule, sequence_windows
+from srlcli.srl.memory import (
+    check_sequences,
+    head_context,
+    sequence_schedule,
+    sequence_windows,
+    steps_in_episode,
+)
 from srlcli.srl.methods import MethodHeads, fit_pca
 from srlcli.srl.pairing import CONDITIONS, PairMemory, find_action_partners, find_partners
 from srlcli.srl.priors import PRIORS
@@ -55,24 +61,29 @@ class SrlData:
     memory: PairMemory
     episode_end: np.ndarray  # [N] bool, the last sample forced True
     sequence_length: int = 0  # L for a recurrent encoder; 0: single observations
+    sequences: str = "window"  # recurrent sequences: the last L (+ burn_in) steps, or from the episode's start
+    burn_in: int = 0
     # [N, P] the ground truth, standardised per dimension (each weighs the same in a regression onto it), only for
     # the one method that trains on it (supervised); None otherwise
     pose: Tensor | None = None
 
     @classmethod
     def from_arrays(cls, arrays: dict[str, np.ndarray], device: torch.device, sequence_length: int = 0,
-                    reward_variation: str = "next", ground_truth: bool = False) -> SrlData:
-        """The dataset fields as tensors on ``device``; with ``sequence_length`` L, only samples with L-1
-        earlier steps in their episode are anchors or partners; ``reward_variation``: which Delta r the
-        reward-variation priors see (PairMemory.from_arrays); ``ground_truth``: the pose too (else None)."""
+                    reward_variation: str = "next", ground_truth: bool = False, sequences: str = "window",
+                    burn_in: int = 0) -> SrlData:
+        """The dataset fields as tensors on ``device``; with ``sequence_length`` L, only samples with the context
+        their sequence needs (L - 1 + ``burn_in`` earlier steps in their episode; none for ``sequences``
+        episode) are anchors or partners; ``reward_variation``: which Delta r the reward-variation priors see
+        (PairMemory.from_arrays); ``ground_truth``: the pose too (else None)."""
         end = np.asarray(arrays["episode_end"], bool).copy()
         end[-1] = True
-        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, max(sequence_length - 1, 0),
-                                        reward_variation)
+        context = head_context(sequence_length, sequences, burn_in) if sequence_length else 0
+        memory = PairMemory.from_arrays(arrays["action"], arrays["reward"], end, context, reward_variation)
         as_tensor = lambda a: torch.as_tensor(a).to(device)  # noqa: E731
         return cls(as_tensor(arrays["camera"]), as_tensor(arrays["lidar"].astype(np.float32)),
                    as_tensor(memory.action), as_tensor(memory.reward), as_tensor(memory.reward_variation), memory,
-                   end, sequence_length, as_tensor(_standardized(arrays["pose"])) if ground_truth else None)
+                   end, sequence_length, sequences, burn_in,
+                   as_tensor(_standardized(arrays["pose"])) if ground_truth else None)
 
     def observations(self, index: Tensor) -> dict[str, Tensor]:
         """Observations at ``index`` of any shape ([B] or [B, T]), keeping that shape in front."""
@@ -141,6 +152,7 @@ class PriorLoss:
     def __init__(self, priors: PriorSetConfig, data: SrlData, rng: np.random.Generator,
                  methods: MethodHeads | None = None):
         self.cfg, self.data, self.rng, self.methods = priors, data, rng, methods
+        self._steps: np.ndarray | None = None  # steps since the episode start per sample, for episode sequences
         self.terms = _terms(priors)
         # Only priors over pairs need partners (temporal coherence looks at t1 alone).
         self.conditions = sorted({t.condition for t in self.terms if "s2" in t.args}, key=list(CONDITIONS).index)
@@ -222,16 +234,13 @@ class PriorLoss:
         """
         device = self.data.camera.device
         if self.data.sequence_length:
-            length = self.data.sequence_length
-            windows = torch.as_tensor(sequence_windows(np.concatenate(heads), length), device=device)
-            with record_function("srl.gather"):
-                obs = self.data.observations(windows)
-            with record_function("srl.encode"):
-                states, _ = encoder(obs)
-            out = []
-            for group, want_next in zip(torch.split(states, [len(h) for h in heads]), nexts, strict=True):
-                out.append((group[:, length - 1], group[:, length] if want_next else None))
-            return out
+            if self.data.sequences == "episode":
+                s_t, s_next = self._encode_from_episode_start(encoder, np.concatenate(heads))
+            else:
+                s_t, s_next = self._encode_windows(encoder, np.concatenate(heads))
+            sizes = [len(h) for h in heads]
+            return [(a, b if want_next else None)
+                    for a, b, want_next in zip(torch.split(s_t, sizes), torch.split(s_next, sizes), nexts, strict=True)]
         groups = []
         for h, want_next in zip(heads, nexts, strict=True):
             groups += [h, h + 1] if want_next else [h]
@@ -242,6 +251,48 @@ class PriorLoss:
             states = encoder(obs)
         chunks = iter(torch.split(states[torch.as_tensor(inverse, device=device)], [len(g) for g in groups]))
         return [(next(chunks), next(chunks) if want_next else None) for want_next in nexts]
+
+
+    def _encode_windows(self, encoder: nn.Module, heads: np.ndarray) -> tuple[Tensor, Tensor]:
+        """(s_t, s_{t+1}) of each head t from its window o_{t-L+1} .. o_{t+1}, the LSTM starting from zero or,
+        with a burn-in of B, from the hidden state it reaches over o_{t-L-B+1} .. o_{t-L} without gradient."""
+        length, burn_in = self.data.sequence_length, self.data.burn_in
+        windows = torch.as_tensor(sequence_windows(heads, length + burn_in), device=self.data.camera.device)
+        with record_function("srl.gather"):
+            obs = self.data.observations(windows)
+        with record_function("srl.encode"):
+            hidden = None
+            if burn_in:
+                with torch.no_grad():
+                    _, hidden = encoder({k: v[:, :burn_in] for k, v in obs.items()})
+                obs = {k: v[:, burn_in:] for k, v in obs.items()}
+            states, _ = encoder(obs, hidden)
+        return states[:, length - 1], states[:, length]
+
+    def _encode_from_episode_start(self, encoder: nn.Module, heads: np.ndarray) -> tuple[Tensor, Tensor]:
+        """(s_t, s_{t+1}) of each head t from its episode's first observation o_0 .. o_{t+1} (every sequence of
+        the batch padded after its own o_{t+1}, which a forward LSTM never reads back), the gradient cut every
+        ``tbptt`` steps."""
+        if self._steps is None:
+            self._steps = steps_in_episode(self.data.episode_end)
+        before = self._steps[heads]  # t - (its episode's start)
+        span = int(before.max()) + 2
+        index = (heads - before)[:, None] + np.minimum(np.arange(span)[None, :], (before + 1)[:, None])
+        windows = torch.as_tensor(index, device=self.data.camera.device)
+        with record_function("srl.gather"):
+            obs = self.data.observations(windows)
+        chunk = self.cfg.tbptt or span
+        with record_function("srl.encode"):
+            hidden, parts = None, []
+            for start in range(0, span, chunk):
+                if hidden is not None:
+                    hidden = tuple(h.detach() for h in hidden)
+                part, hidden = encoder({k: v[:, start:start + chunk] for k, v in obs.items()}, hidden)
+                parts.append(part)
+            states = torch.cat(parts, dim=1)
+        rows = torch.arange(len(heads), device=states.device)
+        at = torch.as_tensor(before, device=states.device)
+        return states[rows, at], states[rows, at + 1]
 
 
 def check_partners(priors: PriorSetConfig, data: SrlData, seed: int, batches: int = 10) -> dict[str, float]:
@@ -296,7 +347,8 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
         raise ValueError("the other SRL methods (priors.objective) train non-recurrent encoders only")
     priors = training_priors(priors, data.sequence_length)
     if data.sequence_length:
-        check_sequences(data.episode_end, data.sequence_length, priors.batch_size)
+        check_sequences(data.episode_end, head_context(data.sequence_length, data.sequences, data.burn_in) + 1,
+                        priors.batch_size)
     check_partners(priors, data, seed)
     rng = np.random.default_rng(seed)
     methods = None  # the methods' training-only heads, trained with the encoder (not in encoder.pt)
