@@ -57,6 +57,14 @@ def test_the_target_is_drawn_per_episode_from_the_env_seed(make_env):
     assert first != draws(a, 6)
 
 
+@pytest.mark.parametrize(("target", "outcome", "reward"), [(WEST, "target", 20.0), (EAST, "wrong_target", -20.0)])
+def test_the_wrong_arm_ends_the_episode_as_a_failure(make_env, target, outcome, reward):
+    env = make_env("t_maze")
+    env.reset(seed=0, options={"target": target, "start": (-2.5, 2.6, np.pi / 2)})  # 0.5 m below the west end
+    _, r, terminated, _, info = env.step(FORWARD)  # 0.2 m north: inside the west target's circle
+    assert (info["outcome"], r, terminated) == (outcome, reward, True)
+
+
 def test_the_ground_truth_state_holds_the_active_target(make_env):
     env = make_env("t_maze")
     state = GroundTruthState()
@@ -76,7 +84,8 @@ def test_a_dataset_records_each_episodes_target(srl, tmp_path):
 
 
 @pytest.mark.parametrize(("overrides", "needle"), [
-    (("targets=[[2.5,3.1]]", "cues=null"), "target_draw=episode needs at least two targets"),
+    (("targets=[[2.5,3.1]]", "cues=null", "wrong_target_ends=null"), "target_draw=episode needs at least two targets"),
+    (("targets=[[2.5,3.1]]", "cues=null", "target_draw=null"), "wrong_target_ends needs at least two targets"),
     (("target_draw=always",), "env.target_draw='always'"),
     (("cues.0.colors=[[1,0,0]]",), "env.cues[0].colors=1 is out of range: need one [r, g, b] per target (2)"),
     (("cues.0.hidden_color=null",), "env.cues[0].hidden_color"),

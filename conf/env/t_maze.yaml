@@ -3,8 +3,15 @@
 # drawn between the ends of the two arms (target_draw: episode), and a cue panel on the crossbar's north wall,
 # straight ahead of the start, names it in the colour of that arm's end wall (red east, blue west) in the
 # episode's first 2 observations; afterwards it shows the north wall's own white. From then on camera and
-# lidar are the same for both targets wherever the robot is, so a policy on a state made from one
-# observation reaches at most about half of the targets; the ground-truth state holds the active target.
+# lidar are the same for both targets at the same pose (tests/test_memory_room.py). The wrong arm's end
+# ends the episode (wrong_target_ends, reward -r_t), so a policy that cannot recall the cue, and has not
+# turned its first two steps' view of it into a different pose, reaches about half of the targets. The
+# ground-truth state holds the active target (x_t, y_t).
+# Not yet calibrated: DDPG on ground truth (srl calibrate env=t_maze, 250 episodes, at 7c54bc8, before the
+# wrong arm ended the episode) reached a target once in 447 episodes of seeds 0 and 1 and learned to crash;
+# with env.action.w_max_radps=0.4, 0 in 250 (seed 0); with the start at y 1.0 and the targets at x +-1.9 as
+# well, 0 in 63. Random exploration from the start almost never turns into an arm, so this geometry is not
+# yet one that the ground truth solves.
 name: t_maze
 description: "T-maze, target drawn per episode, a cue at the start (memory room)"
 walls:
@@ -30,6 +37,7 @@ targets:
   - [-2.5, 3.1]    # west arm's end
 target: 0
 target_draw: episode
+wrong_target_ends: true
 target_radius_m: 0.4
 reward: {terminal: 20.0, a: 0.2}
 action: {v_max_mps: 0.2, w_max_radps: 0.2}

@@ -40,7 +40,8 @@ def rl_metrics(episodes: pd.DataFrame, last: int = 100, window: int = 10, rate: 
             "mean_reward_last10": float(episodes.tail(window)["reward"].mean()),
             "mean_terminal_reward_last": float(tail["terminal_reward"].mean()),
             "solved_after_episode": solved_after,
-            "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES},
+            # wrong_target only where a room has it
+            "outcomes": {o: int(counts.get(o, 0)) for o in OUTCOMES if o != "wrong_target" or o in counts},
             "crash_optimum": crash_optimum(episodes)}
 
 

@@ -29,7 +29,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "reward": ("float32", "[N] reward r_{t+1} received after a_t"),
     "episode_end": ("bool", "[N] d: the last sample of its episode"),
     "terminal": ("bool", "[N] s_{t+1} is terminal (collision or target), not a time-out"),
-    "outcome": ("int8", "[N] how the step ended: 0 running, 1 collision, 2 target, 3 time-out"),
+    "outcome": ("int8", "[N] how the step ended: 0 running, 1 collision, 2 target, 3 time-out, 4 wrong target"),
     "pose": ("float32", "[N, 3] ground-truth (x, y, theta) at o_t; [N, K] a gym task's state at o_t"),
     "target": ("float32", "[N, 2] target (x, y); [N, 0] in a gym task"),
     "episode": ("int32", "[N] episode index"),

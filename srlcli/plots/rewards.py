@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from srlcli.plots import save_figure
 
-OUTCOME_COLORS = {"target": "tab:green", "collision": "tab:red", "timeout": "tab:gray"}
+OUTCOME_COLORS = {"target": "tab:green", "collision": "tab:red", "timeout": "tab:gray", "wrong_target": "tab:orange"}
 
 
 def episode_rewards(episodes: pd.DataFrame, title: str, path: Path, window: int = 10) -> None:

@@ -19,7 +19,8 @@ class DriveMode(str, Enum):
 
 
 # An env step's outcome, stored as its index in datasets and named in info["outcome"], episodes.csv and metrics.
-OUTCOMES = ("running", "collision", "target", "timeout")
+# "wrong_target": another of the room's targets reached, in a room whose wrong targets end the episode.
+OUTCOMES = ("running", "collision", "target", "timeout", "wrong_target")
 
 
 @dataclass
@@ -155,6 +156,7 @@ class EnvConfig:
     # of artefact identities, as ``cues`` below.
     target_draw: str | None = None
     cues: list[CueConfig] | None = None
+    wrong_target_ends: bool | None = None  # true: reaching a target that is not the active one ends the episode
     target_radius_m: float = 0.25
     reward: RewardConfig = field(default_factory=RewardConfig)
     action: ActionLimits = field(default_factory=ActionLimits)
@@ -256,6 +258,9 @@ def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> Non
             _check_color(f"{prefix}.cues[{i}].hidden_color", cue.hidden_color)
     check(env.target_draw in (None, "episode"), f"{prefix}.target_draw", env.target_draw,
           "choose episode (a target drawn per episode) or leave it unset (always env.target)")
+    if env.wrong_target_ends:
+        check(len(env.targets) >= 2, f"{prefix}.targets", len(env.targets),
+              "wrong_target_ends needs at least two targets: the active one and another to end at")
     if env.target_draw == "episode":
         check(len(env.targets) >= 2, f"{prefix}.targets", len(env.targets),
               "target_draw=episode needs at least two targets to draw from")

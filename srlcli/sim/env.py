@@ -12,7 +12,7 @@ from gymnasium import spaces
 from srlcli.schema import OUTCOMES, EnvConfig, RobotConfig
 from srlcli.sim.world import Pose, World
 
-RUNNING, COLLISION, TARGET, TIMEOUT = range(len(OUTCOMES))  # the codes of schema.OUTCOMES
+RUNNING, COLLISION, TARGET, TIMEOUT, WRONG_TARGET = range(len(OUTCOMES))  # the codes of schema.OUTCOMES
 
 
 def distance_reward(distance_m: float, a: float) -> float:
@@ -27,7 +27,8 @@ class NavigationEnv(gym.Env):
     camera is not rendered and the dict holds the lidar only (the lidar decides collisions, so it stays).
     Action: (v, w) in ``Box([0, -w_max], [v_max, w_max])``; actions outside are clipped.
     The episode terminates on a collision (any lidar reading below the collision distance, reward
-    -r_t) or on reaching the target (reward +r_t), and is truncated after ``max_steps`` steps.
+    -r_t) or on reaching the target (reward +r_t), in a room with ``wrong_target_ends`` also on reaching
+    another of its targets (reward -r_t), and is truncated after ``max_steps`` steps.
     ``info`` carries the ground-truth pose, the target, the outcome, the step count and the (v, w) applied
     last (zeros at the start).
     """
@@ -109,6 +110,8 @@ class NavigationEnv(gym.Env):
             outcome, reward = COLLISION, -r_t
         elif distance < self.room.target_radius_m:
             outcome, reward = TARGET, r_t
+        elif self.room.wrong_target_ends and self._at_another_target(pose):
+            outcome, reward = WRONG_TARGET, -r_t
         else:
             outcome, reward = RUNNING, distance_reward(distance, self.room.reward.a)
         terminated = outcome != RUNNING
@@ -116,6 +119,10 @@ class NavigationEnv(gym.Env):
         if truncated:
             outcome = TIMEOUT
         return obs, float(reward), terminated, truncated, self._info(outcome)
+
+    def _at_another_target(self, pose) -> bool:
+        return any(math.hypot(pose.x - x, pose.y - y) < self.room.target_radius_m
+                   for i, (x, y) in enumerate(self.room.targets) if i != self._target_index)
 
     def render(self):
         if self.render_mode == "rgb_array":

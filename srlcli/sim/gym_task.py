@@ -19,7 +19,7 @@ from PIL import Image
 
 from srlcli.schema import OUTCOMES, EnvConfig
 
-RUNNING, COLLISION, TARGET, TIMEOUT = range(len(OUTCOMES))
+RUNNING, COLLISION, TARGET, TIMEOUT = (OUTCOMES.index(o) for o in ("running", "collision", "target", "timeout"))
 # the tasks draw with pygame: headless, with no display or audio device to look for
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
