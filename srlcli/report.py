@@ -163,7 +163,7 @@ def _reference_lines(rows: pd.DataFrame, what: str, unit: str) -> list[str]:
         return []
     floor = rows.dropna(subset=["knn_mse_reference"]).groupby("env", sort=False)["knn_mse_reference"].mean()
     return ["", f"KNN-MSE of the ground truth itself, the floor a perfect state reaches on the same samples, per "
-                f"{what}: " + ", ".join(f"{env} {value:.4f}{unit}" for env, value in floor.items()) + "."]
+                f"{what}: " + ", ".join(f"{env} {value:.5f}{unit}" for env, value in floor.items()) + "."]
 
 
 def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, sweeps: list[dict[str, Any]],

@@ -143,7 +143,7 @@ def test_a_report_of_a_sweep_with_known_hits(srl, tmp_path):
     assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
     # the ground truth's own KNN-MSE per room: the mean over its rows of their seeds' means
     assert small["knn_mse_reference"] == pytest.approx(0.003)
-    assert "per room: small_square 0.0030 m^2, large_square 0.0035 m^2." in md
+    assert "per room: small_square 0.00300 m^2, large_square 0.00350 m^2." in md
 
 
 def test_the_markdown_page_links_the_figures_of_its_folder(srl, tmp_path):
