@@ -186,8 +186,8 @@ def _check_xy(key: str, value: list[float]) -> None:
 
 
 def _check_color(key: str, value: list[float]) -> None:
-    numbers = isinstance(value, list | tuple) or hasattr(value, "__len__")
-    numbers = numbers and all(isinstance(c, int | float) and not isinstance(c, bool) for c in value)
+    numbers = not isinstance(value, str) and all(isinstance(c, int | float) and not isinstance(c, bool)
+                                                 for c in value)
     check(numbers and len(value) == 3 and all(0.0 <= c <= 1.0 for c in value), key, value,
           "need [r, g, b] in [0, 1]")
 
