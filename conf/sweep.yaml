@@ -22,6 +22,7 @@ threads: 1                    # torch CPU threads per job: two jobs fill two cor
 precision: auto               # train-srl's and train-rl's precision (auto: bf16 where the hardware has it)
 out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]
+objective: null               # a metric the job returns for an optimising sweeper: gtc_mean, knn_mse, hits_last100 (+experiment=tune_weights)
 # Keys for one stage, as that command takes them (the same defaults): collect.samples=5000,
 # train_rl.checkpoint_every=25; a key not listed here is added with +, e.g. +collect.noise.sigma=0.5.
 collect: {samples: '${oc.select:env.gym.samples,30000}', preview_frames: 8, seed: 0}   # one dataset per room, shared by every seed

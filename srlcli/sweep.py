@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import math
 import os
 import platform
 import sys
@@ -82,6 +83,8 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["dataset"] = resolved["dataset"]
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
         values["what"] = "rl"
+    elif stage in ("evaluate", "plot") and "train_rl" not in resolved["stages"]:  # a representation alone
+        values["what"] = "srl"
     return OmegaConf.merge(compose_stage(stage, cfg, _SHARED[stage], **values), resolved.get(stage) or {})
 
 
@@ -161,8 +164,9 @@ def _reason(exc: BaseException, limit: int = 300) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Runs one pipeline job; returns its record (status, timings, metrics)."""
+def main(cfg: DictConfig) -> dict[str, Any] | float:
+    """Runs one pipeline job; returns its record (status, timings, metrics), or with ``objective`` set that
+    metric alone, the value an optimising sweeper (hydra/sweeper=optuna) reads."""
     c: SweepConfig = to_object(cfg, SweepConfig)
     validate_sweep(c)
     # One thread per job by default: two jobs fill two cores, and the results do not depend on the launcher
@@ -190,6 +194,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                 record["figures"] = _figure_folders(stage_cfg)
             if stage == "train_rl":
                 record["rl_run_dir"] = str(result)
+        if c.objective is not None:
+            record["objective"] = {"name": c.objective, "value": _objective(record, c.objective)}
         record["status"] = "ok"
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=_reason(exc))
@@ -207,7 +213,20 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     else:
         console.print(f"sweep job {_label(record)} done in {record['seconds']:.0f} s: "
                       + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()))
-    return record
+    return record if c.objective is None else record["objective"]["value"]
+
+
+def _objective(record: dict[str, Any], name: str) -> float:
+    """The job's value of metric ``name``; raises SrlError when the job made no such metric or it is not finite
+    (an optimiser must not rank a diverged run)."""
+    metrics = record.get("metrics", {})
+    if name not in metrics:
+        raise SrlError(f"objective={name} is not a metric of this job; choose one of: {', '.join(metrics)}")
+    value = metrics[name]
+    if value is None or not math.isfinite(float(value)):
+        raise SrlError(f"objective {name} is {value} in this job: the run gives no value to optimise; "
+                       "check its losses, or narrow the search space")
+    return float(value)
 
 
 def _report(record: dict[str, Any], console) -> None:
@@ -396,6 +415,33 @@ class SweepSummary(Callback):
         console.print((sweep_dir / "summary.md").read_text())
         console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
                       f"({len(frame) - failed} ok, {failed} failed)")
+        if "optuna" in str(config.hydra.sweeper.get("_target_", "")).lower():
+            _study_report(config, sweep_dir, console)
+
+
+def _study_report(config: DictConfig, sweep_dir: Path, console) -> None:
+    """After an Optuna multirun: every trial of its stored study (this run's and earlier ones') into study.csv,
+    study.png and best_trial.yaml, and the best trial printed with the command that trains it again."""
+    from srlcli.tuning import best_command, read_study, write_study
+
+    sweeper = config.hydra.sweeper
+    if not sweeper.get("storage"):
+        console.print("sweep: the Optuna study was kept in memory (hydra.sweeper.storage=null); its best trial is "
+                      f"in {sweep_dir / 'optimization_results.yaml'}")
+        return
+    result = read_study(str(sweeper.storage), str(sweeper.study_name))
+    choices = dict(config.hydra.runtime.choices)
+    command = (best_command(result.best_params, choices, list(config.hydra.overrides.task))
+               if result.best_number is not None else "")
+    paths = write_study(result, str(config.objective), sweep_dir, command)
+    finished = int((result.trials["state"] == "COMPLETE").sum()) if len(result.trials) else 0
+    if result.best_number is None:
+        console.print(f"sweep: the study {sweeper.study_name} has no finished trial; see {paths['trials']}")
+        return
+    console.print(f"study {sweeper.study_name}: {finished} finished trials of {len(result.trials)}; best: trial "
+                  f"{result.best_number}, {config.objective} {result.best_value:.4g} ({result.direction})\n"
+                  f"  the whole pipeline on its weights: {command}\n"
+                  f"  every trial: {paths['trials']}, {paths['figure'].name}, {paths['best'].name}")
 
 
 def _now() -> str:

@@ -13,10 +13,12 @@ config may give (priors, architectures, reward options) are plain data here, and
 
 from __future__ import annotations
 
+import hashlib
+import json
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from srlcli.schema.analysis import (
     CompareConfig,
@@ -98,6 +100,18 @@ __all__ = [
     "validate_env", "validate_evaluate", "validate_plot", "validate_priors", "validate_report", "validate_robot",
     "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
 ]
+
+
+def digest(*values: Any) -> str:
+    """Returns 8 hex digits of a hash of config values (nodes or scalars): ``${digest:${priors.weights}}`` names
+    a run after the values it was trained with, so runs of other weights never share a folder."""
+    plain = [OmegaConf.to_container(v, resolve=True) if isinstance(v, (DictConfig, ListConfig)) else v for v in values]
+    return hashlib.sha256(json.dumps(plain, sort_keys=True).encode()).hexdigest()[:8]
+
+
+# Registered on import: a sweep job in another process (joblib) resolves its config without the CLI's set-up.
+if not OmegaConf.has_resolver("digest"):
+    OmegaConf.register_new_resolver("digest", digest)
 
 
 def register_schemas() -> None:

@@ -32,6 +32,9 @@ class SweepConfig:
     precision: str = "auto"  # train-srl's and train-rl's precision
     out_root: str = "outputs"
     stages: list[str] = field(default_factory=lambda: list(SWEEP_STAGES))
+    # A metric of the job's record (gtc_mean, knn_mse, hits_last100, ...) returned as the job's value: what a
+    # sweeper that optimises (hydra/sweeper=optuna) reads. None: the job returns its whole record.
+    objective: str | None = None
     collect: dict[str, Any] = field(default_factory=dict)
     train_srl: dict[str, Any] = field(default_factory=dict)
     train_rl: dict[str, Any] = field(default_factory=dict)
@@ -62,6 +65,14 @@ def validate_sweep(cfg: SweepConfig) -> None:
     check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     check_precision(cfg.precision)
+    if cfg.objective is not None:
+        check("evaluate" in cfg.stages, "objective", cfg.objective,
+              "comes from srl evaluate: add evaluate to stages")
+        needs_rl = not cfg.objective.startswith(("gtc_", "knn_mse"))
+        check(not needs_rl or "train_rl" in cfg.stages, "objective", cfg.objective,
+              "is an RL metric: add train_rl to stages, or optimise gtc_mean / knn_mse")
+        check(needs_rl or cfg.state.source.value != "gt", "objective", cfg.objective,
+              "is a learned state's metric: use state=srl")
 
 
 def validate_calibrate(cfg: CalibrateConfig) -> None:
