@@ -62,11 +62,11 @@ def read_study(storage: str, study_name: str) -> StudyResult:
 
 def best_command(best_params: dict[str, Any], choices: dict[str, str], overrides: list[str]) -> str:
     """The `srl sweep` command that runs the whole pipeline (down to DDPG) on the best trial's weights: the
-    study's room, set and encoder, its other command-line ``overrides``, the best params, and the set named
-    ``<set>_tuned`` so its runs sit beside the default set's, not in their folders."""
+    study's room, set and encoder, its other command-line ``overrides`` (not those the search set), the best
+    params, and the set named ``<set>_tuned`` so its runs sit beside the default set's, not in their folders."""
     picked = [f"{group}={choices[group]}" for group in ("env", "priors", "encoder") if group in choices]
     dropped = ("+experiment=", "experiment=", "env=", "priors=", "encoder=", "objective=", "stages=")
-    kept = [o for o in overrides if not o.startswith(dropped)]
+    kept = [o for o in overrides if not o.startswith(dropped) and o.split("=", 1)[0] not in best_params]
     params = [f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in best_params.items()]
     return " ".join(["srl sweep", *picked, *kept, f"priors.name={choices.get('priors', 'priors')}_tuned", *params])
 
