@@ -23,11 +23,11 @@ def _drive_to_the_junction(env, target: int) -> list[dict]:
     obs, info = env.reset(seed=0, options={"target": target})
     assert info["target"].tolist() == env.room.targets[target]
     seen = [obs]
-    for action in [FORWARD] * 13 + [TURN_RIGHT] * 8:
+    for action in [FORWARD] * 7 + [TURN_RIGHT] * 8:
         obs, _, terminated, truncated, info = env.step(action)
         assert not (terminated or truncated), info["outcome"]
         seen.append(obs)
-    assert 2.9 < info["pose"][1] < 3.3 and abs(info["pose"][0]) < 0.1  # at the junction of the T
+    assert 1.5 < info["pose"][1] < 1.9 and abs(info["pose"][0]) < 0.1  # at the junction of the T
     return seen
 
 
@@ -60,7 +60,7 @@ def test_the_target_is_drawn_per_episode_from_the_env_seed(make_env):
 @pytest.mark.parametrize(("target", "outcome", "reward"), [(WEST, "target", 20.0), (EAST, "wrong_target", -20.0)])
 def test_the_wrong_arm_ends_the_episode_as_a_failure(make_env, target, outcome, reward):
     env = make_env("t_maze")
-    env.reset(seed=0, options={"target": target, "start": (-2.5, 2.6, np.pi / 2)})  # 0.5 m below the west end
+    env.reset(seed=0, options={"target": target, "start": (-1.85, 1.25, np.pi / 2)})  # 0.5 m below the west end
     _, r, terminated, _, info = env.step(FORWARD)  # 0.2 m north: inside the west target's circle
     assert (info["outcome"], r, terminated) == (outcome, reward, True)
 
@@ -80,12 +80,12 @@ def test_a_dataset_records_each_episodes_target(srl, tmp_path):
     targets, episodes = np.asarray(data["target"]), np.asarray(data["episode"])
     for e in np.unique(episodes):
         assert len(np.unique(targets[episodes == e], axis=0)) == 1  # one target per episode
-    np.testing.assert_allclose(np.unique(targets, axis=0), [[-2.5, 3.1], [2.5, 3.1]])
+    np.testing.assert_allclose(np.unique(targets, axis=0), [[-1.85, 1.75], [1.85, 1.75]])
 
 
 @pytest.mark.parametrize(("overrides", "needle"), [
-    (("targets=[[2.5,3.1]]", "cues=null", "wrong_target_ends=null"), "target_draw=episode needs at least two targets"),
-    (("targets=[[2.5,3.1]]", "cues=null", "target_draw=null"), "wrong_target_ends needs at least two targets"),
+    (("targets=[[1.85,1.75]]", "cues=null", "wrong_target_ends=null"), "target_draw=episode needs at least two targets"),
+    (("targets=[[1.85,1.75]]", "cues=null", "target_draw=null"), "wrong_target_ends needs at least two targets"),
     (("target_draw=always",), "env.target_draw='always'"),
     (("cues.0.colors=[[1,0,0]]",), "env.cues[0].colors=1 is out of range: need one [r, g, b] per target (2)"),
     (("cues.0.hidden_color=null",), "env.cues[0].hidden_color"),

@@ -1,40 +1,39 @@
-# A memory room (a T-maze, as Bakker's 2002 recurrent-RL T-maze): a corridor 2.1 m wide and long leads north
-# into a crossbar 2.1 m wide whose two arms end 2.1 m to the east and to the west. Each episode's target is
-# drawn between the ends of the two arms (target_draw: episode), and a cue panel on the crossbar's north wall,
-# straight ahead of the start, names it in the colour of that arm's end wall (red east, blue west) in the
-# episode's first 2 observations; afterwards it shows the north wall's own white. From then on camera and
-# lidar are the same for both targets at the same pose (tests/test_memory_room.py). The wrong arm's end
-# ends the episode (wrong_target_ends, reward -r_t), so a policy that cannot recall the cue, and has not
+# A memory room (a T-maze, as Bakker's 2002 recurrent-RL T-maze): a corridor 1.2 m wide and 1.0 m long leads
+# north into a crossbar 1.6 m wide whose two arms end 2.4 m to the east and to the west of the corridor's axis.
+# Each episode's target is drawn between the ends of the two arms (target_draw: episode), and a cue panel on the
+# crossbar's north wall, straight ahead of the start, names it in the colour of that arm's end wall (red east,
+# blue west) in the episode's first 2 observations; afterwards it shows the north wall's own white. From then on
+# camera and lidar are the same for both targets at the same pose (tests/test_memory_room.py). The wrong arm's
+# end ends the episode (wrong_target_ends, reward -r_t), so a policy that cannot recall the cue, and has not
 # turned its first two steps' view of it into a different pose, reaches about half of the targets. The
 # ground-truth state holds the active target (x_t, y_t).
-# Not yet calibrated: DDPG on ground truth (srl calibrate env=t_maze, 250 episodes, at 7c54bc8, before the
-# wrong arm ended the episode) reached a target once in 447 episodes of seeds 0 and 1 and learned to crash;
-# with env.action.w_max_radps=0.4, 0 in 250 (seed 0); with the start at y 1.0 and the targets at x +-1.9 as
-# well, 0 in 63. Random exploration from the start almost never turns into an arm, so this geometry is not
-# yet one that the ground truth solves.
+# The first, larger T-maze (a 2.1 m corridor 2.1 m long, arms ending 3.15 m out, 5 m of path) was not solved by
+# DDPG on ground truth: at 7c54bc8 it reached a target once in 447 episodes of seeds 0 and 1 and learned to
+# crash, and random exploration from its start almost never turned into an arm. This one has 2.6 m of path,
+# about as much as the small square's 1.7 m diagonal plus a turn.
 name: t_maze
 description: "T-maze, target drawn per episode, a cue at the start (memory room)"
 walls:
-  - {start: [-1.05, -0.05], end: [1.05, -0.05], color: [0.10, 0.65, 0.15]}   # south, green
-  - {start: [1.05, -0.05], end: [1.05, 2.05], color: [0.90, 0.80, 0.10]}     # corridor east, yellow
-  - {start: [1.05, 2.05], end: [3.15, 2.05], color: [0.80, 0.15, 0.75]}      # east arm south, magenta
-  - {start: [3.15, 2.05], end: [3.15, 4.15], color: [0.80, 0.10, 0.10]}      # east arm's end, red
-  - {start: [3.15, 4.15], end: [-3.15, 4.15], color: [0.95, 0.95, 0.95]}     # north, white
-  - {start: [-3.15, 4.15], end: [-3.15, 2.05], color: [0.10, 0.25, 0.85]}    # west arm's end, blue
-  - {start: [-3.15, 2.05], end: [-1.05, 2.05], color: [0.10, 0.75, 0.80]}    # west arm south, cyan
-  - {start: [-1.05, 2.05], end: [-1.05, -0.05], color: [0.95, 0.50, 0.10]}   # corridor west, orange
+  - {start: [-0.6, -0.05], end: [0.6, -0.05], color: [0.10, 0.65, 0.15]}     # south, green
+  - {start: [0.6, -0.05], end: [0.6, 0.95], color: [0.90, 0.80, 0.10]}       # corridor east, yellow
+  - {start: [0.6, 0.95], end: [2.4, 0.95], color: [0.80, 0.15, 0.75]}        # east arm south, magenta
+  - {start: [2.4, 0.95], end: [2.4, 2.55], color: [0.80, 0.10, 0.10]}        # east arm's end, red
+  - {start: [2.4, 2.55], end: [-2.4, 2.55], color: [0.95, 0.95, 0.95]}       # north, white
+  - {start: [-2.4, 2.55], end: [-2.4, 0.95], color: [0.10, 0.25, 0.85]}      # west arm's end, blue
+  - {start: [-2.4, 0.95], end: [-0.6, 0.95], color: [0.10, 0.75, 0.80]}      # west arm south, cyan
+  - {start: [-0.6, 0.95], end: [-0.6, -0.05], color: [0.95, 0.50, 0.10]}     # corridor west, orange
 cues:
   # on the north wall's face opposite the corridor: red while the east target is active, blue for the west
-  - center: [0.0, 4.085]
-    size_m: [2.0, 0.02, 1.0]
+  - center: [0.0, 2.485]
+    size_m: [1.6, 0.02, 1.0]
     colors: [[0.80, 0.10, 0.10], [0.10, 0.25, 0.85]]
     visible_steps: 2
     hidden_color: [0.95, 0.95, 0.95]
 shading: true
-start: {x: 0.0, y: 0.5, theta_rad: 1.5707963267948966}
+start: {x: 0.0, y: 0.3, theta_rad: 1.5707963267948966}
 targets:
-  - [2.5, 3.1]     # east arm's end
-  - [-2.5, 3.1]    # west arm's end
+  - [1.85, 1.75]   # east arm's end
+  - [-1.85, 1.75]  # west arm's end
 target: 0
 target_draw: episode
 wrong_target_ends: true
