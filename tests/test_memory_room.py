@@ -23,7 +23,7 @@ def _drive_to_the_junction(env, target: int) -> list[dict]:
     obs, info = env.reset(seed=0, options={"target": target})
     assert info["target"].tolist() == env.room.targets[target]
     seen = [obs]
-    for action in [FORWARD] * 7 + [TURN_RIGHT] * 8:
+    for action in [FORWARD] * 6 + [TURN_RIGHT] * 8:
         obs, _, terminated, truncated, info = env.step(action)
         assert not (terminated or truncated), info["outcome"]
         seen.append(obs)

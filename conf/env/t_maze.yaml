@@ -9,7 +9,7 @@
 # ground-truth state holds the active target (x_t, y_t).
 # The first, larger T-maze (a 2.1 m corridor 2.1 m long, arms ending 3.15 m out, 5 m of path) was not solved by
 # DDPG on ground truth: at 7c54bc8 it reached a target once in 447 episodes of seeds 0 and 1 and learned to
-# crash, and random exploration from its start almost never turned into an arm. This one has 2.6 m of path,
+# crash, and random exploration from its start almost never turned into an arm. This one has 2.4 m of path,
 # about as much as the small square's 1.7 m diagonal plus a turn.
 name: t_maze
 description: "T-maze, target drawn per episode, a cue at the start (memory room)"
@@ -30,7 +30,7 @@ cues:
     visible_steps: 2
     hidden_color: [0.95, 0.95, 0.95]
 shading: true
-start: {x: 0.0, y: 0.3, theta_rad: 1.5707963267948966}
+start: {x: 0.0, y: 0.5, theta_rad: 1.5707963267948966}
 targets:
   - [1.85, 1.75]   # east arm's end
   - [-1.85, 1.75]  # west arm's end
