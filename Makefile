@@ -40,6 +40,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_srl.py
 	$(PY) bench/bench_recurrent.py
 	$(PY) bench/bench_rl.py
+	$(PY) bench/bench_sb3.py
 	$(PY) bench/bench_sweep.py
 
 lint: $(STAMP)

@@ -84,7 +84,8 @@ def test_a_dataset_records_each_episodes_target(srl, tmp_path):
 
 
 @pytest.mark.parametrize(("overrides", "needle"), [
-    (("targets=[[1.85,1.75]]", "cues=null", "wrong_target_ends=null"), "target_draw=episode needs at least two targets"),
+    (("targets=[[1.85,1.75]]", "cues=null", "wrong_target_ends=null"),
+     "target_draw=episode needs at least two targets"),
     (("targets=[[1.85,1.75]]", "cues=null", "target_draw=null"), "wrong_target_ends needs at least two targets"),
     (("target_draw=always",), "env.target_draw='always'"),
     (("cues.0.colors=[[1,0,0]]",), "env.cues[0].colors=1 is out of range: need one [r, g, b] per target (2)"),
