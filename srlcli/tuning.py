@@ -67,7 +67,8 @@ def best_command(best_params: dict[str, Any], choices: dict[str, str], overrides
     picked = [f"{group}={choices[group]}" for group in ("env", "priors", "encoder") if group in choices]
     dropped = ("+experiment=", "experiment=", "env=", "priors=", "encoder=", "objective=", "stages=")
     kept = [o for o in overrides if not o.startswith(dropped) and o.split("=", 1)[0] not in best_params]
-    params = [f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in best_params.items()]
+    # every digit: DDPG and the priors' training move a long way on a weight's sixth digit
+    params = [f"{k}={v!r}" for k, v in best_params.items()]
     return " ".join(["srl sweep", *picked, *kept, f"priors.name={choices.get('priors', 'priors')}_tuned", *params])
 
 

@@ -53,7 +53,7 @@ def test_the_best_command_takes_the_study_s_choices_and_the_best_weights():
                            ["+experiment=tune_weights", "env=l_shape", "priors.epochs=5", "seed=2",
                             "priors.lr=tag(log, interval(1e-4,1e-3))"])
     assert command == ("srl sweep env=l_shape priors=set3 encoder=early_fusion priors.epochs=5 seed=2 "
-                       "priors.name=set3_tuned priors.lr=0.000123457 priors.weights.causality_continuous=2.5")
+                       "priors.name=set3_tuned priors.lr=0.000123456789 priors.weights.causality_continuous=2.5")
 
 
 @pytest.mark.parametrize(("args", "needle"), [
