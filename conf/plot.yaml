@@ -4,9 +4,14 @@
 defaults:
   - evaluate
   - plot_schema
+  - logger: csv              # experiment tracker: csv (the run's files only) | tensorboard | mlflow
   - _self_
 
 tsne_samples: 3000            # samples in the t-SNE figure
+video:                        # videos of RL episodes, figures/episode_<n>.<format>: map and track, camera, lidar
+  episodes: []                # episode numbers and/or first, median, last; []: none (a video takes a while)
+  format: gif                 # gif | mp4 (mp4 needs ffmpeg on PATH)
+  fps: 5                      # video frames per second, one frame per episode step
 
 hydra:
   help:

@@ -13,6 +13,7 @@ defaults:
   - optional method: null
   - rl: ddpg
   - state: srl
+  - logger: csv              # the stages' experiment tracker: csv | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 

@@ -7,6 +7,7 @@ defaults:
   - priors: set3
   - encoder: early_fusion
   - optional method: null
+  - logger: csv              # experiment tracker: csv (the run's files only) | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
 

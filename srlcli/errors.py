@@ -11,3 +11,7 @@ class ConfigError(SrlError):
 
 class ArtefactError(SrlError):
     """A missing, stale or mismatched artefact (dataset, checkpoint) or an unwritable output folder."""
+
+
+class TrackerError(SrlError):
+    """An experiment tracker (logger=tensorboard, logger=mlflow) that cannot be reached or written."""

@@ -83,6 +83,12 @@ RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "act
             "episodes_plot": "episodes.png"}
 
 
+def tracked_run_name(out_root: str | Path, run_dir: Path) -> str:
+    """Returns the name a run has in an experiment tracker: its folder under out_root, as
+    ``<env>/srl/<run>`` or ``<env>/rl/<run>``, so the tracker and the folder name it alike."""
+    return Path(run_dir).relative_to(Path(out_root)).as_posix()
+
+
 # A multirun's folder (hydra.sweep.dir): <n>/job.json per job and sweep.json for the whole multirun.
 SWEEP_FILES = {"job": "job.json", "sweep": "sweep.json"}
 

@@ -5,6 +5,7 @@ explained variance (5.15a), the near-wall PCA (5.21), the neighbours' reward dif
 episode and terminal reward (5.1), visited positions coloured by time (5.2), Q-value against position (E.3).
 A gym task has no map and no lidar: its SRL run gets the state figures (the PCA coloured by reward is fig.
 5.30a), its RL run the rewards. Figures newer than their inputs are kept (the stage then does nothing).
+With ``video.episodes``, videos of those RL episodes too (srlcli/plots/video.py), kept the same way.
 """
 
 from __future__ import annotations
@@ -15,13 +16,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
+from rich.console import Console
 
 from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
+from srlcli.paths import rl_run_dir, srl_run_dir
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
+from srlcli.plots.video import EpisodeVideo, planned_videos, write_episode_video
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.runs import rl_run_files, srl_run_files, training_representation
 from srlcli.schema import EnvConfig, PlotConfig, to_object, validate_plot
+from srlcli.tracking import check_tracker, log_figures
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
                "neighbour_reward_difference.png")
@@ -108,6 +113,8 @@ def main(cfg: DictConfig) -> list[Path]:
         srl_run_files(c)  # every input checked before any figure is drawn
     if c.what in ("rl", "all"):
         rl_run_files(c)
+    check_tracker(c.logger)
+    videos = planned_videos(c, rl_run_files(c)) if c.video.episodes else []  # checked before drawing, too
     written: list[Path] = []
     kinds = [(w, draw, figure_names(c.env, names))
              for w, draw, names in (("srl", plot_srl, SRL_FIGURES), ("rl", plot_rl, RL_FIGURES))
@@ -122,6 +129,10 @@ def main(cfg: DictConfig) -> list[Path]:
 
             paths = draw(c, tick)
             written += paths
+            if paths:  # into the tracker's record of the run they are drawn from (logger=csv: nowhere)
+                run_dir = (srl_run_dir(c.out_root, c.env.name, c.srl_run) if what == "srl"
+                           else rl_run_dir(c.out_root, c.env.name, c.rl_run))
+                log_figures(c.logger, c.out_root, run_dir, paths)
             if not paths:
                 done += len(names)
                 bar.update(0, completed=done, status=f"{what} figures up to date")
@@ -129,4 +140,25 @@ def main(cfg: DictConfig) -> list[Path]:
     if written:
         folders = sorted({str(p.parent) for p in written})
         console.print(f"wrote {len(written)} figures in " + ", ".join(f"[bold]{f}[/]" for f in folders))
+    if c.video.episodes:
+        written += _write_videos(videos, console)
     return written
+
+
+def _write_videos(videos: list[EpisodeVideo], console: Console) -> list[Path]:
+    """Writes the planned episode videos with a progress bar over their frames; returns them."""
+    if not videos:
+        console.print("RL videos are up to date (newer than trajectories.npz); nothing to do")
+        return []
+    with progress_bar("plot videos", sum(v.frames for v in videos), unit="frames") as bar:
+        done = 0
+        for video in videos:
+            def tick(video: EpisodeVideo = video) -> None:
+                nonlocal done
+                done += 1
+                bar.update(0, completed=done, status=video.path.name)
+
+            write_episode_video(video, tick)
+    console.print(f"wrote {len(videos)} videos in [bold]{videos[0].path.parent}[/]: "
+                  + ", ".join(v.path.name for v in videos))
+    return [v.path for v in videos]

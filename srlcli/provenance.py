@@ -6,7 +6,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 # Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
 # identity, so those artefacts stay current (and naming the default explicitly names the same run).
@@ -30,6 +30,15 @@ def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
     for (*nodes, key), default in ADDED_KEYS.items():
         identity = _without_default(identity, nodes, key, default)
     return identity
+
+
+def run_config(cfg: DictConfig) -> DictConfig:
+    """Returns the config a run records in its config.yaml (and reports to its tracker): ``cfg`` without
+    ``logger``, which says where the run was reported, so the run's files are the same whichever it was."""
+    out = cfg.copy()
+    with open_dict(out):
+        out.pop("logger", None)
+    return out
 
 
 def _without_default(d: dict[str, Any], nodes: list[str], key: str, default: Any) -> dict[str, Any]:

@@ -55,11 +55,11 @@ STAGES = {stage: f"srlcli.{stage}" for stage in SWEEP_STAGES}  # each stage's mo
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
 # must not be unioned with another's).
 _SHARED = {"collect": ("env", "robot", "out_root"),  # the dataset's seed is collect.seed: one dataset per room
-           "train_srl": ("env", "robot", "priors", "encoder", "seed", "out_root", "precision"),
+           "train_srl": ("env", "robot", "priors", "encoder", "seed", "out_root", "precision", "logger"),
            "train_rl": ("env", "robot", "priors", "encoder", "rl", "state", "seed", "out_root", "threads",
-                        "precision"),
+                        "precision", "logger"),
            "evaluate": ("env", "robot", "priors", "encoder", "state", "seed", "out_root"),
-           "plot": ("env", "robot", "priors", "encoder", "state", "seed", "out_root")}
+           "plot": ("env", "robot", "priors", "encoder", "state", "seed", "out_root", "logger")}
 
 
 class SweepJobFailed(SrlError):

@@ -17,7 +17,7 @@ from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, file_lock, rl_run_dir, srl_run_dir
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
-from srlcli.provenance import config_diff, config_identity, git_commit
+from srlcli.provenance import config_diff, config_identity, git_commit, run_config
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState, training_statistics, wrapped_state
@@ -35,10 +35,11 @@ from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import training_length
 from srlcli.torchio import load_payload, save_payload
+from srlcli.tracking import Tracker, tracking
 
 FORMAT_VERSION = 1
-# Keys that say where or how to run, not what is learned.
-_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every", "threads")
+# Keys that say where or how to run, or where it is reported, not what is learned.
+_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every", "threads", "logger")
 
 
 def _encoder_file(c: TrainRlConfig) -> Path:
@@ -132,11 +133,12 @@ def main(cfg: DictConfig) -> Path:
     validate_train_rl(c)
     console = stderr_console()
     run_dir = rl_run_dir(c.out_root, c.env.name, c.run)
-    with file_lock(run_dir, wait=False):  # no other process may train into this folder meanwhile
-        return _run(cfg, c, run_dir, console)
+    # no other process may train into this folder meanwhile; the tracker starts in _run once the run trains
+    with file_lock(run_dir, wait=False), tracking(c.logger, c.out_root, run_dir) as tracker:
+        return _run(cfg, c, run_dir, console, tracker)
 
 
-def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
+def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tracker) -> Path:
     files = {k: run_dir / v for k, v in RL_FILES.items()}
     identity = config_identity(cfg, _NOT_IDENTITY)
     srl = c.state.source == StateSource.srl
@@ -183,6 +185,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
     if found == "done":
         console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
         return run_dir
+    tracker.start(replace_from=0 if found == "fresh" else found["loop"]["episode"] + 1)  # a tracker down stops here
     ensure_writable_dir(run_dir)
     if found == "fresh":
         for f in files.values():
@@ -211,8 +214,10 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         if isinstance(found, dict):
             loop.load_state_dict(found["loop"])
         with atomic_write(files["config"]) as tmp:
-            tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
-        seconds = _train(c, loop, files, identity)
+            tmp.write_text(OmegaConf.to_yaml(run_config(cfg), resolve=True))
+        if found == "fresh":  # a resumed run's tracker holds its config already
+            tracker.log_config(OmegaConf.to_container(run_config(cfg), resolve=True, enum_to_str=True))
+        seconds = _train(c, loop, files, identity, tracker)
     finally:
         env.close()
 
@@ -232,6 +237,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console) -> Path:
         target = c.env.targets[c.env.target]
         where += f", target {c.env.target} ({target[0]:g}, {target[1]:g})"
     episode_rewards(episodes, f"{where}: state {c.state.tag}, seed {c.seed}", files["episodes_plot"])
+    tracker.log_figure(files["episodes_plot"])
     save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
     if online is not None:
         save_encoder(run_dir / SRL_FILES["encoder"], encoder, encoder_config,
@@ -260,8 +266,10 @@ def _checkpoint_episode(path: Path) -> int:
     return int(load_payload(path, "train-rl checkpoint", "")["loop"]["episode"])
 
 
-def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dict[str, Any]) -> float:
-    """Plays episodes until ``rl.episodes``, checkpointing every ``checkpoint_every``; returns seconds spent."""
+def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dict[str, Any],
+           tracker: Tracker) -> float:
+    """Plays episodes until ``rl.episodes``, checkpointing every ``checkpoint_every`` and reporting each to
+    ``tracker``; returns seconds spent."""
     start = time.perf_counter()
     label = f"train-rl {c.env.name} {c.state.tag}"
     with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=1) as bar:
@@ -275,6 +283,7 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
                 raise RlDivergedError(f"DDPG diverged: {exc}; {kept} in {files['checkpoint'].parent}; lower "
                                       f"rl.lr_critic (now {c.rl.lr_critic:g}) or rl.lr_actor "
                                       f"(now {c.rl.lr_actor:g})") from None
+            tracker.log_metrics(log.episode, log.metrics())  # episodes.csv's row, as numbers
             recent = loop.logs[-10:]
             hits = sum(x.outcome == "target" for x in recent)
             bar.update(0, completed=loop.episode,

@@ -17,7 +17,7 @@ from srlcli.errors import ArtefactError
 from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, file_lock, srl_run_dir
 from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar, stderr_console
-from srlcli.provenance import config_diff, config_identity, git_commit
+from srlcli.provenance import config_diff, config_identity, git_commit, run_config
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything
 from srlcli.schema import TrainSrlConfig, ground_truth_names, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
@@ -25,9 +25,10 @@ from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, e
 from srlcli.srl.memory import check_sequences, head_context, training_length
 from srlcli.srl.trainer import DivergedError, EpochLog, SrlData, encode_dataset, train_encoder, training_priors
 from srlcli.torchio import load_payload, save_payload
+from srlcli.tracking import Tracker, tracking
 
-# Keys that say where or on what to run, not what is learned.
-_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device")
+# Keys that say where or on what to run, or where it is reported, not what is learned.
+_NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "logger")
 
 
 def _write_csv(path: Path, rows: list[dict[str, float]]) -> pd.DataFrame:
@@ -48,11 +49,12 @@ def main(cfg: DictConfig) -> Path:
         raise ArtefactError(f"no dataset for env '{c.env.name}' at {data_file}; "
                             f"run `srl collect env={c.env.name}{name}` first")
     run_dir = srl_run_dir(c.out_root, c.env.name, c.run)
-    with file_lock(run_dir, wait=False):  # no other process may train into this folder meanwhile
-        return _train(cfg, c, data_file, run_dir, console)
+    # no other process may train into this folder meanwhile
+    with file_lock(run_dir, wait=False), tracking(c.logger, c.out_root, run_dir) as tracker:
+        return _train(cfg, c, data_file, run_dir, console, tracker)
 
 
-def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, console) -> Path:
+def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, console, tracker: Tracker) -> Path:
     files = {k: run_dir / v for k, v in SRL_FILES.items()}
     device = resolve_device(c.device)
     precision = resolve_precision(c.precision, device)
@@ -91,6 +93,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     if recurrent:  # enough sequences of length L with their context, before anything is written
         check_sequences(arrays["episode_end"], head_context(length, c.priors.sequences, c.priors.burn_in) + 1,
                         trained.batch_size, source=str(data_file))
+    tracker.start(replace_from=0 if resume is None else resume["epoch"] + 1)  # a tracker down stops it here
     ensure_writable_dir(run_dir)
 
     seed_everything(c.seed)
@@ -112,7 +115,10 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
             "precision": {"name": precision.name, "reason": precision.reason},
             "srl_version": __version__, "git_commit": git_commit()}
     with atomic_write(files["config"]) as tmp:
-        tmp.write_text(f"# precision {precision.name}: {precision.reason}\n" + OmegaConf.to_yaml(cfg, resolve=True))
+        tmp.write_text(f"# precision {precision.name}: {precision.reason}\n"
+                       + OmegaConf.to_yaml(run_config(cfg), resolve=True))
+    if resume is None:  # a resumed run's tracker holds its config already
+        tracker.log_config(OmegaConf.to_container(run_config(cfg), resolve=True, enum_to_str=True))
 
     rows: list[dict[str, float]] = []
     steps = data.steps_per_epoch(trained.batch_size)
@@ -131,6 +137,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
         save_payload(files["train_state"], {**latest, "rows": rows})  # before the weights it belongs to
         save_encoder(files["encoder"], encoder, meta["encoder_config"],
                      {k: v for k, v in meta.items() if k != "encoder_config"} | {"epoch": log.epoch})
+        tracker.log_metrics(log.epoch, {k: v for k, v in rows[-1].items() if k != "epoch"})  # losses.csv's row
 
     start = time.perf_counter()
     with progress_bar(f"train-srl {c.priors.name} ({precision.name})", c.priors.epochs * steps, unit="steps",
@@ -159,6 +166,7 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     terms = [k for k in rows[-1] if k not in ("epoch", "total", "seconds") and not k.startswith("yield_")]
     loss_curves(frame, terms, f"{c.env.name}: {c.priors.name}, {c.encoder.name}, seed {c.seed}",
                 files["losses_plot"])
+    tracker.log_figure(files["losses_plot"])
     corr = ground_truth_correlation(states, arrays["pose"], ground_truth_names(c.env))
     last = rows[-1]
     yields = ", ".join(f"{k.removeprefix('yield_')} {v:.0%}" for k, v in last.items()

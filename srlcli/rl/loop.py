@@ -22,7 +22,7 @@ from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
 from srlcli.rl.reward import RewardForLearning, robot_paths
 from srlcli.rl.state import StateProvider
-from srlcli.schema import DdpgConfig, OnlineSrlConfig, PriorSetConfig
+from srlcli.schema import OUTCOMES, DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
 from srlcli.sim.gym_task import PixelTask
 
@@ -48,6 +48,13 @@ class EpisodeLog:
 
     def row(self) -> dict[str, Any]:
         return asdict(self)
+
+    def metrics(self) -> dict[str, float]:
+        """Returns the episode as numbers, for a tracker: row()'s columns but the episode (the step), the outcome
+        as its dataset code (schema.OUTCOMES: 1 collision, 2 target, 3 timeout, 4 wrong_target) and target_hit
+        (1 at the target, else 0)."""
+        numbers = {k: float(v) for k, v in self.row().items() if k not in ("episode", "outcome")}
+        return numbers | {"outcome": float(OUTCOMES.index(self.outcome)), "target_hit": float(self.outcome == "target")}
 
 
 @dataclass

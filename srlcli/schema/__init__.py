@@ -6,7 +6,8 @@ composition. Ranges and cross-field limits (v_max above the robot's 0.26 m/s, sa
 
 One module per config group, each dataclass with its validator: ``world`` (robot and room), ``collect``,
 ``srl`` (encoder, prior set, train-srl), ``rl`` (DDPG, state, train-rl), ``analysis`` (evaluate, plot,
-compare, report) and ``orchestration`` (sweep, calibrate); ``checks`` holds the shared checks. The names a
+compare, report), ``orchestration`` (sweep, calibrate) and ``logger`` (the experiment tracker); ``checks``
+holds the shared checks. The names a
 config may give (priors, architectures, reward options) are plain data here, and the registries in
 ``srlcli/srl/`` and ``srlcli/rl/`` are keyed on them, so the schema imports neither.
 """
@@ -32,6 +33,7 @@ from srlcli.schema.analysis import (
     validate_report,
 )
 from srlcli.schema.collect import CollectConfig, OUNoiseConfig, validate_collect
+from srlcli.schema.logger import LOGGER_KINDS, LoggerConfig, validate_logger
 from srlcli.schema.orchestration import (
     SWEEP_STAGES,
     CalibrateConfig,
@@ -88,16 +90,17 @@ from srlcli.schema.world import (
 
 __all__ = [
     "APPENDABLE_NAMES", "ARCHITECTURE_NAMES", "COLLISION_OPTIONS", "CONTEXTS", "DISTANCE_OPTIONS", "PRIOR_NAMES",
-    "OUTCOMES", "REWARD_VARIATIONS", "SWEEP_STAGES",
+    "LOGGER_KINDS", "OUTCOMES", "REWARD_VARIATIONS", "SWEEP_STAGES",
     "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig", "CueConfig",
     "DdpgConfig", "DdpgNoiseConfig", "DriveMode", "EncoderConfig", "EnvConfig", "EvaluateConfig", "GymTaskConfig",
     "KnnConfig",
-    "LidarConfig", "OUNoiseConfig", "OnlineSrlConfig", "PlotConfig", "PoseConfig", "PriorSetConfig",
+    "LidarConfig", "LoggerConfig", "OUNoiseConfig", "OnlineSrlConfig", "PlotConfig", "PoseConfig", "PriorSetConfig",
     "ReportConfig", "RewardConfig", "RlRewardConfig", "RobotConfig", "StateConfig", "StateSource", "SweepConfig",
     "TrainRlConfig", "TrainSrlConfig", "WallConfig",
     "ground_truth_names", "observed_shapes", "register_schemas", "to_object",
     "validate_calibrate", "validate_collect", "validate_compare", "validate_ddpg", "validate_encoder",
-    "validate_env", "validate_evaluate", "validate_plot", "validate_priors", "validate_report", "validate_robot",
+    "validate_env", "validate_evaluate", "validate_logger", "validate_plot", "validate_priors", "validate_report",
+    "validate_robot",
     "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
 ]
 

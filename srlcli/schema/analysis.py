@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from omegaconf import MISSING
 
 from srlcli.schema.checks import check, check_run_name
+from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.rl import StateConfig
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
 from srlcli.schema.world import EnvConfig, RobotConfig
@@ -36,9 +37,24 @@ class EvaluateConfig:
     out_root: str = "outputs"
 
 
+VIDEO_EPISODE_WORDS = ("first", "median", "last")  # first: episode 1, last: the run's last, median: between
+VIDEO_FORMATS = ("gif", "mp4")
+
+
+@dataclass
+class VideoConfig:
+    """Episode videos of the RL run: the room map with the track so far, the camera and the lidar, per step."""
+
+    episodes: list[str] = field(default_factory=list)  # episode numbers or first/median/last; []: no video
+    format: str = "gif"  # gif | mp4 (mp4 needs ffmpeg)
+    fps: int = 5  # video frames, one per episode step, per second
+
+
 @dataclass
 class PlotConfig(EvaluateConfig):
     tsne_samples: int = 3000  # samples in the t-SNE figure
+    logger: LoggerConfig = MISSING  # the experiment tracker the figures are reported to, with their runs
+    video: VideoConfig = field(default_factory=VideoConfig)
 
 
 @dataclass
@@ -91,6 +107,25 @@ def validate_plot(cfg: PlotConfig) -> None:
     """Raises ConfigError naming the first plot key outside its range."""
     validate_evaluate(cfg)
     check(cfg.tsne_samples >= 10, "tsne_samples", cfg.tsne_samples, "must be >= 10")
+    validate_logger(cfg.logger)
+    validate_video(cfg)
+
+
+def validate_video(cfg: PlotConfig) -> None:
+    """Raises ConfigError naming the first video key outside its range; the episode numbers are checked
+    against the run's episodes where the run is read."""
+    v = cfg.video
+    for word in v.episodes:
+        check(word in VIDEO_EPISODE_WORDS or word.isdigit() and int(word) >= 1, "video.episodes", list(v.episodes),
+              f"'{word}' is neither an episode number (1, 2, ...) nor one of {', '.join(VIDEO_EPISODE_WORDS)}")
+    check(v.format in VIDEO_FORMATS, "video.format", v.format, "use gif, or mp4 (needs ffmpeg)")
+    check(v.fps >= 1, "video.fps", v.fps, "must be >= 1 video frames (episode steps) per second")
+    if v.episodes:
+        check(cfg.what in ("rl", "all"), "what", cfg.what,
+              "video.episodes draws episodes of the RL run: use what=rl or what=all, or video.episodes=[]")
+        check(cfg.env.gym is None, "video.episodes", list(v.episodes),
+              f"env '{cfg.env.name}' is a gym task with no room to draw, and its RL run stores no frames: "
+              "videos are of rooms only; leave video.episodes=[]")
 
 
 def validate_compare(cfg: CompareConfig) -> None:

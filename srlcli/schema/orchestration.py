@@ -9,6 +9,7 @@ from typing import Any
 from omegaconf import MISSING
 
 from srlcli.schema.checks import check, check_precision, check_run_name
+from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.rl import DdpgConfig, StateConfig
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
 from srlcli.schema.world import EnvConfig, RobotConfig
@@ -26,6 +27,7 @@ class SweepConfig:
     encoder: EncoderConfig = MISSING
     rl: DdpgConfig = MISSING
     state: StateConfig = MISSING
+    logger: LoggerConfig = MISSING  # train-srl's, train-rl's and plot's experiment tracker
     seed: int = 0
     dataset: str = "train"
     threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
@@ -65,6 +67,7 @@ def validate_sweep(cfg: SweepConfig) -> None:
     check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
     check_precision(cfg.precision)
+    validate_logger(cfg.logger)
     if cfg.objective is not None:
         check("evaluate" in cfg.stages, "objective", cfg.objective,
               "comes from srl evaluate: add evaluate to stages")

@@ -9,6 +9,7 @@ from enum import Enum
 from omegaconf import MISSING
 
 from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder, validate_encoder_fits
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
@@ -114,6 +115,7 @@ class TrainRlConfig:
     state: StateConfig = MISSING
     priors: PriorSetConfig = MISSING  # state=srl: which train-srl run, and online retraining
     encoder: EncoderConfig = MISSING
+    logger: LoggerConfig = MISSING  # the experiment tracker the episodes are reported to (no part of the run)
     seed: int = 0
     device: str = "auto"
     precision: str = "auto"  # the encoder at rollout and in online retraining: auto, fp32, bf16
@@ -231,3 +233,4 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     check_run_name(cfg.run)
     check_device(cfg.device)
     check_precision(cfg.precision)
+    validate_logger(cfg.logger)

@@ -8,6 +8,7 @@ from omegaconf import MISSING
 
 from srlcli.errors import ConfigError
 from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
 # The names a config may give; srlcli/srl/ keys its registries on them (tests/test_layout.py holds them equal).
@@ -94,6 +95,7 @@ class TrainSrlConfig:
     robot: RobotConfig = MISSING
     priors: PriorSetConfig = MISSING
     encoder: EncoderConfig = MISSING
+    logger: LoggerConfig = MISSING  # the experiment tracker the losses are reported to (no part of the run)
     dataset: str = "train"  # outputs/<env>/data/<dataset>.npz, written by srl collect
     seed: int = 0
     device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:1, ...
@@ -200,3 +202,4 @@ def validate_train_srl(cfg: TrainSrlConfig) -> None:
     check_run_name(cfg.run)
     check_device(cfg.device)
     check_precision(cfg.precision)
+    validate_logger(cfg.logger)
