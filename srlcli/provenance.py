@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import subprocess
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -67,17 +68,18 @@ def git_commit() -> str:
         return "unknown"
 
 
-def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+def flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``d``'s leaves keyed by their dotted paths (``priors.weights.causality_continuous``)."""
     flat: dict[str, Any] = {}
     for key, value in d.items():
         name = f"{prefix}{key}"
-        flat.update(_flatten(value, name + ".") if isinstance(value, dict) else {name: value})
+        flat.update(flatten(value, name + ".") if isinstance(value, Mapping) else {name: value})
     return flat
 
 
 def config_diff(old: dict[str, Any], new: dict[str, Any], limit: int = 3) -> str:
     """Returns the keys that differ between two identities, as 'key: old -> new; ...' (at most ``limit``)."""
-    a, b = _flatten(old), _flatten(new)
+    a, b = flatten(old), flatten(new)
     changed = [f"{k}: {a.get(k, '<unset>')!r} -> {b.get(k, '<unset>')!r}" for k in sorted(set(a) | set(b))
                if a.get(k) != b.get(k)]
     more = f" and {len(changed) - limit} more" if len(changed) > limit else ""

@@ -22,6 +22,7 @@ import yaml
 
 from srlcli.errors import TrackerError
 from srlcli.paths import tracked_run_name
+from srlcli.provenance import flatten
 from srlcli.schema import LoggerConfig
 
 # The step the config and the figures are logged at: before every epoch and episode (1, 2, ...), so that a
@@ -174,7 +175,7 @@ class MlflowTracker:
     def log_config(self, config: Mapping[str, Any]) -> None:
         from mlflow.entities import Param
 
-        params = [Param(key, str(value)) for key, value in _flat(config).items() if len(str(value)) <= 500]
+        params = [Param(key, str(value)) for key, value in flatten(config).items() if len(str(value)) <= 500]
         with self._errors("log the config"):
             for i in range(0, len(params), 100):  # MLflow takes at most 100 params a call
                 self._client.log_batch(self._run_id, params=params[i:i + 100])
@@ -282,12 +283,3 @@ def _experiment_id(client, name: str, artifact_location: str | None) -> str:
         if found is None:
             raise
         return found.experiment_id
-
-
-def _flat(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """``d``'s leaves keyed by their dotted paths (``priors.weights.causality_continuous``)."""
-    flat: dict[str, Any] = {}
-    for key, value in d.items():
-        name = f"{prefix}{key}"
-        flat.update(_flat(value, name + ".") if isinstance(value, Mapping) else {name: value})
-    return flat
