@@ -177,6 +177,7 @@ def rl_run(tmp_path_factory, srl) -> Path:
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("video_rl_run")  # one worker builds the run they share
 def test_plot_writes_one_gif_per_chosen_episode_with_a_frame_per_step(srl, rl_run):
     proc = ok(srl("plot", "state=gt", "what=rl", "video.episodes=[first,median,last]", "video.fps=4", cwd=rl_run))
     figures = rl_run / RUN / "figures"
@@ -195,6 +196,7 @@ def test_plot_writes_one_gif_per_chosen_episode_with_a_frame_per_step(srl, rl_ru
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("video_rl_run")  # one worker builds the run they share
 def test_plot_refuses_an_episode_the_run_does_not_have_and_mp4_without_ffmpeg(srl, rl_run, tmp_path):
     figures = rl_run / RUN / "figures"
     before = sorted(figures.iterdir()) if figures.exists() else []
