@@ -195,7 +195,7 @@ def main(cfg: DictConfig) -> dict[str, Any] | float:
             if stage == "train_rl":
                 record["rl_run_dir"] = str(result)
         if c.objective is not None:
-            record["objective"] = {"name": c.objective, "value": _objective(record, c.objective)}
+            record["objective"] = {"name": c.objective, "value": objective_value(record, c.objective)}
         record["status"] = "ok"
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=_reason(exc))
@@ -216,7 +216,7 @@ def main(cfg: DictConfig) -> dict[str, Any] | float:
     return record if c.objective is None else record["objective"]["value"]
 
 
-def _objective(record: dict[str, Any], name: str) -> float:
+def objective_value(record: dict[str, Any], name: str) -> float:
     """The job's value of metric ``name``; raises SrlError when the job made no such metric or it is not finite
     (an optimiser must not rank a diverged run)."""
     metrics = record.get("metrics", {})

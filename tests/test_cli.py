@@ -43,7 +43,8 @@ def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_ma
     collect = group_lines(srl("collect", "--help", cwd=tmp_path).stdout)
     assert set(collect) == {"env", "robot"} and "small_square*" in collect["env"]  # no priors, encoder, state
     train = group_lines(srl("train-srl", "priors=set4", "--help", cwd=tmp_path).stdout)
-    assert {"env", "robot", "priors", "encoder", "method"} == set(train) and "set4*" in train["priors"]
+    assert {"env", "robot", "priors", "encoder", "method", "logger"} == set(train) and "set4*" in train["priors"]
+    assert "csv*" in train["logger"] and "mlflow" in train["logger"] and "tensorboard" in train["logger"]
     assert "recurrent" in train["method"] and "state" not in train
     sweep = group_lines(srl("sweep", "--help", cwd=tmp_path).stdout)
     assert {"state", "rl", "+experiment", "hydra/launcher"} <= set(sweep) and "rq1" in sweep["+experiment"]

@@ -13,8 +13,9 @@ import pytest
 from omegaconf import OmegaConf
 
 from srlcli.config import compose_config
-from srlcli.errors import ConfigError
+from srlcli.errors import ConfigError, SrlError
 from srlcli.schema import SweepConfig, digest, to_object, validate_sweep
+from srlcli.sweep import objective_value
 from srlcli.tuning import LR_FACTORS, WEIGHT_FACTORS, best_command, prior_weights_space
 
 TINY = ("collect.samples=300", "collect.preview_frames=2", "priors.epochs=1", "priors.batch_size=64",
@@ -72,11 +73,16 @@ def test_the_cli_refuses_an_impossible_objective_before_any_work(srl, tmp_path):
     assert not (tmp_path / "outputs").exists()
 
 
-@pytest.mark.slow
-def test_an_objective_the_evaluation_did_not_make_fails_the_job(srl, tmp_path):
-    proc = srl("sweep", "+experiment=tune_weights", "objective=gtc_nowhere", *TINY, cwd=tmp_path)
-    assert proc.returncode == 2
-    assert "objective=gtc_nowhere is not a metric of this job; choose one of: gtc_x" in proc.stderr, proc.stderr
+@pytest.mark.parametrize(("metrics", "needle"), [
+    ({"gtc_x": 0.5, "gtc_mean": 0.5},
+     "objective=gtc_nowhere is not a metric of this job; choose one of: gtc_x, gtc_mean"),
+    ({"gtc_nowhere": float("nan")}, "objective gtc_nowhere is nan in this job"),
+    ({"gtc_nowhere": None}, "objective gtc_nowhere is None in this job"),
+])
+def test_an_objective_the_job_did_not_make_or_that_is_not_finite_fails_the_job(metrics, needle):
+    with pytest.raises(SrlError, match=re.escape(needle)):
+        objective_value({"metrics": metrics}, "gtc_nowhere")
+    assert objective_value({"metrics": {"gtc_nowhere": 0.25}}, "gtc_nowhere") == 0.25
 
 
 @pytest.mark.slow
