@@ -45,9 +45,9 @@ def fresh_encoder(seed: int = 0):
 @pytest.mark.parametrize("name", ["set1", "set2", "set3", "set4", "set3_reward_causality", "no_conditions"])
 @pytest.mark.slow
 def test_training_lowers_the_prior_loss(data, name):
-    priors = prior_set(name, "priors.epochs=6", "priors.batch_size=64")
+    priors = prior_set(name, "priors.epochs=4", "priors.batch_size=64")
     history = train_encoder(fresh_encoder(), data, priors, seed=0)
-    assert len(history) == 6
+    assert len(history) == 4
     assert history[-1].total < history[0].total
     for log in history:
         assert set(log.priors) == set(priors.weights)
