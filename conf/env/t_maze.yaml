@@ -11,6 +11,12 @@
 # DDPG on ground truth: at 7c54bc8 it reached a target once in 447 episodes of seeds 0 and 1 and learned to
 # crash, and random exploration from its start almost never turned into an arm. This one has 2.4 m of path,
 # about as much as the small square's 1.7 m diagonal plus a turn.
+# Calibrated (docs/results/t_maze.md; DDPG on ground truth, seeds 0-4, hits in the last 100 episodes): eq. 4.3
+# as it is, 250 episodes: 0, 3, 26, 36, 2 (at 1019193); rl.reward.distance=path: 0, 64, 38, 0, 58; with
+# rl.reward.collision=timeout too: 22, 0, 37, 0, 0; path over 500 episodes: 49, 64, 15, 45, 46; over 1000: 56,
+# 100, 100, 53, 92; over 2000: 100, 98, 100, 100, 100 (at d1965c1). A seed that stalls near 50 drives into one
+# arm whatever the target; with two targets each one gets half the episodes, so the room needs about eight times
+# the small square's. Solved with: rl.reward.distance=path rl.episodes=2000 (+experiment=memory_room uses it).
 name: t_maze
 description: "T-maze, target drawn per episode, a cue at the start (memory room)"
 walls:
