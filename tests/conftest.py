@@ -26,6 +26,20 @@ from srlcli.sim.env import NavigationEnv
 from srlcli.sim.world import World
 
 
+def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+    """Returns a finished `srl` run after asserting it exited 0 (its stderr as the message otherwise)."""
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
+    """Returns the one line a refused `srl` run printed, after asserting exit 2, one line, and ``needle`` in it."""
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and needle in line, line
+    return line
+
+
 class SrlRunner:
     """``srl(*args, cwd=path)`` runs the installed `srl` command in ``cwd`` and returns the finished
     process (exit code, stdout and stderr as text); ``srl.start(*args, cwd=path, **popen)`` returns it

@@ -15,6 +15,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from conftest import refused
 from hydra.errors import MissingConfigException
 from mlflow.tracking import MlflowClient
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
@@ -49,13 +50,6 @@ def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
     # no FutureWarning or deprecation from a tracker's library (MLflow's store, its database layer, TensorBoard)
     assert not re.search(r"(mlflow|tensorboard|alembic|sqlalchemy)\S*:\d+: \w*Warning", proc.stderr), proc.stderr
     return proc
-
-
-def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
-    assert proc.returncode == 2, proc.stderr
-    line = proc.stderr.strip()
-    assert "\n" not in line and needle in line, line
-    return line
 
 
 def pngs(run_dir: Path) -> dict[str, bytes]:

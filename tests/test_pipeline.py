@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from conftest import ok, refused
 
 SRL_TINY = ("priors.epochs=1", "priors.batch_size=64")
 RL_TINY = ("rl.episodes=4", "env.max_steps=20", "rl.batch_size=16")
@@ -18,17 +19,6 @@ SWEEP_TINY = ("collect.samples=400", "collect.preview_frames=2", *SRL_TINY, *RL_
 # the tests of each shared fixture run on one worker, which builds it once
 WORKSPACE = pytest.mark.xdist_group("pipeline_workspace")
 SWEEPS = pytest.mark.xdist_group("two_job_sweeps")
-
-
-def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stderr
-    return proc
-
-
-def refused(proc: subprocess.CompletedProcess, needle: str) -> None:
-    assert proc.returncode == 2, proc.stderr
-    line = proc.stderr.strip()
-    assert "\n" not in line and needle in line, line
 
 
 @pytest.fixture(scope="module")

@@ -3,13 +3,13 @@ state at rollout, the checkpoint, and the pipeline with `srl` as a user runs it.
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import ok
 
 from srlcli.config import compose_config, load_robot, load_room
 from srlcli.data.dataset import load_dataset
@@ -28,11 +28,6 @@ SMALL = ("method=recurrent", "encoder.sequence_length=4", "encoder.lstm_hidden=3
          "priors.batch_size=16")
 REC_RUN = "outputs/small_square/srl/set3_recurrent-recurrent-seed0"
 WORKSPACE = pytest.mark.xdist_group("recurrent_workspace")  # its tests on one worker, which builds it once
-
-
-def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stderr
-    return proc
 
 
 def small_encoder(seed: int = 0, **options):

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import ok
 
 # Tiny but real: short episodes, a small batch so updates start in the first episode.
 TINY = ("rl.episodes=6", "env.max_steps=25", "rl.batch_size=16", "checkpoint_every=2")
@@ -19,11 +20,6 @@ RUN = "outputs/small_square/rl/gt-target0-seed0"
 COLUMNS = ["episode", "steps", "reward", "terminal_reward", "outcome", "sigma", "critic_loss", "actor_loss",
            "seconds", "srl_retrained"]
 WORKSPACE = pytest.mark.xdist_group("train_rl_workspace")  # its tests on one worker, which builds it once
-
-
-def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stderr
-    return proc
 
 
 def load(path: Path) -> dict:

@@ -3,13 +3,13 @@ as the env observed them, and the refusals of bad video keys."""
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import ok, refused
 from PIL import Image
 
 from srlcli.config import compose_config
@@ -25,18 +25,6 @@ RUN = "outputs/small_square/rl/gt-target0-seed0"
 # into it after a few steps or times out after 8.
 TINY = ("rl.episodes=5", "env.max_steps=8", "rl.batch_size=16", "env.start.y=0.6", "env.start.theta_rad=1.5708")
 DRIVE = [(0.15, 0.2)] * 3 + [(0.1, -0.2)] * 3  # (v, w) per step: a curve that turns the view away and back
-
-
-def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stderr
-    return proc
-
-
-def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
-    assert proc.returncode == 2, proc.stderr
-    line = proc.stderr.strip()
-    assert "\n" not in line and needle in line, line
-    return line
 
 
 def drive(env, target: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
