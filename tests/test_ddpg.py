@@ -216,6 +216,11 @@ def test_an_episodes_minibatches_are_the_ones_one_sample_per_update_would_draw()
     assert one.standard_normal() == many.standard_normal()
 
 
+# The trajectory fields the records below were made with, in their order (the loop logs the active target too
+# since; it only repeats the room's one target here).
+PINNED_TRAJECTORY_FIELDS = ("episode", "step", "pose", "q", "action", "reward")
+
+
 def _pinned_run(state_source: str, episodes: int) -> dict:
     """A short real train-rl loop (seed 0, one torch thread as train-rl runs, batch 16 so updates start in the
     first episode) reduced to what must not change: each episode's log, a hash of the trajectories and one
@@ -243,8 +248,9 @@ def _pinned_run(state_source: str, episodes: int) -> dict:
     finally:
         torch.set_num_threads(threads)
     trajectories = hashlib.sha256()
-    for key, value in loop.trajectory_arrays().items():
-        trajectories.update(key.encode() + np.ascontiguousarray(value).tobytes())
+    arrays = loop.trajectory_arrays()
+    for key in PINNED_TRAJECTORY_FIELDS:  # the fields the records hold; the later "target" is tested elsewhere
+        trajectories.update(key.encode() + np.ascontiguousarray(arrays[key]).tobytes())
     learnt = hashlib.sha256()
     agent = loop.agent.state_dict()
     for name in ("actor", "critic", "actor_target", "critic_target"):

@@ -14,7 +14,13 @@ from PIL import Image
 
 from srlcli.config import compose_config
 from srlcli.errors import ConfigError, SrlError
-from srlcli.plots.video import chosen_episodes, drawn_targets, episode_observations, episode_target
+from srlcli.plots.video import (
+    chosen_episodes,
+    drawn_targets,
+    episode_observations,
+    episode_target,
+    logged_target,
+)
 from srlcli.rl.loop import RlLoop
 from srlcli.rl.state import GroundTruthState
 from srlcli.schema import PlotConfig, TrainRlConfig, to_object, validate_plot
@@ -112,6 +118,9 @@ def test_replaying_the_envs_draws_gives_the_target_of_each_rl_episode(room, robo
         env.close()
     assert set(active) == {0, 1}  # both arms drawn: the replay is not right by always naming one
     assert drawn_targets(maze, robot(), seed, 8) == active
+    traj = loop.trajectory_arrays()  # the loop logs the active target at every step
+    assert [logged_target(maze, traj["target"][traj["episode"] == n]) for n in range(1, 9)] == active
+    assert logged_target(maze, np.full((3, 2), np.nan, np.float32)) is None  # unknown: a resumed older run
     assert drawn_targets(maze, robot("lidar.noise_std_m=0.01"), seed, 8) is None  # noise draws in between
     assert drawn_targets(room("small_square"), robot(), seed, 8) is None
 

@@ -5,10 +5,11 @@ trajectories.npz keeps the pose at each step, not what the sensors read there. B
 the pose (srlcli/sim/world.py), so the frames are rendered again in a World of the run's own room and robot
 (its config.yaml), with the room's cues as the env showed them at that step for the episode's target. The
 lidar comes back without its noise (robot.lidar.noise_std_m, 0 by default): the env drew that from its own
-random stream. A room that draws its target per episode does not log which one it drew. The env drew it
-from that stream, seeded with the run's seed, once at the RL loop's first reset and once per episode; with
-a noiseless lidar nothing else draws from it, so the draws are replayed. The rewards check them, or say the
-target alone with a noisy lidar: each running step is paid eq. 4.3 for the distance to the active target.
+random stream. The RL loop logs the active target at every step (trajectories.npz "target"); for a run made
+before it did, a room that draws its target per episode has it replayed: the env drew it from that stream,
+seeded with the run's seed, once at the RL loop's first reset and once per episode; with a noiseless lidar
+nothing else draws from it. The rewards check the replay, or say the target alone with a noisy lidar: each
+running step is paid eq. 4.3 for the distance to the active target.
 
 GIFs are written with matplotlib's PillowWriter (always available), MP4s with its FFMpegWriter (ffmpeg on
 PATH). A gym task has no room and its run stores no frames: the plot schema refuses videos of it.
@@ -107,6 +108,17 @@ def episode_target(room: EnvConfig, poses: np.ndarray, rewards: np.ndarray, epis
     return fits[0]
 
 
+def logged_target(room: EnvConfig, targets: np.ndarray) -> int | None:
+    """Returns the index of the room's target at the episode's logged target positions [T, 2] (the RL loop
+    logs them), or None where they are unknown (NaN: a run resumed from an older checkpoint) or no target."""
+    if not len(targets) or not np.isfinite(targets).all():
+        return None
+    for i, position in enumerate(room.targets):
+        if np.allclose(targets, position, atol=1e-5):
+            return i
+    return None
+
+
 def episode_observations(room: EnvConfig, robot: RobotConfig, poses: np.ndarray,
                          target: int) -> tuple[np.ndarray, np.ndarray]:
     """Returns the camera frames [T, H, W, 3] uint8 and lidar scans [T, num_beams] float32 that the env
@@ -165,6 +177,7 @@ def planned_videos(c: PlotConfig, files: dict[str, Path]) -> list[EpisodeVideo]:
     newest_input = files["trajectories"].stat().st_mtime
     with np.load(files["trajectories"]) as npz:
         episode, pose, reward = npz["episode"], npz["pose"], npz["reward"]
+        logged = npz["target"] if "target" in npz.files else None  # runs before targets were logged have none
     videos = []
     for n in numbers:
         path = out / video_name(n, c.video.format)
@@ -172,7 +185,9 @@ def planned_videos(c: PlotConfig, files: dict[str, Path]) -> list[EpisodeVideo]:
             continue
         row = log[log["episode"] == n].iloc[0]
         at = episode == n
-        target = episode_target(room, pose[at], reward[at], n, None if drawn is None else drawn[n - 1])
+        target = logged_target(room, logged[at]) if logged is not None else None
+        if target is None:
+            target = episode_target(room, pose[at], reward[at], n, None if drawn is None else drawn[n - 1])
         steps = f"{row['steps']} step" + ("s" if row["steps"] != 1 else "")
         title = (f"{room.name}, target T{target + 1}: state {c.state.tag}, seed {c.seed}; episode {n} of {len(log)} "
                  f"({row['outcome']} after {steps})")

@@ -26,7 +26,7 @@ from srlcli.schema import OUTCOMES, DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
 from srlcli.sim.gym_task import PixelTask
 
-TRAJECTORY_FIELDS = ("episode", "step", "pose", "q", "action", "reward")
+TRAJECTORY_FIELDS = ("episode", "step", "pose", "target", "q", "action", "reward")  # target: the active one, [2]
 
 
 class RlDivergedError(SrlError):
@@ -116,13 +116,14 @@ class RlLoop:
         self.noise.reset()
         self.noise.sigma = sigma = self.sigma()
         s = self.state(obs, info)
-        poses, qs, actions, rewards = [], [], [], []
+        poses, targets, qs, actions, rewards = [], [], [], [], []
         while True:
             action, q = agent.act(s, self.noise() * self.noise_scale)
             if not np.isfinite(action).all():  # a diverged actor (or state): stop before the env drives on it
                 raise RlDivergedError(f"the action turned {action.tolist()} at episode {self.episode + 1}, step "
                                       f"{len(rewards) + 1} (state {np.asarray(s).tolist()})")
             poses.append(info["pose"])
+            targets.append(info["target"])  # a room that draws its target per episode logs which
             qs.append(q)
             next_obs, reward, terminated, truncated, next_info = env.step(action)
             s2 = self.state(next_obs, next_info)
@@ -154,6 +155,7 @@ class RlLoop:
         self.trajectories["episode"].append(np.full(steps, ep, np.int32))
         self.trajectories["step"].append(np.arange(steps, dtype=np.int32))
         self.trajectories["pose"].append(np.asarray(poses, np.float32))
+        self.trajectories["target"].append(np.asarray(targets, np.float32))
         self.trajectories["q"].append(np.asarray(qs, np.float32))
         self.trajectories["action"].append(np.asarray(actions, np.float32))
         self.trajectories["reward"].append(np.asarray(rewards, np.float32))
@@ -178,7 +180,8 @@ class RlLoop:
     def trajectory_arrays(self) -> dict[str, np.ndarray]:
         out = {}
         for k, parts in self.trajectories.items():
-            out[k] = np.concatenate(parts) if parts else np.zeros((0, 3) if k == "pose" else 0, np.float32)
+            empty = {"pose": (0, 3), "target": (0, 2)}.get(k, 0)
+            out[k] = np.concatenate(parts) if parts else np.zeros(empty, np.float32)
         return out
 
     def state_dict(self) -> dict[str, Any]:
@@ -207,6 +210,8 @@ class RlLoop:
         torch.set_rng_state(d["torch_rng"])
         self.logs = [EpisodeLog(**row) for row in d["logs"]]
         traj = {k: v.numpy() for k, v in d["trajectories"].items()}
+        if "target" not in traj:  # a checkpoint written before targets were logged: unknown, NaN, one per step
+            traj["target"] = np.full((len(traj["pose"]), 2), np.nan, np.float32)
         self.trajectories = {k: [traj[k]] if len(traj[k]) else [] for k in TRAJECTORY_FIELDS}
         if self.online is not None:
             self.online.encoder.load_state_dict(d["online"]["encoder"])
