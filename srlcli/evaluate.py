@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics
+from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics, target_probe
 from srlcli.paths import atomic_write
 from srlcli.progress import stderr_console
 from srlcli.runs import rl_run_files, srl_run_files, test_representation, training_representation
@@ -27,6 +27,11 @@ METRICS_FILE = "metrics.json"
 def _json(path: Path, payload: dict[str, Any]) -> None:
     with atomic_write(path) as tmp:
         tmp.write_text(json.dumps(payload, indent=2, allow_nan=True) + "\n")
+
+
+def cue_hidden_from(env) -> int:
+    """The first step of an episode at which every cue of the room is hidden (0: none hides)."""
+    return max([cue.visible_steps or 0 for cue in env.cues or []], default=0)
 
 
 def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
@@ -47,6 +52,9 @@ def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
             result = representation_metrics(rep.states[m], rep.pose[m], rep.reward[m], c.knn.k, c.knn.samples,
                                             c.seed, rep.names, rep.action if whole else None,
                                             rep.episode if whole else None)
+            if whole and rep.target is not None:  # what the state remembers of a per-episode target
+                result["target_probe"] = target_probe(rep.states, rep.pose, rep.target, rep.episode,
+                                                      cue_hidden_from(c.env))
             metrics[sub] = result
             for gt, row in result["pc_correlation"].items():
                 pc_rows.append({"set": sub, "ground_truth": gt, **row})
@@ -85,6 +93,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                       f"{sum(t['explained_variance'][:2]):.0%}" + (
                           f", previous action R^2 {t['previous_action_r2']:.2f}"
                           if t.get("previous_action_r2") is not None else "") + (
+                          ", target probe {accuracy:.2f} (pose alone {pose_accuracy:.2f}, chance {chance:.2f}) from "
+                          "step {from_step}".format(**t["target_probe"]) if t.get("target_probe") else "") + (
                           f"; test GTC mean {m['test']['gtc']['mean']:.2f}" if "test" in m else ""))
     if rl_files is not None:
         out["rl"] = m = evaluate_rl(c, rl_files)

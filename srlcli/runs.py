@@ -87,6 +87,7 @@ class Representation:
     names: tuple[str, ...] = ("x", "y", "theta")
     action: np.ndarray | None = None  # [N, A] a_t, for previous_action_r2
     episode: np.ndarray | None = None  # [N] the episode of each sample
+    target: np.ndarray | None = None  # [N, 2] the active target, in a room that draws it per episode
 
 
 def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path]) -> Representation:
@@ -104,7 +105,8 @@ def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, 
     arrays = load_dataset(data_file).arrays
     n = len(states)  # a max_samples run encoded the first n samples
     return Representation(states, arrays["pose"][:n], arrays["reward"][:n], arrays["lidar"][:n],
-                          ground_truth_names(c.env), arrays["action"][:n], arrays["episode"][:n])
+                          ground_truth_names(c.env), arrays["action"][:n], arrays["episode"][:n],
+                          arrays["target"][:n] if c.env.target_draw else None)
 
 
 def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path],
@@ -123,4 +125,4 @@ def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path
     states = encode_dataset(encoder, data)
     a = dataset.arrays
     return Representation(states, a["pose"], a["reward"], a["lidar"], ground_truth_names(c.env), a["action"],
-                          a["episode"])
+                          a["episode"], a["target"] if c.env.target_draw else None)

@@ -229,7 +229,8 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     (("state=gt", "state.velocity_scale=20"), "set state.velocity=true too"),
     (("state=gt", "state.ground_truth=[cos_theta,theta]"), "distinct names among task 'pendulum''s cos_theta"),
     (("state=srl", "encoder=rgb_pooled", "state.ground_truth=[cos_theta]"), "only for state=gt"),
-    (("env=small_square", "state=gt", "state.ground_truth=[x_r]"), "room 'small_square' has its own ground-truth"),
+    (("env=small_square", "state=gt", "state.ground_truth=[x_r,cos_theta_r]"),
+     "distinct names among the room's x_r, y_r, theta_r, x_t, y_t (state.heading=angle)"),
     (("env=lunar_lander", "state=gt", "env.gym.draw_action=false"), "only the pendulum's arrow can be left out"),
 ])
 def test_room_options_are_refused_in_a_task_in_one_line_with_exit_2(srl, tmp_path, args, needle):

@@ -3,6 +3,8 @@ observations show, so that past them camera and lidar are the same for both targ
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -71,6 +73,13 @@ def test_the_ground_truth_state_holds_the_active_target(make_env):
     for target in (EAST, WEST):
         obs, info = env.reset(seed=0, options={"target": target})
         assert state(obs, info)[3:].tolist() == pytest.approx(env.room.targets[target])
+    pose = GroundTruthState(keep=("x_r", "y_r", "theta_r"))  # state=gt_pose: what never learns the target
+    states = [pose(*env.reset(seed=0, options={"target": target})) for target in (EAST, WEST)]
+    assert pose.dim == 3 and states[0].tolist() == states[1].tolist() == pytest.approx([0.0, 0.5, np.pi / 2])
+
+
+def steps_in_episode_of(episode: np.ndarray) -> np.ndarray:
+    return np.array([int((episode[:i] == e).sum()) for i, e in enumerate(episode)])
 
 
 def test_a_dataset_records_each_episodes_target(srl, tmp_path):
@@ -81,6 +90,17 @@ def test_a_dataset_records_each_episodes_target(srl, tmp_path):
     for e in np.unique(episodes):
         assert len(np.unique(targets[episodes == e], axis=0)) == 1  # one target per episode
     np.testing.assert_allclose(np.unique(targets, axis=0), [[-1.85, 1.75], [1.85, 1.75]])
+    # evaluate reads what a learned state remembers of them once the cue is gone (2 steps)
+    for stage in (("train-srl", "env=t_maze", "priors.epochs=1", "priors.batch_size=32"),
+                  ("evaluate", "env=t_maze", "what=srl")):
+        proc = srl(*stage, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+    assert "target probe" in proc.stderr
+    metrics = json.loads((tmp_path / "outputs/t_maze/srl/set3-early_fusion-seed0/metrics.json").read_text())
+    probe = metrics["train"]["target_probe"]
+    assert probe["from_step"] == 2 and probe["samples"] == int((steps_in_episode_of(episodes) >= 2).sum())
+    assert 0.0 <= probe["accuracy"] <= 1.0 and 0.5 <= probe["chance"] <= 1.0
+    assert "target_probe" not in metrics["train_near_wall"]  # the whole data's episodes only
 
 
 @pytest.mark.parametrize(("overrides", "needle"), [

@@ -89,17 +89,29 @@ def test_an_episode_sequence_gives_the_state_of_the_whole_episode_so_far():
 
 
 def test_truncated_backpropagation_cuts_the_gradient_every_k_steps():
+    enc = encoder()
+    features = torch.randn(3, 12, enc.lstm.input_size, requires_grad=True)
+    lengths = torch.tensor([12, 9, 4])  # packed: longest first
+    forward = {}
+    for tbptt, reaches_back in ((0, True), (5, False)):
+        states = enc.recur_episodes(features, lengths, tbptt)
+        forward[tbptt] = states.detach()
+        (grad,) = torch.autograd.grad(states[1, 7].sum(), features)  # step 7 lies in the second chunk of 5
+        assert grad[1, 5:8].abs().sum() > 0 and grad[1, 8:].abs().sum() == 0  # its own chunk, nothing later
+        assert bool(grad[1, :5].abs().sum() > 0) == reaches_back  # cut at step 5, or back to the start
+        assert grad[[0, 2]].abs().sum() == 0  # the other episodes play no part
+    torch.testing.assert_close(forward[0], forward[5])  # the cut changes the gradient, never the states
+    alone, _ = enc.recur(features[2:, :4].detach())  # packed: the short episode as if run by itself
+    torch.testing.assert_close(forward[0][2, :4], alone[0])
+
+
+def test_training_on_episode_sequences_with_a_cut_runs_and_learns():
     data, _ = episodes_data([30, 25], 4, sequences="episode")
     enc = build_encoder("recurrent", SPEC, lstm_hidden=16)
-    calls = []
-
-    def record(module, args):
-        hidden = args[1] if len(args) > 1 else None
-        calls.append((args[0]["lidar"].shape[1], hidden is None or all(h.grad_fn is None for h in hidden)))
-
-    enc.register_forward_pre_hook(record)
-    train_encoder(enc, data, PriorSetConfig(**PRIORS, sequences="episode", tbptt=5), seed=0)
-    assert calls and all(steps <= 5 and detached for steps, detached in calls)  # chunks of 5, each cut off
+    before = [p.detach().clone() for p in enc.parameters()]
+    [log] = train_encoder(enc, data, PriorSetConfig(**PRIORS, sequences="episode", tbptt=5), seed=0)
+    assert np.isfinite(log.total) and log.steps > 0
+    assert any(not torch.equal(a, b.detach()) for a, b in zip(before, enc.parameters(), strict=True))
 
 
 @pytest.mark.parametrize(("args", "needle"), [

@@ -16,6 +16,7 @@ from srlcli.analysis.metrics import (
     representation_metrics,
     reward_smoothness,
     rl_metrics,
+    target_probe,
 )
 
 
@@ -158,3 +159,24 @@ def test_previous_action_r2_is_high_where_the_state_shows_the_last_action_and_ne
     assert previous_action_r2(crossing, action, episode) == pytest.approx(previous_action_r2(shows, action, episode))
     assert previous_action_r2(world[:20], action[:20], episode[:20]) is None  # too few samples
 
+
+
+def test_the_target_probe_reads_a_remembered_target_and_nothing_from_a_state_that_forgot_it():
+    rng = np.random.default_rng(0)
+    episode = np.repeat(np.arange(100), 30)
+    step = np.tile(np.arange(30), 100)
+    arm = rng.integers(0, 2, 100)[episode]  # the target drawn per episode
+    target = np.where(arm[:, None] == 1, [[1.85, 1.75]], [[-1.85, 1.75]])
+    pose = np.column_stack([rng.uniform(-1, 1, len(episode)), rng.uniform(0, 2, len(episode)),
+                            rng.uniform(-np.pi, np.pi, len(episode))])
+    cue = np.where(step < 2, 2.0 * arm - 1, 0.0)  # an observation shows the target in the first 2 steps only
+    forgets = np.column_stack([pose[:, :2], cue])  # a single observation's state
+    remembers = np.column_stack([pose[:, :2], 2.0 * arm - 1 + rng.normal(0, 0.3, len(arm))])
+    kept = target_probe(remembers, pose, target, episode, after=2)
+    lost = target_probe(forgets, pose, target, episode, after=2)
+    assert kept["samples"] == lost["samples"] == 100 * 28 and kept["from_step"] == 2
+    assert kept["accuracy"] > 0.95
+    assert lost["accuracy"] < 0.6 and lost["pose_accuracy"] < 0.6  # the pose of random drives says nothing
+    assert 0.5 <= lost["chance"] < 0.6
+    assert target_probe(forgets, pose, target, episode, after=0)["accuracy"] > lost["accuracy"]  # sees the cue
+    assert target_probe(forgets, pose, np.zeros_like(target), episode) is None  # one target: nothing to probe

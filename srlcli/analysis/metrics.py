@@ -9,9 +9,12 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from sklearn.linear_model import LogisticRegression
 from sklearn.metrics import r2_score
-from sklearn.model_selection import cross_val_predict
+from sklearn.model_selection import GroupKFold, cross_val_predict
 from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
 
 from srlcli.analysis.representation import pearson_matrix, principal_components
 from srlcli.schema import OUTCOMES as STEP_OUTCOMES
@@ -133,6 +136,39 @@ def previous_action_r2(states: np.ndarray, action: np.ndarray, episode: np.ndarr
     x, y = states[follows].astype(np.float64), action[follows - 1].astype(np.float64).reshape(len(follows), -1)
     predicted = cross_val_predict(KNeighborsRegressor(n_neighbors=k), x, y, cv=folds)
     return float(r2_score(y, predicted))
+
+
+def _probe_accuracy(x: np.ndarray, label: np.ndarray, episode: np.ndarray, folds: int) -> float:
+    """Out-of-sample accuracy of a logistic regression (on standardised inputs) predicting ``label`` from ``x``,
+    ``folds``-fold with every episode's samples in one fold."""
+    model = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000))
+    predicted = cross_val_predict(model, x.astype(np.float64), label, groups=episode, cv=GroupKFold(folds))
+    return float(np.mean(predicted == label))
+
+
+def target_probe(states: np.ndarray, pose: np.ndarray, target: np.ndarray, episode: np.ndarray,
+                 after: int = 0, folds: int = 5) -> dict[str, Any] | None:
+    """What the state remembers of the episode's active target, in a room that draws it per episode: the
+    accuracy of a linear probe (logistic regression) reading the target from s_t, out of sample with whole
+    episodes held out, over the samples from step ``after`` of their episode on (after a cue that names the
+    target is gone). Beside it ``pose_accuracy``, the same probe on the robot's pose (x, y, cos theta,
+    sin theta): what the position alone tells of the target in this data, and ``chance``, the most common
+    target's share. A state that remembers the cue beats both; one that does not stays at the pose's level.
+    None with a single target or too few episodes."""
+    _, label = np.unique(np.asarray(target, np.float64), axis=0, return_inverse=True)
+    label = label.ravel()
+    first = np.r_[0, np.flatnonzero(episode[1:] != episode[:-1]) + 1]
+    step = np.arange(len(episode)) - np.repeat(first, np.diff(np.r_[first, len(episode)]))
+    keep = step >= after
+    if len(np.unique(label[keep])) < 2 or len(np.unique(episode[keep])) < folds:
+        return None
+    label, groups = label[keep], episode[keep]
+    theta = pose[keep, 2]
+    where = np.column_stack([pose[keep, 0], pose[keep, 1], np.cos(theta), np.sin(theta)])
+    return {"samples": int(keep.sum()), "from_step": int(after),
+            "accuracy": _probe_accuracy(states[keep], label, groups, folds),
+            "pose_accuracy": _probe_accuracy(where, label, groups, folds),
+            "chance": float(np.bincount(label).max() / len(label))}
 
 
 def reward_smoothness(states: np.ndarray, reward: np.ndarray, k: int = 5, samples: int = 2000,

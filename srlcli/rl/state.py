@@ -14,9 +14,11 @@ import numpy as np
 import torch
 from torch import nn
 
-GT_STATE = ("x_r", "y_r", "theta_r", "x_t", "y_t")
+from srlcli.schema import ROOM_GROUND_TRUTH
+
+GT_STATE = ROOM_GROUND_TRUTH["angle"]
 # state.heading=sincos: the heading as (cos, sin), continuous where the angle jumps from pi to -pi
-GT_STATE_SINCOS = ("x_r", "y_r", "cos_theta_r", "sin_theta_r", "x_t", "y_t")
+GT_STATE_SINCOS = ROOM_GROUND_TRUTH["sincos"]
 # What state.append can add after a state source's own state, from the env's info; keyed on
 # srlcli.schema.APPENDABLE_NAMES, in its order (tests/test_layout.py).
 APPENDABLE = {"target": ("x_t", "y_t"), "previous_action": ("v_prev", "w_prev")}
@@ -40,24 +42,24 @@ class GroundTruthState:
     jumps where the robot faces the -x direction, so a policy that must drive that way sees two far-apart
     states for one heading; cos and sin are continuous there.
 
-    In a gym task (``task_names``: its ground-truth names) s is the task's own observation vector, or the
-    entries of it that ``keep`` names."""
+    In a gym task (``task_names``: its ground-truth names) s is the task's own observation vector. In either,
+    ``keep`` chooses entries: the pose alone (x_r, y_r, theta_r) is the state of a policy that never learns the
+    target, the limit of a single observation in a room that draws its target per episode."""
 
     needs_camera = False
 
     def __init__(self, heading: str = "angle", task_names: tuple[str, ...] | None = None,
                  keep: tuple[str, ...] | None = None):
-        """``keep``: in a gym task, the entries of its ground truth to give, in the task's order (None: all)."""
+        """``keep``: the entries of the ground truth to give, in its order (None: all); in a room, names of
+        GT_STATE or GT_STATE_SINCOS as ``heading`` says."""
         if heading not in ("angle", "sincos") or (task_names is not None and heading != "angle"):
             raise ValueError(f"heading must be angle or sincos (a gym task: angle), got {heading!r}")
-        if keep is not None and (task_names is None or not keep or not set(keep) <= set(task_names)):
-            raise ValueError(f"keep must name entries of a gym task's ground truth {task_names}, got {keep}")
+        names = task_names if task_names is not None else ROOM_GROUND_TRUTH[heading]
+        if keep is not None and (not keep or not set(keep) <= set(names)):
+            raise ValueError(f"keep must name entries of the ground truth {names}, got {keep}")
         self.heading, self.task = heading, task_names is not None
-        self.entries = None if keep is None else np.array([i for i, n in enumerate(task_names) if n in keep])
-        if self.task:
-            self.dim = len(task_names) if self.entries is None else len(self.entries)
-        else:
-            self.dim = len(GT_STATE if heading == "angle" else GT_STATE_SINCOS)
+        self.entries = None if keep is None else np.array([i for i, n in enumerate(names) if n in keep])
+        self.dim = len(names) if self.entries is None else len(self.entries)
 
     def reset(self) -> None:
         """Nothing to forget between episodes."""
@@ -65,10 +67,11 @@ class GroundTruthState:
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         if self.task:
             state = np.asarray(info["pose"], np.float32)
-            return state if self.entries is None else state[self.entries]
-        x, y, theta = (float(v) for v in info["pose"])
-        pose = [x, y, theta] if self.heading == "angle" else [x, y, math.cos(theta), math.sin(theta)]
-        return np.concatenate([pose, info["target"]]).astype(np.float32)
+        else:
+            x, y, theta = (float(v) for v in info["pose"])
+            pose = [x, y, theta] if self.heading == "angle" else [x, y, math.cos(theta), math.sin(theta)]
+            state = np.concatenate([pose, info["target"]]).astype(np.float32)
+        return state if self.entries is None else state[self.entries]
 
 
 class EncoderState:

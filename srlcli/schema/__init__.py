@@ -45,6 +45,7 @@ from srlcli.schema.rl import (
     APPENDABLE_NAMES,
     COLLISION_OPTIONS,
     DISTANCE_OPTIONS,
+    ROOM_GROUND_TRUTH,
     DdpgConfig,
     DdpgNoiseConfig,
     OnlineSrlConfig,
@@ -90,7 +91,7 @@ from srlcli.schema.world import (
 
 __all__ = [
     "APPENDABLE_NAMES", "ARCHITECTURE_NAMES", "COLLISION_OPTIONS", "CONTEXTS", "DISTANCE_OPTIONS", "PRIOR_NAMES",
-    "LOGGER_KINDS", "OUTCOMES", "REWARD_VARIATIONS", "SWEEP_STAGES",
+    "LOGGER_KINDS", "OUTCOMES", "REWARD_VARIATIONS", "ROOM_GROUND_TRUTH", "SWEEP_STAGES",
     "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig", "CueConfig",
     "DdpgConfig", "DdpgNoiseConfig", "DriveMode", "EncoderConfig", "EnvConfig", "EvaluateConfig", "GymTaskConfig",
     "KnnConfig",

@@ -18,6 +18,9 @@ COLLISION_OPTIONS = ("thesis", "timeout")  # rl.reward.collision
 HEADING_OPTIONS = ("angle", "sincos")  # state.heading (state=gt)
 DISTANCE_OPTIONS = ("euclidean", "path")  # rl.reward.distance
 APPENDABLE_NAMES = ("target", "previous_action")  # state.append
+# A room's ground-truth state per state.heading, whose entries state.ground_truth may choose from
+ROOM_GROUND_TRUTH = {"angle": ("x_r", "y_r", "theta_r", "x_t", "y_t"),
+                     "sincos": ("x_r", "y_r", "cos_theta_r", "sin_theta_r", "x_t", "y_t")}
 
 
 class StateSource(str, Enum):
@@ -102,8 +105,9 @@ class StateConfig:
     # state.velocity: the difference times this (1: the thesis's s_t - s_{t-1}; 1 / dt: a rate per second, on
     # the scale of the state itself rather than one step's small change)
     velocity_scale: float = 1.0
-    # state=gt in a gym task: which of its ground-truth entries DDPG sees (null: all of them, the baseline);
-    # e.g. the pendulum's [cos_theta, sin_theta] with state.velocity, the thesis's [s, s - s_prev] on exact positions
+    # state=gt: which ground-truth entries DDPG sees (null: all of them, the baseline); in a gym task e.g. the
+    # pendulum's [cos_theta, sin_theta] with state.velocity, the thesis's [s, s - s_prev] on exact positions; in a
+    # room e.g. [x_r, y_r, theta_r], the pose without the target (conf/state/gt_pose.yaml)
     ground_truth: list[str] | None = None
 
 
@@ -178,7 +182,7 @@ def validate_state(state: StateConfig) -> None:
           "scales [s, s - s_prev]'s difference: set state.velocity=true too, or leave it at 1")
     if state.ground_truth is not None:
         check(state.source == StateSource.gt, "state.ground_truth", list(state.ground_truth),
-              "only for state=gt (it picks entries of a gym task's ground truth)")
+              "only for state=gt (it picks entries of the ground truth)")
     if state.standardize:
         check(state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
         check(not online.enabled, "state.standardize", True,
@@ -220,8 +224,11 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     if cfg.env.gym is not None:
         _validate_task_options(cfg)
     else:
-        check(cfg.state.ground_truth is None, "state.ground_truth", cfg.state.ground_truth,
-              f"room '{cfg.env.name}' has its own ground-truth state (state.heading chooses its form): use null")
+        if cfg.state.ground_truth is not None:
+            names, chosen = ROOM_GROUND_TRUTH[cfg.state.heading], list(cfg.state.ground_truth)
+            check(len(chosen) >= 1 and len(set(chosen)) == len(chosen) and set(chosen) <= set(names),
+                  "state.ground_truth", chosen, f"distinct names among the room's {', '.join(names)} (state.heading="
+                  f"{cfg.state.heading}), at least one")
         check(cfg.env.target_draw is None or cfg.rl.start_curriculum == 0, "rl.start_curriculum",
               cfg.rl.start_curriculum, f"room '{cfg.env.name}' draws its target per episode and a start "
               "curriculum walks back along the path to one target: use 0")

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import torch
 from torch import Tensor, nn
+from torch.nn.utils.rnn import pack_padded_sequence, pad_packed_sequence
 
 from srlcli.schema import CONTEXTS
 
@@ -230,6 +231,27 @@ class RecurrentEncoder(_Encoder):
         """The LSTM and output layer over features [B, T, width]: (states [B, T, state_dim], hidden)."""
         out, hidden = self.lstm(features, hidden)
         return self._noisy(self.out(self.dropout(out))), hidden
+
+    def recur_episodes(self, features: Tensor, lengths: Tensor, tbptt: int = 0) -> Tensor:
+        """The LSTM and output layer over whole sequences of different lengths, each from the zero state:
+        ``features`` [E, T, width] padded after each sequence's end, ``lengths`` [E] (on the CPU, longest first,
+        T the first). The LSTM runs packed, so padding costs nothing; with ``tbptt`` k the gradient is cut every
+        k steps (the hidden state is carried on, detached). Returns states [E, T, state_dim] (past a sequence's end:
+        meaningless)."""
+        e, t = features.shape[:2]
+        chunk = tbptt or t
+        parts, hidden = [], None
+        for start in range(0, t, chunk):
+            alive = int((lengths > start).sum())  # sorted: the sequences still running are the first ones
+            steps = min(chunk, t - start)
+            packed = pack_padded_sequence(features[:alive, start:start + steps],
+                                          (lengths[:alive] - start).clamp(max=steps), batch_first=True)
+            if hidden is not None:
+                hidden = tuple(h[:, :alive].detach() for h in hidden)
+            out, hidden = self.lstm(packed, hidden)
+            out, _ = pad_packed_sequence(out, batch_first=True, total_length=steps)
+            parts.append(torch.cat([out, out.new_zeros(e - alive, steps, out.shape[2])]) if alive < e else out)
+        return self._noisy(self.out(self.dropout(torch.cat(parts, dim=1))))
 
     def windows(self, features: Tensor, episode_start: Tensor) -> Tensor:
         """States with window context: sample i's state is the LSTM's, from the zero state, over the

@@ -270,28 +270,30 @@ class PriorLoss:
         return states[:, length - 1], states[:, length]
 
     def _encode_from_episode_start(self, encoder: nn.Module, heads: np.ndarray) -> tuple[Tensor, Tensor]:
-        """(s_t, s_{t+1}) of each head t from its episode's first observation o_0 .. o_{t+1} (every sequence of
-        the batch padded after its own o_{t+1}, which a forward LSTM never reads back), the gradient cut every
-        ``tbptt`` steps."""
+        """(s_t, s_{t+1}) of each head t from its episode's first observation o_0 .. o_{t+1}, the gradient cut
+        every ``tbptt`` steps. Heads of one episode share its sequence, run as far as the latest of them needs:
+        each observation goes through the conv streams once and the LSTM runs packed, without padding."""
         if self._steps is None:
             self._steps = steps_in_episode(self.data.episode_end)
         before = self._steps[heads]  # t - (its episode's start)
-        span = int(before.max()) + 2
-        index = (heads - before)[:, None] + np.minimum(np.arange(span)[None, :], (before + 1)[:, None])
-        windows = torch.as_tensor(index, device=self.data.camera.device)
+        episodes, row = np.unique(heads - before, return_inverse=True)  # each head's episode, by its first sample
+        need = np.zeros(len(episodes), np.int64)
+        np.maximum.at(need, row, before + 2)  # o_0 .. o_{t+1} of the episode's latest head
+        order = np.argsort(-need, kind="stable")  # longest first, as a packed LSTM takes them
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        episodes, need, row = episodes[order], need[order], rank[row]
+        offset = np.concatenate([[0], np.cumsum(need)[:-1]])
+        samples = np.repeat(episodes - offset, need) + np.arange(int(need.sum()))  # every needed sample, once
+        device = self.data.camera.device
         with record_function("srl.gather"):
-            obs = self.data.observations(windows)
-        chunk = self.cfg.tbptt or span
+            obs = self.data.observations(torch.as_tensor(samples, device=device))
         with record_function("srl.encode"):
-            hidden, parts = None, []
-            for start in range(0, span, chunk):
-                if hidden is not None:
-                    hidden = tuple(h.detach() for h in hidden)
-                part, hidden = encoder({k: v[:, start:start + chunk] for k, v in obs.items()}, hidden)
-                parts.append(part)
-            states = torch.cat(parts, dim=1)
-        rows = torch.arange(len(heads), device=states.device)
-        at = torch.as_tensor(before, device=states.device)
+            features = encoder.features(obs)
+            padded = offset[:, None] + np.minimum(np.arange(need[0])[None, :], need[:, None] - 1)
+            states = encoder.recur_episodes(features[torch.as_tensor(padded, device=device)],
+                                            torch.as_tensor(need), self.cfg.tbptt)
+        rows, at = torch.as_tensor(row, device=device), torch.as_tensor(before, device=device)
         return states[rows, at], states[rows, at + 1]
 
 
