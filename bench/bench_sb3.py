@@ -85,6 +85,8 @@ def stable_baselines3(c: TrainRlConfig, encoder_path: Path, steps: int, seed: in
                     learning_starts=rl.batch_size, batch_size=rl.batch_size, tau=1 - rl.rho, gamma=rl.gamma,
                     train_freq=(1, "episode"), gradient_steps=-1, policy_kwargs={"net_arch": list(rl.hidden)},
                     seed=seed, device="cpu", verbose=0)
+        from stable_baselines3.common.logger import Logger
+        model.set_logger(Logger(None, []))  # no output, and no logger folder in /tmp
         start, cpu = time.perf_counter(), time.process_time()
         model.learn(total_timesteps=steps)
         taken = model.num_timesteps

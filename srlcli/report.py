@@ -26,6 +26,7 @@ from srlcli.analysis.seeds import (
     duplicate_seeds,
     improvement_rows,
     moving_average,
+    probe_rows,
     result_rows,
     source_label,
     task_rows,
@@ -168,7 +169,7 @@ def _reference_lines(rows: pd.DataFrame, what: str, unit: str) -> list[str]:
 
 def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, sweeps: list[dict[str, Any]],
              records: list[dict[str, Any]], figures: list[str], missing: list[str], link: str = "",
-             tasks: pd.DataFrame | None = None) -> str:
+             tasks: pd.DataFrame | None = None, probes: pd.DataFrame | None = None) -> str:
     """The report as markdown; figure links are ``link`` + file name."""
     commits = sorted({r.get("commit", "unknown") for r in records})
     lines = ["# Results over seeds", "",
@@ -186,6 +187,8 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
         lines += _task_lines(c, tasks)
     if len(rows):
         lines += _hits_lines(c, rows)
+    if probes is not None and len(probes):
+        lines += _probe_lines(probes)
     return _closing_lines(c, lines, improvement, records, figures, missing, link)
 
 
@@ -220,6 +223,21 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
                      f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
     return lines + _reference_lines(rows, "room", " m^2")
+
+
+def _probe_lines(probes: pd.DataFrame) -> list[str]:
+    lines = ["", "## What the state remembers of the active target", "",
+             "In a room that draws its target per episode, the accuracy of a linear probe (logistic regression, "
+             "5-fold with whole episodes held out) reading the active target from the learned state, on the "
+             "training data from the step the cue is hidden on; beside it the same probe on the robot's pose alone "
+             "(what the position tells of the target in that data) and the most common target's share. A state "
+             "that remembers the cue beats both.", "",
+             "| room | state | seeds | from step | probe per seed | mean ± sd | pose alone | chance |",
+             "|---|---|---|---|---|---|---|---|"]
+    for _, p in probes.iterrows():
+        lines.append(f"| {p['env']} | {p['source']} | {p['seeds']} | {p['from_step']} | {p['probe']} | "
+                     f"{p['probe_mean']:.2f} ± {p['probe_sd']:.2f} | {p['pose_mean']:.2f} | {p['chance_mean']:.2f} |")
+    return lines
 
 
 def _closing_lines(c: ReportConfig, lines: list[str], improvement: pd.DataFrame, records: list[dict[str, Any]],
@@ -267,6 +285,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     rows = result_rows(rooms, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
     improvement = improvement_rows(rooms, c.confidence, c.resamples, c.seed)
     tasks = task_rows(records, c.confidence, c.resamples, c.seed)
+    probes = probe_rows(rooms)
 
     out = Path(c.out) if c.out else report_dir(c.out_root, c.name)
     ensure_writable_dir(out.parent)
@@ -281,6 +300,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
         if len(tasks):
             tasks.to_csv(tmp / REPORT_FILES["tasks"], index=False, float_format="%.6g")
+        if len(probes):
+            probes.to_csv(tmp / REPORT_FILES["probes"], index=False, float_format="%.6g")
         task_envs = {r["env"] for r in records if r.get("task")}
         for (env, target), curves in sorted(bands.items()):
             name = f"rewards_{env}_target{target}.png"
@@ -288,11 +309,11 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                          tmp / name)
             figures.append(name)
         (tmp / REPORT_FILES["markdown"]).write_text(markdown(c, rows, improvement, sweeps, records, figures, missing,
-                                                             tasks=tasks))
+                                                             tasks=tasks, probes=probes))
         if c.markdown:
             page = Path(c.markdown)
             link = os.path.relpath(out, page.parent or Path(".")).replace(os.sep, "/") + "/"
-            text = markdown(c, rows, improvement, sweeps, records, figures, missing, link, tasks)
+            text = markdown(c, rows, improvement, sweeps, records, figures, missing, link, tasks, probes)
         _publish(tmp, out)
     except BaseException:
         for f in tmp.glob("*"):

@@ -241,7 +241,8 @@ def _report(record: dict[str, Any], console) -> None:
              "mean_reward_last10": "mean episode reward, last 10",
              "solved_after": "solved after episode (10-episode hit rate >= 0.9 to the end)",
              "gtc_x": "GTC x", "gtc_y": "GTC y", "gtc_theta": "GTC theta", "gtc_mean": "GTC mean",
-             "knn_mse": "KNN-MSE (x, y) [m^2]", "knn_mse_reference": "KNN-MSE of the ground truth itself"}
+             "knn_mse": "KNN-MSE (x, y) [m^2]", "knn_mse_reference": "KNN-MSE of the ground truth itself",
+             "target_probe": "target probe accuracy"}
     for key, value in _flat_metrics(record).items():
         table.add_row(names.get(key, key), str(value))
     console.print(table)
@@ -268,6 +269,10 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
         reference = train.get("knn_mse_xy_reference", train.get("knn_mse_reference"))
         if reference is not None:  # metrics of an SRL run evaluated before the reference existed have none
             out["knn_mse_reference"] = reference
+        probe = train.get("target_probe")
+        if probe:  # a room that draws its target per episode: what the state remembers of it
+            out.update(target_probe=probe["accuracy"], target_probe_pose=probe["pose_accuracy"],
+                       target_probe_chance=probe["chance"], target_probe_from_step=probe["from_step"])
     return out
 
 

@@ -232,3 +232,30 @@ def test_a_sweep_job_names_how_it_departs_from_the_thesis_so_the_report_keeps_it
     assert source_label({"state": "gt"}) == "gt"
     assert source_label({"state": "set3", "encoder": "early_fusion", "variant": "standardized"}) == \
         "set3 (early_fusion, standardized)"
+
+
+def test_the_target_probe_of_a_memory_room_gets_a_table_of_its_own(srl, tmp_path):
+    sweep = make_sweep(tmp_path / "sweep", [("t_maze", "set3", [40, 20, 5])])
+    probes = [0.52, 0.48, 0.55]
+    for n, accuracy in enumerate(probes):  # the jobs' evaluate found these probes
+        job = tmp_path / "sweep" / str(n) / "job.json"
+        record = json.loads(job.read_text())
+        record["metrics"].update(target_probe=accuracy, target_probe_pose=0.5, target_probe_chance=0.53,
+                                 target_probe_from_step=2)
+        job.write_text(json.dumps(record))
+    proc = srl("report", f"sweeps=[{sweep}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "outputs/report/report"
+    row = pd.read_csv(out / "probes.csv").iloc[0]
+    assert (row["env"], row["source"], row["seeds"], row["probe"]) == ("t_maze", "set3 (early_fusion)", 3,
+                                                                       "0.52 0.48 0.55")
+    assert row["probe_mean"] == pytest.approx(np.mean(probes), abs=1e-6)  # the CSV holds 6 digits
+    assert row["probe_sd"] == pytest.approx(np.std(probes, ddof=1), abs=1e-6)
+    md = (out / "report.md").read_text()
+    assert "## What the state remembers of the active target" in md
+    assert "| t_maze | set3 (early_fusion) | 3 | 2 | 0.52 0.48 0.55 | 0.52 ± 0.04 | 0.50 | 0.53 |" in md
+    no_probe = make_sweep(tmp_path / "plain", [("small_square", "set1", SMALL_SET1)])
+    proc = srl("report", f"sweeps=[{no_probe}]", "name=plain", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "remembers" not in (tmp_path / "outputs/report/plain/report.md").read_text()
+    assert not (tmp_path / "outputs/report/plain/probes.csv").exists()

@@ -25,7 +25,8 @@ STEPS = 128  # SB3 steps per training test: enough for some 64 updates, a second
 
 
 @pytest.fixture(autouse=True)
-def one_thread():
+def one_thread(tmp_path, monkeypatch):
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3"))  # SB3's logger folder, else one per run in /tmp
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     yield

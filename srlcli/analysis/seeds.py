@@ -149,6 +149,28 @@ def task_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples
     return pd.DataFrame(rows)
 
 
+def probe_rows(records: list[dict[str, Any]]) -> pd.DataFrame:
+    """One row per (room, target, state source) whose learned states were probed for the active target (a room
+    that draws it per episode; analysis.metrics.target_probe): the probe's accuracy per seed and its mean and
+    sd, beside the same probe on the pose alone and the most common target's share (means over seeds)."""
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    for r in records:
+        if r.get("status") == "ok" and r.get("metrics", {}).get("target_probe") is not None:
+            groups.setdefault(group_key(r), []).append(r)
+    rows = []
+    for key in sorted(groups, key=_order):
+        runs = sorted(groups[key], key=lambda r: r["seed"])
+        accuracy = [r["metrics"]["target_probe"] for r in runs]
+        mean, sd = _spread(accuracy)
+        rows.append({"env": key[0], "target": key[1], "source": source_label(runs[0]), "seeds": len(runs),
+                     "seed_list": " ".join(str(r["seed"]) for r in runs),
+                     "probe": " ".join(f"{a:.2f}" for a in accuracy), "probe_mean": mean, "probe_sd": sd,
+                     "pose_mean": _spread([r["metrics"]["target_probe_pose"] for r in runs])[0],
+                     "chance_mean": _spread([r["metrics"]["target_probe_chance"] for r in runs])[0],
+                     "from_step": int(runs[0]["metrics"].get("target_probe_from_step", 0))})
+    return pd.DataFrame(rows)
+
+
 def improvement_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples: int = 10000,
                      seed: int = 0) -> pd.DataFrame:
     """Per room and target, for every two state sources: P(X > Y), the probability that a run of X hits the
