@@ -289,7 +289,7 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("rl.reward.collision=never",), "rl.reward.collision='never' is out of range: must be thesis"),
     (("rl.reward.shaping=-1",), "rl.reward.shaping=-1.0 is out of range: must be >= 0"),
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),
-    (("state=nope",), "unknown state 'nope'; choose one of: gt, gt_position_velocity"),
+    (("state=nope",), "unknown state 'nope'; choose one of: gt, gt_pose, gt_position_velocity"),
 ])
 @pytest.mark.slow
 def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, args, needle):
