@@ -135,7 +135,8 @@ def report_dir(out_root: str | Path, name: str) -> Path:
 
 
 REPORT_FILES = {"markdown": "report.md", "rows": "report.csv", "improvement": "improvement.csv",
-                "hits": "hits.png", "tasks": "tasks.csv", "probes": "probes.csv"}
+                "hits": "hits.png", "tasks": "tasks.csv", "probes": "probes.csv",
+                "probe_figure": "probes.png"}
 
 
 _HELD: set[Path] = set()  # the artefact locks this process holds: a stage inside a sweep job takes its own again

@@ -44,7 +44,7 @@ from srlcli.paths import (
     report_dir,
     sweep_job_dirs,
 )
-from srlcli.plots.report import hits_figure, reward_bands
+from srlcli.plots.report import hits_figure, probe_figure, reward_bands
 from srlcli.progress import stderr_console
 from srlcli.schema import ReportConfig, to_object, validate_report
 
@@ -302,6 +302,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             tasks.to_csv(tmp / REPORT_FILES["tasks"], index=False, float_format="%.6g")
         if len(probes):
             probes.to_csv(tmp / REPORT_FILES["probes"], index=False, float_format="%.6g")
+            probe_figure(probes, tmp / REPORT_FILES["probe_figure"])
+            figures.append(REPORT_FILES["probe_figure"])
         task_envs = {r["env"] for r in records if r.get("task")}
         for (env, target), curves in sorted(bands.items()):
             name = f"rewards_{env}_target{target}.png"

@@ -252,10 +252,12 @@ def test_the_target_probe_of_a_memory_room_gets_a_table_of_its_own(srl, tmp_path
     assert row["probe_mean"] == pytest.approx(np.mean(probes), abs=1e-6)  # the CSV holds 6 digits
     assert row["probe_sd"] == pytest.approx(np.std(probes, ddof=1), abs=1e-6)
     md = (out / "report.md").read_text()
-    assert "## What the state remembers of the active target" in md
+    assert "## What the state remembers of the active target" in md and "![probes](probes.png)" in md
+    assert (out / "probes.png").read_bytes()[:4] == b"\x89PNG"
     assert "| t_maze | set3 (early_fusion) | 3 | 2 | 0.52 0.48 0.55 | 0.52 ± 0.04 | 0.50 | 0.53 |" in md
     no_probe = make_sweep(tmp_path / "plain", [("small_square", "set1", SMALL_SET1)])
     proc = srl("report", f"sweeps=[{no_probe}]", "name=plain", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "remembers" not in (tmp_path / "outputs/report/plain/report.md").read_text()
     assert not (tmp_path / "outputs/report/plain/probes.csv").exists()
+    assert not (tmp_path / "outputs/report/plain/probes.png").exists()

@@ -46,6 +46,31 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
     save_figure(fig, path)
 
 
+def probe_figure(probes: pd.DataFrame, path: Path) -> None:
+    """One line per room and state source: the target probe's accuracy of every seed as a dot and their mean
+    as a bar, the pose alone's accuracy as a cross and chance dotted (srl.analysis.seeds.probe_rows)."""
+    if not len(probes):
+        raise ValueError("nothing to plot: no probed states")
+    fig = Figure(figsize=(8.0, 1.4 + 0.45 * len(probes)))
+    ax = fig.subplots()
+    y = np.arange(len(probes))[::-1]
+    ax.barh(y, probes["probe_mean"], height=0.5, color="C0", alpha=0.5, label="probe, mean over seeds")
+    for i, seeds in enumerate(probes["probe"]):
+        values = [float(v) for v in str(seeds).split()]
+        ax.scatter(values, np.full(len(values), y[i]), s=14, color="0.3", zorder=3,
+                   label="one seed" if i == 0 else None)
+    ax.scatter(probes["pose_mean"], y, marker="x", s=50, color="C3", zorder=4, label="the pose alone")
+    ax.scatter(probes["chance_mean"], y, marker="|", s=200, color="0.5", zorder=4, label="chance")
+    ax.set_yticks(y, [f"{env}: {src} ({n} seeds)" for env, src, n in
+                      zip(probes["env"], probes["source"], probes["seeds"], strict=True)], fontsize=8)
+    ax.set_xlim(0, 1.02)
+    ax.set_xlabel("accuracy of a linear probe reading the active target from the state, once the cue is hidden")
+    ax.grid(alpha=0.3, axis="x")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("What the state remembers of the active target")
+    save_figure(fig, path)
+
+
 def reward_bands(curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, int]], window: int,
                  confidence: float, title: str, path: Path) -> None:
     """Per state source, the mean over seeds of the ``window``-episode moving average of the episode reward
