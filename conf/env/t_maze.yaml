@@ -17,6 +17,8 @@
 # 100, 100, 53, 92; over 2000: 100, 98, 100, 100, 100 (at d1965c1). A seed that stalls near 50 drives into one
 # arm whatever the target; with two targets each one gets half the episodes, so the room needs about eight times
 # the small square's. Solved with: rl.reward.distance=path rl.episodes=2000 (+experiment=memory_room uses it).
+# The same on the pose alone (state=gt_pose, no target in the state), at 94a6a73: 53, 3, 45, 51, 50: about half
+# the targets, the limit of a state that forgets the cue (docs/results/memory_room.md).
 name: t_maze
 description: "T-maze, target drawn per episode, a cue at the start (memory room)"
 walls:
