@@ -51,7 +51,7 @@ def probe_figure(probes: pd.DataFrame, path: Path) -> None:
     as a bar, the pose alone's accuracy as a cross and chance dotted (srl.analysis.seeds.probe_rows)."""
     if not len(probes):
         raise ValueError("nothing to plot: no probed states")
-    fig = Figure(figsize=(8.0, 1.4 + 0.45 * len(probes)))
+    fig = Figure(figsize=(8.0, 2.0 + 0.45 * len(probes)))
     ax = fig.subplots()
     y = np.arange(len(probes))[::-1]
     ax.barh(y, probes["probe_mean"], height=0.5, color="C0", alpha=0.5, label="probe, mean over seeds")
@@ -66,7 +66,7 @@ def probe_figure(probes: pd.DataFrame, path: Path) -> None:
     ax.set_xlim(0, 1.02)
     ax.set_xlabel("accuracy of a linear probe reading the active target from the state, once the cue is hidden")
     ax.grid(alpha=0.3, axis="x")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=4)  # below: clear of the dots
     fig.suptitle("What the state remembers of the active target")
     save_figure(fig, path)
 
