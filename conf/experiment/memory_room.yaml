@@ -4,8 +4,16 @@
 # under which DDPG on the ground truth solves the room (5 seeds: 100, 98, 100, 100, 100; docs/results/t_maze.md).
 # The ground-truth row, the same way: srl sweep -m env=t_maze state=gt rl.reward.distance=path rl.episodes=2000
 #   state.tag=gt-path-2000 seed=0,1,2,3,4.
-#   srl sweep -m +experiment=memory_room [hydra/launcher=joblib]
-#   srl sweep -m +experiment=memory_room method=recurrent priors.sequences=episode priors.tbptt=20
+# The pose-alone row (the limit of a state that forgets the cue): srl sweep -m env=t_maze state=gt_pose
+#   rl.reward.distance=path rl.episodes=2000 seed=0,1,2,3,4.
+#   srl sweep -m +experiment=memory_room method=early_fusion [hydra/launcher=joblib]
+#   srl sweep -m env=t_maze method=recurrent priors.epochs=3 rl.reward.distance=path rl.episodes=2000 seed=0,1,2,3
+# (the recurrent encoder for 3 of the thesis's 30 epochs: an epoch takes about 3 minutes on two cores).
+# docs/results/memory_room.md: early fusion 0, 36, 16, 40, 45 hits with a target probe of 0.49 (the pose alone
+# 0.50); the recurrent encoder 63, 72, 2, 20 with a probe of 0.90-0.95: it remembers the cue, and DDPG on it
+# mostly does not use that. The early-fusion encoders and RL runs were trained at 21d2c1a and the recurrent ones
+# at 94a6a73; both sweeps were then run again (every stage reused, evaluate recomputed, the probe added) at the
+# commits the page names.
 rl:
   episodes: 2000
   reward:
