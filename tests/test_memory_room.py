@@ -13,6 +13,7 @@ from srlcli.errors import ConfigError
 from srlcli.paths import dataset_path
 from srlcli.rl.state import GroundTruthState
 from srlcli.schema import validate_env
+from srlcli.srl.memory import steps_in_episode
 
 FORWARD = np.array([0.2, 0.0], dtype=np.float32)
 TURN_RIGHT = np.array([0.0, -0.2], dtype=np.float32)  # in place, towards the east arm
@@ -78,10 +79,6 @@ def test_the_ground_truth_state_holds_the_active_target(make_env):
     assert pose.dim == 3 and states[0].tolist() == states[1].tolist() == pytest.approx([0.0, 0.5, np.pi / 2])
 
 
-def steps_in_episode_of(episode: np.ndarray) -> np.ndarray:
-    return np.array([int((episode[:i] == e).sum()) for i, e in enumerate(episode)])
-
-
 def test_a_dataset_records_each_episodes_target(srl, tmp_path):
     proc = srl("collect", "env=t_maze", "samples=400", "preview_frames=2", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -98,7 +95,8 @@ def test_a_dataset_records_each_episodes_target(srl, tmp_path):
     assert "target probe" in proc.stderr
     metrics = json.loads((tmp_path / "outputs/t_maze/srl/set3-early_fusion-seed0/metrics.json").read_text())
     probe = metrics["train"]["target_probe"]
-    assert probe["from_step"] == 2 and probe["samples"] == int((steps_in_episode_of(episodes) >= 2).sum())
+    after_cue = steps_in_episode(np.asarray(data["episode_end"])) >= 2
+    assert probe["from_step"] == 2 and probe["samples"] == int(after_cue.sum())
     assert 0.0 <= probe["accuracy"] <= 1.0 and 0.5 <= probe["chance"] <= 1.0
     assert "target_probe" not in metrics["train_near_wall"]  # the whole data's episodes only
 

@@ -18,6 +18,7 @@ from sklearn.preprocessing import StandardScaler
 
 from srlcli.analysis.representation import pearson_matrix, principal_components
 from srlcli.schema import OUTCOMES as STEP_OUTCOMES
+from srlcli.srl.memory import steps_in_episode
 
 GROUND_TRUTH = ("x", "y", "theta")
 OUTCOMES = STEP_OUTCOMES[1:]  # how an episode ends: all but "running"
@@ -157,9 +158,7 @@ def target_probe(states: np.ndarray, pose: np.ndarray, target: np.ndarray, episo
     None with a single target or too few episodes."""
     _, label = np.unique(np.asarray(target, np.float64), axis=0, return_inverse=True)
     label = label.ravel()
-    first = np.r_[0, np.flatnonzero(episode[1:] != episode[:-1]) + 1]
-    step = np.arange(len(episode)) - np.repeat(first, np.diff(np.r_[first, len(episode)]))
-    keep = step >= after
+    keep = steps_in_episode(np.r_[episode[1:] != episode[:-1], True]) >= after
     if len(np.unique(label[keep])) < 2 or len(np.unique(episode[keep])) < folds:
         return None
     label, groups = label[keep], episode[keep]

@@ -208,10 +208,14 @@ def _validate_task_options(cfg: TrainRlConfig) -> None:
           f"{task}'s ground truth is its own observation: use angle (the default)")
     check("target" not in cfg.state.append, "state.append", list(cfg.state.append), f"{task} has no target")
     if cfg.state.ground_truth is not None:
-        names, chosen = list(cfg.env.gym.ground_truth), list(cfg.state.ground_truth)
-        check(len(chosen) >= 1 and len(set(chosen)) == len(chosen) and set(chosen) <= set(names),
-              "state.ground_truth", chosen, f"distinct names among {task}'s {', '.join(names)}, at least one")
+        _check_ground_truth(list(cfg.state.ground_truth), list(cfg.env.gym.ground_truth), f"{task}'s")
     check(not cfg.state.online.enabled, "state.online.enabled", True, f"not built for {task} yet: use state=srl")
+
+
+def _check_ground_truth(chosen: list[str], names: list[str], whose: str, note: str = "") -> None:
+    """state.ground_truth must name distinct entries of ``names``, at least one."""
+    check(len(chosen) >= 1 and len(set(chosen)) == len(chosen) and set(chosen) <= set(names), "state.ground_truth",
+          chosen, f"distinct names among {whose} {', '.join(names)}{note}, at least one")
 
 
 def validate_train_rl(cfg: TrainRlConfig) -> None:
@@ -225,10 +229,8 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
         _validate_task_options(cfg)
     else:
         if cfg.state.ground_truth is not None:
-            names, chosen = ROOM_GROUND_TRUTH[cfg.state.heading], list(cfg.state.ground_truth)
-            check(len(chosen) >= 1 and len(set(chosen)) == len(chosen) and set(chosen) <= set(names),
-                  "state.ground_truth", chosen, f"distinct names among the room's {', '.join(names)} (state.heading="
-                  f"{cfg.state.heading}), at least one")
+            _check_ground_truth(list(cfg.state.ground_truth), list(ROOM_GROUND_TRUTH[cfg.state.heading]),
+                                "the room's", f" (state.heading={cfg.state.heading})")
         check(cfg.env.target_draw is None or cfg.rl.start_curriculum == 0, "rl.start_curriculum",
               cfg.rl.start_curriculum, f"room '{cfg.env.name}' draws its target per episode and a start "
               "curriculum walks back along the path to one target: use 0")
