@@ -25,6 +25,8 @@ from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
 from srlcli.provenance import git_commit
+from srlcli.rl.curriculum import shortest_drive_steps
+from srlcli.rl.reward import robot_paths
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
 
@@ -65,11 +67,14 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     train_rl = importlib.import_module("srlcli.train_rl")
     episodes: dict[int, pd.DataFrame] = {}
     results: dict[int, dict[str, Any]] = {}
+    # a start curriculum's first episodes are short by design: the crash check compares with the shortest drive
+    baseline = shortest_drive_steps(c.env, robot_paths(c.env, c.robot.collision_distance_m)) \
+        if c.rl.start_curriculum else None
     for seed in c.seeds:
         console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
         run_dir = Path(train_rl.main(train_rl_config(cfg, seed, runs_root)))
         episodes[seed] = pd.read_csv(run_dir / RL_FILES["episodes"])
-        results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits)}
+        results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits, baseline)}
         with np.load(run_dir / RL_FILES["trajectories"]) as traj:
             visited_positions(traj["pose"], traj["episode"], c.env, f"{c.env.name}, seed {seed}: visited positions",
                               out / f"visited_seed{seed}.png")
@@ -96,8 +101,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
              "last 50 | time-outs in the last 50 | hits, last 50 minus the 50 before |",
              "|---|---|---|---|---|---|---|"]
     for seed, r in results.items():
-        steps = (f"{r['mean_steps_first50']:.0f} / {r['mean_steps_last50']:.0f}"
-                 if r["mean_steps_first50"] is not None else "-")
+        first = (f"{r['crash_baseline_steps']:.0f} (shortest drive)" if r["crash_baseline"] == "shortest path"
+                 else f"{r['mean_steps_first50']:.0f}") if r["mean_steps_first50"] is not None else None
+        steps = f"{first} / {r['mean_steps_last50']:.0f}" if first is not None else "-"
         lines.append(f"| {seed} | {r['verdict']} | {r['hits_last100']} | {r['collisions']} / {r['timeouts']} / "
                      f"{r['targets']} | {steps} | {r['timeout_share_last50']:.0%} | {r['hit_trend_last50']:+d} |")
     lines += ["", f"![episode lengths]({CALIBRATE_FILES['lengths']})"]

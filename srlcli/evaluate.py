@@ -18,7 +18,7 @@ from omegaconf import DictConfig
 from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics, target_probe
 from srlcli.paths import atomic_write
 from srlcli.progress import stderr_console
-from srlcli.runs import rl_run_files, srl_run_files, test_representation, training_representation
+from srlcli.runs import crash_baseline, rl_run_files, srl_run_files, test_representation, training_representation
 from srlcli.schema import EvaluateConfig, to_object, validate_evaluate
 
 METRICS_FILE = "metrics.json"
@@ -70,7 +70,8 @@ def evaluate_srl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
 
 def evaluate_rl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
     """Writes and returns the RL run's metrics from its episodes.csv (its checked ``rl_run_files``)."""
-    metrics = {"run": str(files["actor"].parent), **rl_metrics(pd.read_csv(files["episodes"]), c.last_episodes)}
+    metrics = {"run": str(files["actor"].parent), **rl_metrics(pd.read_csv(files["episodes"]), c.last_episodes,
+                                                               crash_baseline_steps=crash_baseline(c, files))}
     _json(files["actor"].parent / METRICS_FILE, metrics)
     return metrics
 

@@ -11,10 +11,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import torch
+from omegaconf import OmegaConf
 
 from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
+from srlcli.rl.curriculum import shortest_drive_steps
+from srlcli.rl.reward import robot_paths
 from srlcli.schema import CompareConfig, EvaluateConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
@@ -55,6 +58,15 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
                             "continue it with its `srl train-rl ... resume=true`")
     raise ArtefactError(f"no RL run at {run_dir}; run `srl train-rl env={c.env.name} state={c.state.source.value} "
                         f"seed={c.seed}` (with the same priors/encoder/target) first")
+
+
+def crash_baseline(c: EvaluateConfig, files: dict[str, Path]) -> float | None:
+    """The crash check's baseline (``analysis.metrics.crash_optimum``) for an RL run whose config.yaml names a
+    start curriculum: the steps of the shortest drive from the room's start (``rl.curriculum``)."""
+    rl = OmegaConf.load(files["config"]).get("rl") or {}
+    if not rl.get("start_curriculum"):
+        return None  # the first episodes' own length
+    return shortest_drive_steps(c.env, robot_paths(c.env, c.robot.collision_distance_m))
 
 
 def _check_finite_run(files: dict[str, Path], run_dir: Path) -> None:

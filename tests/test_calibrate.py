@@ -37,6 +37,16 @@ def test_each_way_of_failing_gets_its_verdict():
     assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
 
 
+def test_under_a_start_curriculum_the_crash_verdict_compares_with_the_shortest_drive():
+    # the curriculum's first episodes end at the target after 5 steps; from the room's start every episode then
+    # crashes after 7, where the shortest drive to the target takes 27.5 steps
+    run = episodes(["target"] * 150 + ["collision"] * 100, [5] * 150 + [7] * 100)
+    assert seed_verdict(run)["verdict"] == "not learned"  # the first episodes were as short: no collapse seen
+    crash = seed_verdict(run, crash_baseline_steps=27.5)
+    assert crash["verdict"] == "learning to crash"
+    assert crash["crash_baseline"] == "shortest path" and crash["crash_baseline_steps"] == 27.5
+
+
 @pytest.mark.slow
 def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, tmp_path):
     proc = srl("calibrate", "seeds=[0,1]", *TINY, cwd=tmp_path)

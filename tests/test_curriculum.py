@@ -3,13 +3,14 @@ own start before the episodes hits are counted over."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
 
 from srlcli.config import compose_config, load_robot, load_room
-from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, LEVELS, WINDOW, StartCurriculum
+from srlcli.rl.curriculum import BAND_M, HEADING_NOISE_RAD, LEVELS, WINDOW, StartCurriculum, shortest_drive_steps
 from srlcli.rl.reward import PATH_MARGIN_M, robot_paths
 from srlcli.sim.geodesic import PathDistance
 
@@ -126,6 +127,22 @@ def test_train_rl_plays_the_curriculum_then_the_rooms_start(srl, tmp_path):
     proc = srl("train-rl", *TINY, "rl.start_curriculum=0", "seed=1", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert np.allclose(_first_poses(tmp_path / "outputs/u_shape/rl/gt-target0-seed1"), start, atol=1e-6)
+    # the crash check of the curriculum's run compares with the shortest drive, the other with its first episodes
+    for seed, baseline in ((0, "shortest path"), (1, "first episodes")):
+        proc = srl("evaluate", "what=rl", "state=gt", "env=u_shape", f"seed={seed}", cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        metrics = json.loads((tmp_path / f"outputs/u_shape/rl/gt-target0-seed{seed}/metrics.json").read_text())
+        assert metrics["crash_optimum"]["baseline"] == baseline
+
+
+def test_the_shortest_drive_is_the_path_round_the_walls_at_full_speed():
+    # u_shape: 3.5 m from start to target in a straight line through the inner block, about 5.5 m along the
+    # corridor; at 0.2 m/s for 1 s a step that is about 27.5 steps, more than the straight line's 17.5
+    room = load_room("u_shape")
+    steps = shortest_drive_steps(room, robot_paths(room, CLEARANCE))
+    assert 26 < steps < 30
+    room = load_room("u_shape", ["action.v_max_mps=0.1"])
+    assert shortest_drive_steps(room, robot_paths(room, CLEARANCE)) == pytest.approx(2 * steps)
 
 
 def test_a_curriculum_reaching_into_the_counted_episodes_is_refused(srl, tmp_path):

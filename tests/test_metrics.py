@@ -143,6 +143,25 @@ def test_the_crash_optimum_is_collisions_that_come_ever_sooner():
     assert rl_metrics(crashing)["crash_optimum"]["detected"]
 
 
+def test_under_a_start_curriculum_the_crash_check_compares_with_the_shortest_drive_not_the_first_episodes():
+    from srlcli.analysis.metrics import crash_optimum, crash_warning
+
+    # a curriculum's first episodes start next to the target (hits after 5 steps); from the room's start the
+    # policy then crashes after 7 steps, where the shortest drive to the target takes 27.5 (u_shape: 5.5 m at
+    # 0.2 m a step)
+    crashing = _episodes(["target"] * 100 + ["collision"] * 100, [5] * 100 + [7] * 100)
+    assert not crash_optimum(crashing)["detected"]  # against the first episodes, 7 steps is no collapse
+    found = crash_optimum(crashing, baseline_steps=27.5)
+    assert found["detected"] and found["baseline"] == "shortest path" and found["baseline_steps"] == 27.5
+    assert "(the shortest path from the start takes 28)" in crash_warning(found)
+    assert rl_metrics(crashing, crash_baseline_steps=27.5)["crash_optimum"]["detected"]
+    # collisions on the way, after more than half the shortest drive, are no crash optimum; nor is a solved run
+    assert not crash_optimum(_episodes(["target"] * 100 + ["collision"] * 100, [5] * 100 + [20] * 100),
+                             baseline_steps=27.5)["detected"]
+    assert not crash_optimum(_episodes(["target"] * 200, [5] * 100 + [30] * 100), baseline_steps=27.5)["detected"]
+    assert crash_optimum(crashing)["baseline"] == "first episodes"
+
+
 def test_previous_action_r2_is_high_where_the_state_shows_the_last_action_and_near_zero_where_it_does_not():
     rng = np.random.default_rng(0)
     n = 3000

@@ -5,7 +5,7 @@ say nothing about state representations. Each seed's run gets one verdict from i
 
 - ``solved``: at least ``solved_hits`` target hits in the last 100 episodes;
 - ``learning to crash``: the crash optimum (``crash_optimum``: the last 50 episodes mostly collisions, and
-  at most half as long as the first 50);
+  at most half as long as the first 50, or under a start curriculum as the shortest drive from the start);
 - ``timing out``: at least half of the last 50 episodes end in a time-out (the target is seldom found);
 - ``still improving``: the last 50 episodes hit the target at least 10 times more than the 50 before them;
 - ``unreliable``: the way is learned (at least half the last 100 episodes hit) but not held;
@@ -37,11 +37,13 @@ SUGGESTIONS = {
 }
 
 
-def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90) -> dict[str, Any]:
-    """The verdict of one run and the numbers behind it."""
+def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90,
+                 crash_baseline_steps: float | None = None) -> dict[str, Any]:
+    """The verdict of one run and the numbers behind it; ``crash_baseline_steps``: the crash check's baseline
+    under a start curriculum (``crash_optimum``'s ``baseline_steps``)."""
     last100, last50, before = episodes.tail(100), episodes.tail(50), episodes.iloc[-100:-50]
     hits = int((last100["outcome"] == "target").sum())
-    crash = crash_optimum(episodes)
+    crash = crash_optimum(episodes, baseline_steps=crash_baseline_steps)
     timeouts = float((last50["outcome"] == "timeout").mean()) if len(last50) else 0.0
     trend = int((last50["outcome"] == "target").sum()) - int((before["outcome"] == "target").sum())
     if hits >= solved_hits:
@@ -60,7 +62,8 @@ def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90) -> dict[str, Any
     return {"verdict": verdict, "hits_last100": hits, "episodes": int(len(episodes)),
             "collisions": int(counts.get("collision", 0)), "timeouts": int(counts.get("timeout", 0)),
             "targets": int(counts.get("target", 0)), "timeout_share_last50": timeouts, "hit_trend_last50": trend,
-            "mean_steps_first50": crash["mean_steps_first"], "mean_steps_last50": crash["mean_steps_last"]}
+            "mean_steps_first50": crash["mean_steps_first"], "mean_steps_last50": crash["mean_steps_last"],
+            "crash_baseline": crash["baseline"], "crash_baseline_steps": crash["baseline_steps"]}
 
 
 def overall_verdict(verdicts: list[str]) -> str:

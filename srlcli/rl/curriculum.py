@@ -91,3 +91,14 @@ class StartCurriculum:
         theta = float(self.headings[i]) + float(rng.uniform(-HEADING_NOISE_RAD, HEADING_NOISE_RAD))
         theta = math.atan2(math.sin(theta), math.cos(theta))
         return float(self.positions[i, 0]), float(self.positions[i, 1]), theta
+
+
+
+
+def shortest_drive_steps(room: EnvConfig, paths: PathDistance) -> float:
+    """The control steps the shortest path from the room's own start to its target takes at full speed
+    (``env.action.v_max_mps`` for ``env.control_dt_s`` a step); ``paths``: the room's ``robot_paths``. The crash
+    check (``analysis.metrics.crash_optimum``) compares a curriculum run's last episodes with it, since the
+    curriculum's first episodes begin next to the target and are short by design."""
+    target = tuple(float(v) for v in room.targets[room.target])
+    return paths(room.start.x, room.start.y, target) / (room.action.v_max_mps * room.control_dt_s)
