@@ -24,12 +24,13 @@ from srlcli.analysis.metrics import crash_optimum
 VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "unreliable", "not learned")
 # What fixed comparable rooms (the room YAMLs record each case), per failing verdict.
 SUGGESTIONS = {
-    "learning to crash": "an early collision costs less than the search: try a reverse start curriculum with "
-                         "more episodes (rl.episodes=500 rl.start_curriculum=300 rl.reward.distance=path), or "
-                         "resize the room as the shipped l_shape was (wider, shorter arms, a larger target, start "
-                         "and target off the centre lines)",
-    "timing out": "the target is seldom found: a reverse start curriculum (rl.episodes=500 "
-                  "rl.start_curriculum=300), a larger env.target_radius_m or rl.reward.shaping=1",
+    "learning to crash": "an early collision costs less than the search: try a gated reverse start curriculum on "
+                         "the path distance over more episodes (rl.episodes=2000 rl.start_curriculum=1000 "
+                         "rl.curriculum_gate=0.8 rl.reward.distance=path), or resize the room as the shipped "
+                         "l_shape was (wider, shorter arms, a larger target, start and target off the centre lines)",
+    "timing out": "the target is seldom found: a gated reverse start curriculum (rl.episodes=2000 "
+                  "rl.start_curriculum=1000 rl.curriculum_gate=0.8 rl.reward.distance=path), a larger "
+                  "env.target_radius_m or rl.reward.shaping=1",
     "still improving": "still learning at the end: more episodes (rl.episodes), the noise schedule with them",
     "unreliable": "the way is learned but not held: other seeds, more episodes, or rl.reward.shaping=1",
     "not learned": "neither crashing nor timing out: check that the start and target are reachable; try "
