@@ -37,4 +37,8 @@ control_dt_s: 1.0
 # rl.reward.distance=path, at 9e8b213) moves the start back only while the policy hits: it reaches level 6 of
 # 10 (starts at the divider's end) and stays there, and from the room's start every episode then crashes into
 # the divider's near side (0, 0, 0 hits); with rl.reward.collision=timeout as well (name=gated_timeout) 0, 0, 0.
-# Not solved: no setting found yet.
+# Over 2000 episodes on the path distance (srl calibrate env=detour name=<name> rl.episodes=2000
+# rl.reward.distance=path [rl.start_curriculum=1000 [rl.curriculum_gate=0.8]], at 054e685): alone 0, 0, 0 (the
+# crash optimum in every seed); with the reverse curriculum over the first 1000 episodes 88, 97, 0 (seed 2 learns
+# to crash into the divider); with the gated curriculum 100, 92, 92: solved in every seed, the first setting
+# that reaches the target from the room's start.

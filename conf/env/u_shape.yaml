@@ -36,4 +36,8 @@ control_dt_s: 1.0
 # curriculum (srl calibrate env=u_shape name=gated rl.episodes=500 rl.start_curriculum=300
 # rl.curriculum_gate=0.8 rl.reward.distance=path, at 9e8b213) solves seed 0 (100 hits) and now seed 1 (84), but
 # seed 2 never gets past level 2 of 10 (0 hits); with rl.reward.collision=timeout as well (name=gated_timeout)
-# 0, 1, 41. Still no setting that solves every seed.
+# 0, 1, 41. Over 2000 episodes on the path distance (srl calibrate env=u_shape name=<name> rl.episodes=2000
+# rl.reward.distance=path [rl.start_curriculum=1000 [rl.curriculum_gate=0.8]], at 054e685): alone 0, 86, 85
+# (seed 0 learns to crash); with the reverse curriculum over the first 1000 episodes 100, 94, 60; with the gated
+# curriculum 100, 89, 13. The hits of a learned policy swing between about 50 and 100 per 100 episodes late in
+# the run, so no setting yet holds 90 in the last 100 in every seed.
