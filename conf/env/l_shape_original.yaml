@@ -31,3 +31,6 @@ control_dt_s: 1.0
 # the centre lines, all together (ground truth 96, 98, 100, 99, 86 over seeds 0-4; docs/results.md). In this
 # geometry a reverse start curriculum over 500 episodes (rl.episodes=500 rl.start_curriculum=300
 # rl.reward.distance=path) solves seeds 0 and 1 (100 and 99 hits); seed 2 gets 15.
+# A gated curriculum over 2000 episodes (srl calibrate env=l_shape_original name=gated_2000 rl.episodes=2000
+# rl.start_curriculum=1000 rl.curriculum_gate=0.8 rl.reward.distance=path, at 4c43580) solves seeds 0 and 2
+# (100 hits each); seed 1 gets 18.

@@ -39,5 +39,6 @@ control_dt_s: 1.0
 # 0, 1, 41. Over 2000 episodes on the path distance (srl calibrate env=u_shape name=<name> rl.episodes=2000
 # rl.reward.distance=path [rl.start_curriculum=1000 [rl.curriculum_gate=0.8]], at 054e685): alone 0, 86, 85
 # (seed 0 learns to crash); with the reverse curriculum over the first 1000 episodes 100, 94, 60; with the gated
-# curriculum 100, 89, 13. The hits of a learned policy swing between about 50 and 100 per 100 episodes late in
+# curriculum 100, 89, 13, and with rl.replay_size=50000 as well (at 4c43580) 94, 91, 0 (seed 2 learns to
+# crash). The hits of a learned policy swing between about 50 and 100 per 100 episodes late in
 # the run, so no setting yet holds 90 in the last 100 in every seed.
