@@ -25,6 +25,8 @@ run: $(STAMP)
 # test-fast leaves out the tests marked slow (whole stages, sweeps, pipelines): the edit loop.
 # PYTEST_ARGS go last: `make test PYTEST_ARGS="tests/test_report.py -x"`.
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
+# The tests' `srl` runs fork from a server that has imported the stages once (tests/conftest.py);
+# `SRL_TEST_SUBPROCESS=1 make test` starts the installed `srl` for every run instead.
 TEST_WORKERS ?= 2
 test:      TEST_SELECT :=
 test-fast: TEST_SELECT := -m "not slow"

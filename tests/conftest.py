@@ -14,6 +14,7 @@ import copy
 import os
 import subprocess
 import sys
+import tempfile
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -40,22 +41,79 @@ def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
     return line
 
 
+# The stage modules a warm `srl` has imported before it is forked (see SrlRunner).
+WARM_MODULES = ["srlcli.cli", "srlcli.collect", "srlcli.train_srl", "srlcli.train_rl", "srlcli.evaluate",
+                "srlcli.plot", "srlcli.compare", "srlcli.calibrate", "srlcli.report", "srlcli.sweep", "hydra"]
+
+
+def _run_warm(args: list[str], cwd: str, out: str, err: str) -> None:
+    """A forked `srl`: its stdout and stderr are the files ``out`` and ``err`` (file descriptors 1 and 2, so
+    what C code prints goes there too), its working directory ``cwd``; it exits with main()'s code, as the
+    `srl` entry point does (``sys.exit(main())``)."""
+    os.dup2(os.open(out, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), 1)
+    os.dup2(os.open(err, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), 2)
+    os.chdir(cwd)
+    from srlcli.cli import main
+
+    try:
+        code = main(args)
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    except BaseException:  # what the interpreter would do with an uncaught exception
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 class SrlRunner:
-    """``srl(*args, cwd=path)`` runs the installed `srl` command in ``cwd`` and returns the finished
-    process (exit code, stdout and stderr as text); ``srl.start(*args, cwd=path, **popen)`` returns it
-    still running, for tests that signal or kill it."""
+    """``srl(*args, cwd=path)`` runs the `srl` command in ``cwd`` and returns the finished process (exit code,
+    stdout and stderr as text); ``srl.start(*args, cwd=path, **popen)`` returns the installed `srl` command still
+    running, for tests that signal or kill it.
+
+    A run is a process of its own with the entry point's ``main(args)`` and exit code, forked from a server
+    that has imported the stage modules once (multiprocessing's forkserver: it has run no torch or Hydra code,
+    so nothing is inherited but the imports). That saves the second or so that each new interpreter spends on
+    importing torch, pybullet and Hydra, across the suite's two hundred `srl` runs. A run given ``env``
+    variables, or every run where SRL_TEST_SUBPROCESS=1, starts the installed `srl` executable instead."""
 
     executable = str(Path(sys.executable).parent / "srl")  # the venv's entry point, whatever PATH says
 
+    def __init__(self) -> None:
+        self._warm = None
+
     def __call__(self, *args: str, cwd: Path, timeout: float = 600,
                  env: Mapping[str, str] | None = None) -> subprocess.CompletedProcess:
-        """Returns the finished `srl *args`; ``env`` adds variables to this process's environment.
+        """Returns the finished `srl *args`; ``env`` adds variables to the process's environment.
 
         The timeout (s) only stops a hung run: a whole tiny sweep takes about a minute on a quiet machine,
         several on a busy one with both workers running.
         """
-        return subprocess.run([self.executable, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
-                              env=None if env is None else {**os.environ, **env})
+        if env is not None or os.environ.get("SRL_TEST_SUBPROCESS") == "1":
+            return subprocess.run([self.executable, *args], cwd=cwd, capture_output=True, text=True,
+                                  timeout=timeout, env=None if env is None else {**os.environ, **env})
+        return self._forked(list(args), Path(cwd), timeout)
+
+    def _forked(self, args: list[str], cwd: Path, timeout: float) -> subprocess.CompletedProcess:
+        if self._warm is None:
+            import multiprocessing
+
+            self._warm = multiprocessing.get_context("forkserver")
+            self._warm.set_forkserver_preload(WARM_MODULES)
+        with tempfile.TemporaryDirectory(prefix="srl-run-") as folder:
+            out, err = os.path.join(folder, "stdout"), os.path.join(folder, "stderr")
+            proc = self._warm.Process(target=_run_warm, args=(args, str(cwd.resolve()), out, err))
+            proc.start()
+            proc.join(timeout)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+                raise subprocess.TimeoutExpired(["srl", *args], timeout)
+            stdout, stderr = (Path(f).read_text() if os.path.exists(f) else "" for f in (out, err))
+        return subprocess.CompletedProcess(["srl", *args], proc.exitcode, stdout, stderr)
 
     def start(self, *args: str, cwd: Path, **popen: Any) -> subprocess.Popen:
         """Returns `srl *args` started in ``cwd``; ``popen`` goes to subprocess.Popen (pipes, sessions)."""
