@@ -93,8 +93,6 @@ class StartCurriculum:
         return float(self.positions[i, 0]), float(self.positions[i, 1]), theta
 
 
-
-
 def shortest_drive_steps(room: EnvConfig, paths: PathDistance) -> float:
     """The control steps the shortest path from the room's own start to its target takes at full speed
     (``env.action.v_max_mps`` for ``env.control_dt_s`` a step); ``paths``: the room's ``robot_paths``. The crash
