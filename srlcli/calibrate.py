@@ -25,8 +25,7 @@ from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
 from srlcli.provenance import git_commit
-from srlcli.rl.curriculum import shortest_drive_steps
-from srlcli.rl.reward import robot_paths
+from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
 
@@ -68,8 +67,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     episodes: dict[int, pd.DataFrame] = {}
     results: dict[int, dict[str, Any]] = {}
     # a start curriculum's first episodes are short by design: the crash check compares with the shortest drive
-    baseline = shortest_drive_steps(c.env, robot_paths(c.env, c.robot.collision_distance_m)) \
-        if c.rl.start_curriculum else None
+    baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m)
     for seed in c.seeds:
         console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
         run_dir = Path(train_rl.main(train_rl_config(cfg, seed, runs_root)))

@@ -16,8 +16,7 @@ from omegaconf import OmegaConf
 from srlcli.data.dataset import file_sha256, load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.paths import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
-from srlcli.rl.curriculum import shortest_drive_steps
-from srlcli.rl.reward import robot_paths
+from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.schema import CompareConfig, EvaluateConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
@@ -64,9 +63,7 @@ def crash_baseline(c: EvaluateConfig, files: dict[str, Path]) -> float | None:
     """The crash check's baseline (``analysis.metrics.crash_optimum``) for an RL run whose config.yaml names a
     start curriculum: the steps of the shortest drive from the room's start (``rl.curriculum``)."""
     rl = OmegaConf.load(files["config"]).get("rl") or {}
-    if not rl.get("start_curriculum"):
-        return None  # the first episodes' own length
-    return shortest_drive_steps(c.env, robot_paths(c.env, c.robot.collision_distance_m))
+    return crash_baseline_steps(c.env, int(rl.get("start_curriculum") or 0), c.robot.collision_distance_m)
 
 
 def _check_finite_run(files: dict[str, Path], run_dir: Path) -> None:

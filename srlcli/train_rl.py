@@ -18,7 +18,7 @@ from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir,
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.provenance import config_diff, config_identity, git_commit, run_config
-from srlcli.rl.curriculum import shortest_drive_steps
+from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState, training_statistics, wrapped_state
@@ -257,7 +257,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
                   f"{hits}; mean reward of the last {min(10, len(loop.logs))}: "
                   f"{np.mean([log.reward for log in loop.logs[-10:]]):.1f}; outcomes: "
                   + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
-    baseline = None if loop.curriculum is None else shortest_drive_steps(c.env, loop.curriculum.path)
+    baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m,
+                                    None if loop.curriculum is None else loop.curriculum.path)
     warning = crash_warning(crash_optimum(episodes, baseline_steps=baseline))
     if warning:
         console.print(f"[yellow]train-rl: warning: {warning}[/]")

@@ -21,6 +21,7 @@ from typing import Any
 
 import pytest
 
+from srlcli.cli import COMMANDS
 from srlcli.config import load_robot, load_room
 from srlcli.schema import EnvConfig, RobotConfig
 from srlcli.sim.env import NavigationEnv
@@ -41,9 +42,8 @@ def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
     return line
 
 
-# The stage modules a warm `srl` has imported before it is forked (see SrlRunner).
-WARM_MODULES = ["srlcli.cli", "srlcli.collect", "srlcli.train_srl", "srlcli.train_rl", "srlcli.evaluate",
-                "srlcli.plot", "srlcli.compare", "srlcli.calibrate", "srlcli.report", "srlcli.sweep", "hydra"]
+# What a warm `srl` has imported before it is forked (see SrlRunner): the CLI, every command's stage, Hydra.
+WARM_MODULES = ["srlcli.cli", *dict.fromkeys(command.module for command in COMMANDS.values()), "hydra"]
 
 
 def _run_warm(args: list[str], cwd: str, out: str, err: str) -> None:

@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from srlcli.rl.reward import robot_paths
 from srlcli.schema import EnvConfig
 from srlcli.sim.geodesic import PathDistance
 
@@ -100,3 +101,13 @@ def shortest_drive_steps(room: EnvConfig, paths: PathDistance) -> float:
     curriculum's first episodes begin next to the target and are short by design."""
     target = tuple(float(v) for v in room.targets[room.target])
     return paths(room.start.x, room.start.y, target) / (room.action.v_max_mps * room.control_dt_s)
+
+
+def crash_baseline_steps(room: EnvConfig, start_curriculum: int, clearance_m: float,
+                         paths: PathDistance | None = None) -> float | None:
+    """The crash check's baseline for a run with ``rl.start_curriculum`` episodes of curriculum: its
+    ``shortest_drive_steps`` (along ``paths``, else the room's ``robot_paths`` for ``clearance_m``); None without a
+    curriculum, where the run's own first episodes are the baseline."""
+    if not start_curriculum:
+        return None
+    return shortest_drive_steps(room, paths if paths is not None else robot_paths(room, clearance_m))
