@@ -19,6 +19,8 @@ ADDED_KEYS = {("priors", "reward_variation"): "next",
               ("env", "gym", "draw_action"): True, ("state", "heading"): "angle", ("state", "velocity"): False,
               ("state", "velocity_scale"): 1.0,
               ("rl", "start_curriculum"): 0, ("rl", "curriculum_gate"): 0.0,
+              ("rl", "critics"): 1, ("rl", "policy_delay"): 1, ("rl", "target_noise"): 0.0,
+              ("rl", "target_noise_clip"): 0.5,
               ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default
               ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}
 

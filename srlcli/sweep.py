@@ -126,7 +126,8 @@ def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "curriculum_gate=0.8",
-    "episodes=500" (other than conf/rl/ddpg.yaml's 250), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
+    "episodes=500" (other than conf/rl/ddpg.yaml's 250), TD3's keys ("critics=2 policy_delay=2 target_noise=0.2"
+    for rl=td3), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
     ground truth in part), "velocity" ([s, s - s_prev]; "velocity*20" with its difference scaled), several of
     them joined by spaces, or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior
     set's file says."""
@@ -142,6 +143,9 @@ def job_variant(c: SweepConfig) -> str:
         (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
         (bool(c.rl.curriculum_gate), f"curriculum_gate={c.rl.curriculum_gate:g}"),
         (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
+        (c.rl.critics != DdpgConfig.critics, f"critics={c.rl.critics}"),
+        (c.rl.policy_delay != DdpgConfig.policy_delay, f"policy_delay={c.rl.policy_delay}"),
+        (c.rl.target_noise != DdpgConfig.target_noise, f"target_noise={c.rl.target_noise:g}"),
         (c.state.heading != "angle", f"heading={c.state.heading}"),
         (c.state.source == StateSource.gt and c.state.ground_truth is not None,
          f"gt={','.join(c.state.ground_truth or [])}"),

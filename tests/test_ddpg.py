@@ -320,3 +320,106 @@ def test_the_same_seed_gives_bit_identical_episodes_networks_and_replay(state_so
     assert kernels in PINNED, (f"no record of this loop for the {kernels} kernels: make one from the code before "
                                "the change (see PINNED)")
     assert _pinned_run(state_source, episodes) == PINNED[kernels][state_source]
+
+
+# TD3's changes (rl=td3), each off at the thesis's DDPG: Fujimoto et al. 2018, algorithm 1.
+
+def td3_agent(critics: int = 2, policy_delay: int = 2, target_noise: float = 0.2, clip: float = 0.5) -> DDPG:
+    torch.manual_seed(0)
+    return DDPG(5, [32, 32], low=(0.0, -0.2), high=(0.15, 0.2), gamma=0.99, rho=0.9, lr_critic=1e-3,
+                lr_actor=1e-4, critics=critics, policy_delay=policy_delay, target_noise=target_noise,
+                target_noise_clip=clip)
+
+
+def test_td3_config_is_the_thesis_ddpg_with_the_papers_three_changes():
+    td3, ddpg = ddpg_config("rl=td3"), ddpg_config()
+    assert (td3.critics, td3.policy_delay, td3.target_noise, td3.target_noise_clip) == (2, 2, 0.2, 0.5)
+    assert (ddpg.critics, ddpg.policy_delay, ddpg.target_noise) == (1, 1, 0.0)
+    same = ("episodes", "hidden", "gamma", "rho", "batch_size", "replay_size", "lr_critic", "lr_actor",
+            "updates_per_step", "noise", "reward")
+    assert all(getattr(td3, k) == getattr(ddpg, k) for k in same)
+
+
+def test_two_critics_bootstrap_from_the_smaller_target_value():
+    a = td3_agent(target_noise=0.0)
+    with torch.no_grad():  # make the two target critics disagree
+        for p in a.critic2_target.parameters():
+            p.add_(torch.randn_like(p))
+    s2, r = torch.randn(64, 5), torch.randn(64)
+    terminal = (torch.arange(64) % 4 == 0).float()
+    with torch.no_grad():
+        a2 = a.actor_target(s2)
+        q1, q2 = a.critic_target(s2, a2), a.critic2_target(s2, a2)
+    assert (q1 < q2).any() and (q2 < q1).any()
+    y = a.critic_targets(r, s2, terminal)
+    assert torch.allclose(y, r + 0.99 * (1 - terminal) * torch.minimum(q1, q2))
+
+
+def test_target_smoothing_noise_is_clipped_scaled_to_the_action_range_and_kept_in_the_limits():
+    s2 = torch.randn(4000, 5)
+    plain = td3_agent(target_noise=0.0)
+    with torch.no_grad():
+        base = plain.actor_target(s2)
+        assert torch.equal(plain.target_action(s2), base)
+        noisy = td3_agent(target_noise=1000.0, clip=0.5).target_action(s2)  # nearly every draw at the clip
+    half = torch.tensor([0.075, 0.2])
+    low, high = torch.tensor([0.0, -0.2]), torch.tensor([0.15, 0.2])
+    assert ((noisy >= low) & (noisy <= high)).all()
+    inside = ((base - 0.5 * half > low) & (base + 0.5 * half < high)).all(dim=1)  # rows the limits do not cut
+    gap = (noisy - base)[inside].abs()
+    at_clip = torch.isclose(gap, (0.5 * half).expand_as(gap), atol=1e-6, rtol=0)
+    assert inside.sum() > 100 and (gap <= 0.5 * half + 1e-6).all() and at_clip.float().mean() > 0.99
+    sigma = td3_agent(target_noise=0.05, clip=10.0).target_action(s2) - base
+    assert torch.allclose(sigma[inside].std(dim=0), 0.05 * half, rtol=0.1)  # sigma per half range
+
+
+def test_with_a_policy_delay_the_actor_and_targets_move_on_every_second_update_only():
+    a = td3_agent()
+    memory = ReplayMemory(100, 5)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        memory.add(rng.standard_normal(5), [0.1, 0.0], 1.0, rng.standard_normal(5), False)
+    snap = lambda net: [p.clone() for p in net.parameters()]  # noqa: E731
+    moved = lambda before, net: not all(torch.equal(b, p) for b, p in zip(before, net.parameters()))  # noqa: E731
+    for i in range(4):
+        nets = (a.actor, a.actor_target, a.critic_target, a.critic2_target, a.critic, a.critic2)
+        before = [snap(n) for n in nets]
+        log = a.update(memory.sample(16, rng))
+        actor_step = i % 2 == 0
+        assert [moved(b, n) for b, n in zip(before, nets)] == [actor_step] * 4 + [True, True]
+        assert (log.actor_loss is not None) == actor_step and np.isfinite(log.critic_loss)
+
+
+def test_a_td3_loop_restored_from_its_state_continues_as_the_uninterrupted_one(room, robot):
+    torch.manual_seed(0)  # as train-rl seeds torch before it builds the networks
+    whole = _loop(room, robot, (0.3, 0.3, 0.0), 25, 0, "rl=td3")
+    for _ in range(6):
+        whole.run_episode()
+    torch.manual_seed(0)
+    first = _loop(room, robot, (0.3, 0.3, 0.0), 25, 0, "rl=td3")
+    for _ in range(3):
+        first.run_episode()
+    state = first.state_dict()
+    assert "critic2" in state["agent"] and state["agent"]["updates"] == first.agent.updates > 0
+    torch.manual_seed(123)  # a resumed process starts with another generator state: the checkpoint's must win
+    second = _loop(room, robot, (0.3, 0.3, 0.0), 25, 0, "rl=td3")
+    second.load_state_dict(state)
+    for _ in range(3):
+        second.run_episode()
+    rows = lambda loop: [(r.steps, r.outcome, r.reward, r.critic_loss, r.actor_loss) for r in loop.logs]  # noqa: E731
+    assert rows(second) == rows(whole)
+    assert all(torch.equal(p, q) for p, q in zip(whole.agent.critic2.parameters(), second.agent.critic2.parameters()))
+
+
+def test_td3_names_its_runs_variant_and_leaves_the_thesis_ddpgs_identity_as_it_was():
+    from srlcli.provenance import config_identity
+    from srlcli.schema import SweepConfig
+    from srlcli.sweep import job_variant
+
+    plain = config_identity(compose_config("train_rl", ["state=gt"]), ())["rl"]
+    assert not {"critics", "policy_delay", "target_noise", "target_noise_clip"} & set(plain)
+    td3 = config_identity(compose_config("train_rl", ["state=gt", "rl=td3"]), ())["rl"]
+    assert (td3["critics"], td3["policy_delay"], td3["target_noise"]) == (2, 2, 0.2)
+    variant = job_variant(to_object(compose_config("sweep", ["state=gt", "rl=td3"]), SweepConfig))
+    assert variant == "critics=2 policy_delay=2 target_noise=0.2"
+    assert job_variant(to_object(compose_config("sweep", ["state=gt"]), SweepConfig)) == ""

@@ -12,6 +12,11 @@ lr_actor: 1.0e-4
 updates_per_step: 1
 start_curriculum: 0   # K > 0: the first K episodes start near the target, moving back along the path (rl/curriculum.py)
 curriculum_gate: 0.0  # g > 0: the start moves back a tenth of the path once its last 10 episodes hit at rate >= g
+# TD3's changes (Fujimoto et al. 2018), off here; conf/rl/td3.yaml sets them: `rl=td3`
+critics: 1            # 2: two critics, the smaller target value is what both learn from (clipped double Q)
+policy_delay: 1       # d > 1: the actor and the target networks move once every d critic updates
+target_noise: 0.0     # sigma > 0: Gaussian noise on the target action, per unit of half the action range
+target_noise_clip: 0.5
 noise:
   theta: 0.35
   mu: 0.0

@@ -5,6 +5,11 @@ tanh * w_max for w), or, in a gym task, to any Box action (tanh onto each dimens
 critic maps (state, action) to a Q-value; both have target copies moved by
 Polyak averaging with rho. The critic loss is eq. 4.2, masking terminal transitions only (a time-out
 still bootstraps). The caller takes one minibatch update per environment step, at the end of the episode.
+
+Beside the thesis's DDPG, TD3's three changes (Fujimoto et al. 2018, "Addressing function approximation error
+in actor-critic methods"), each off by default: two critics whose smaller target value eq. 4.2 bootstraps from
+(``critics=2``), the actor and the targets moved once every ``policy_delay`` critic updates, and clipped
+Gaussian noise on the target action (``target_noise``, per unit of half the action range).
 """
 
 from __future__ import annotations
@@ -161,8 +166,8 @@ def linear_sigma(episode: int, sigma_max: float, sigma_min: float, decay_episode
 
 @dataclass
 class UpdateLog:
-    critic_loss: float
-    actor_loss: float
+    critic_loss: float  # eq. 4.2's loss, summed over the critics where there are two
+    actor_loss: float | None  # None on an update that left the actor alone (policy_delay > 1)
 
 
 class DDPG:
@@ -170,28 +175,48 @@ class DDPG:
 
     def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
                  gamma: float, rho: float, lr_critic: float, lr_actor: float, device: torch.device | str = "cpu",
-                 heads: str = "navigation"):
-        """``low``, ``high``: the action limits, (0, -w_max) and (v_max, w_max) for the thesis's (v, w) heads."""
+                 heads: str = "navigation", critics: int = 1, policy_delay: int = 1, target_noise: float = 0.0,
+                 target_noise_clip: float = 0.5):
+        """``low``, ``high``: the action limits, (0, -w_max) and (v_max, w_max) for the thesis's (v, w) heads.
+        ``critics``, ``policy_delay``, ``target_noise`` and ``target_noise_clip``: TD3's changes (module doc);
+        1, 1 and 0 are the thesis's DDPG."""
+        if critics not in (1, 2) or policy_delay < 1 or target_noise < 0 or target_noise_clip < 0:
+            raise ValueError(f"critics must be 1 or 2, policy_delay >= 1, target noise and its clip >= 0; got "
+                             f"{critics}, {policy_delay}, {target_noise}, {target_noise_clip}")
         self.gamma, self.rho, self.device = gamma, rho, torch.device(device)
+        self.policy_delay, self.target_noise, self.target_noise_clip = policy_delay, target_noise, target_noise_clip
+        self.updates = 0  # minibatch updates taken; the actor steps on every policy_delay-th, from the first
         k = len(low)
         self.actor = make_actor(state_dim, hidden, low, high, heads).to(self.device)
         self.critic = Critic(state_dim, hidden, k).to(self.device)
         self.actor_target = make_actor(state_dim, hidden, low, high, heads).to(self.device)
         self.critic_target = Critic(state_dim, hidden, k).to(self.device)
-        self.actor_target.load_state_dict(self.actor.state_dict())
-        self.critic_target.load_state_dict(self.critic.state_dict())
-        for p in (*self.actor_target.parameters(), *self.critic_target.parameters()):
-            p.requires_grad_(False)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=lr_critic, fused=True)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor, fused=True)
+        # TD3's second critic and its target, made after the thesis's networks: their initial weights stay as
+        # they were for a given seed
+        self.critic2 = Critic(state_dim, hidden, k).to(self.device) if critics == 2 else None
+        self.critic2_target = Critic(state_dim, hidden, k).to(self.device) if critics == 2 else None
+        pairs = [(self.actor, self.actor_target), (self.critic, self.critic_target)]
+        if self.critic2 is not None:
+            pairs.append((self.critic2, self.critic2_target))
+        for net, target in pairs:
+            target.load_state_dict(net.state_dict())
+            for p in target.parameters():
+                p.requires_grad_(False)
         # Parameter lists made once: an update is ~50 small kernels, so rebuilding them each time shows.
         self._critic_params = list(self.critic.parameters())
+        if self.critic2 is not None:
+            self._critic_params += list(self.critic2.parameters())  # one optimiser: the summed loss splits exactly
         self._actor_params = list(self.actor.parameters())  # the actor step's only gradient targets
-        self._targets = [*self.actor_target.parameters(), *self.critic_target.parameters()]
-        self._sources = [*self._actor_params, *self._critic_params]
+        self.critic_opt = torch.optim.Adam(self._critic_params, lr=lr_critic, fused=True)
+        self.actor_opt = torch.optim.Adam(self._actor_params, lr=lr_actor, fused=True)
+        self._targets = [p for _, target in pairs for p in target.parameters()]
+        self._sources = [p for net, _ in pairs for p in net.parameters()]
         self._one = torch.ones((), dtype=torch.float32, device=self.device)  # d loss / d loss; Adam step increment
         self.low = np.asarray(low, np.float32)
         self.high = np.asarray(high, np.float32)
+        self._low_t = torch.as_tensor(self.low, device=self.device)
+        self._high_t = torch.as_tensor(self.high, device=self.device)
+        self._half_range = (self._high_t - self._low_t) / 2
 
     @torch.inference_mode()  # no autograd bookkeeping at all: cheaper than no_grad for a one-row forward
     def act(self, s: np.ndarray, noise: np.ndarray | None = None) -> tuple[np.ndarray, float]:
@@ -205,18 +230,40 @@ class DDPG:
         return np.clip(action, self.low, self.high), float(q[0])
 
     def critic_targets(self, r: Tensor, s2: Tensor, terminal: Tensor) -> Tensor:
-        """Eq. 4.2's target y = r + gamma * (1 - d) * Q'(s', pi'(s')); d = 1 only for a terminal s'."""
+        """Eq. 4.2's target y = r + gamma * (1 - d) * Q'(s', pi'(s')); d = 1 only for a terminal s'. With TD3's
+        changes: Q' the smaller of the two target critics, and pi'(s') plus clipped noise, kept in the limits."""
         with torch.no_grad():
-            return r + self.gamma * (1.0 - terminal) * self.critic_target(s2, self.actor_target(s2))
+            a2 = self.target_action(s2)
+            q2 = self.critic_target(s2, a2)
+            if self.critic2_target is not None:
+                q2 = torch.minimum(q2, self.critic2_target(s2, a2))
+            return r + self.gamma * (1.0 - terminal) * q2
+
+    def target_action(self, s2: Tensor) -> Tensor:
+        """pi'(s'), plus TD3's target policy smoothing where target_noise > 0: Gaussian noise of that sigma,
+        clipped at target_noise_clip, times half the action range, the sum kept in the action limits. The noise
+        is drawn on the CPU from torch's generator, which checkpoints keep."""
+        a2 = self.actor_target(s2)
+        if self.target_noise == 0:
+            return a2
+        eps = (torch.randn(a2.shape) * self.target_noise).clamp_(-self.target_noise_clip, self.target_noise_clip)
+        return torch.minimum(torch.maximum(a2 + eps.to(self.device) * self._half_range, self._low_t), self._high_t)
 
     def update(self, batch: tuple[np.ndarray, ...]) -> UpdateLog:
-        """One minibatch step: critic on eq. 4.2, then actor on -Q(s, pi(s)), then both targets."""
+        """One minibatch step: critic on eq. 4.2, then actor on -Q(s, pi(s)), then both targets (the actor and
+        the targets on every policy_delay-th update only)."""
         s, a, r, s2, terminal = (torch.as_tensor(x, device=self.device) for x in batch)
         y = self.critic_targets(r, s2, terminal)
         # mean((Q - y)^2): one autograd node instead of three, the same float32 bits forward and backward.
         critic_loss = F.mse_loss(self.critic(s, a), y)
+        if self.critic2 is not None:
+            critic_loss = critic_loss + F.mse_loss(self.critic2(s, a), y)
         self._step(critic_loss, self.critic_opt, self._critic_params)
 
+        actor_step = self.updates % self.policy_delay == 0
+        self.updates += 1
+        if not actor_step:
+            return UpdateLog(critic_loss.item(), None)
         actor_loss = -self.critic(s, self.actor(s)).mean()
         self._step(actor_loss, self.actor_opt, self._actor_params)  # the critic's weights get no gradient
 
@@ -255,9 +302,17 @@ class DDPG:
         torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
 
     def state_dict(self) -> dict[str, Any]:
-        return {name: getattr(self, name).state_dict() for name in
-                ("actor", "critic", "actor_target", "critic_target", "critic_opt", "actor_opt")}
+        names = ["actor", "critic", "actor_target", "critic_target", "critic_opt", "actor_opt"]
+        if self.critic2 is not None:
+            names += ["critic2", "critic2_target"]
+        d: dict[str, Any] = {name: getattr(self, name).state_dict() for name in names}
+        if self.policy_delay > 1:  # where the delay counts from (the thesis's DDPG needs no count)
+            d["updates"] = self.updates
+        return d
 
     def load_state_dict(self, d: dict[str, Any]) -> None:
         for name, value in d.items():
-            getattr(self, name).load_state_dict(value)
+            if name == "updates":
+                self.updates = int(value)
+            else:
+                getattr(self, name).load_state_dict(value)

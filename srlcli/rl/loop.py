@@ -78,7 +78,8 @@ class RlLoop:
         low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
         task = env.room.gym is not None
         self.agent = DDPG(state_dim, rl.hidden, low, high, rl.gamma, rl.rho, rl.lr_critic, rl.lr_actor, device,
-                          heads="box" if task else "navigation")
+                          heads="box" if task else "navigation", critics=rl.critics, policy_delay=rl.policy_delay,
+                          target_noise=rl.target_noise, target_noise_clip=rl.target_noise_clip)
         self.replay = ReplayMemory(rl.replay_size, state_dim, len(low))
         self.learning_reward = self.curriculum = None  # a gym task's DDPG learns from the task's own reward
         if not task:
@@ -143,12 +144,14 @@ class RlLoop:
         if len(self.replay) >= rl.batch_size:
             for batch in self.replay.batches(steps * rl.updates_per_step, rl.batch_size, self.rng):
                 log = agent.update(batch)
-                if not (math.isfinite(log.critic_loss) and math.isfinite(log.actor_loss)):
+                actor_ok = log.actor_loss is None or math.isfinite(log.actor_loss)  # None: a delayed actor step
+                if not (math.isfinite(log.critic_loss) and actor_ok):
                     which = "critic" if not math.isfinite(log.critic_loss) else "actor"
                     raise RlDivergedError(f"the {which} loss turned {getattr(log, which + '_loss')} at episode "
                                           f"{self.episode + 1}, update {len(critic_losses) + 1}")
                 critic_losses.append(log.critic_loss)
-                actor_losses.append(log.actor_loss)
+                if log.actor_loss is not None:
+                    actor_losses.append(log.actor_loss)
         self.episode += 1
         retrained = self._maybe_retrain()
         ep = self.episode

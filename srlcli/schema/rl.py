@@ -69,6 +69,13 @@ class DdpgConfig:
     # g > 0: the curriculum's start moves back a level (a tenth of the path) only once the last 10 episodes of
     # its level hit at a rate of at least g; 0: back by the episode number alone
     curriculum_gate: float = 0.0
+    # TD3's changes (rl/ddpg.py; conf/rl/td3.yaml sets all three), off at the thesis's DDPG: 2 critics whose
+    # smaller target value the critics learn from; the actor and the targets moved every d-th update; Gaussian
+    # noise with this sigma (clipped at target_noise_clip), per unit of half the action range, on the target action
+    critics: int = 1
+    policy_delay: int = 1
+    target_noise: float = 0.0
+    target_noise_clip: float = 0.5
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
     reward: RlRewardConfig = field(default_factory=RlRewardConfig)
 
@@ -142,6 +149,12 @@ def validate_ddpg(rl: DdpgConfig) -> None:
     check(0 <= rl.rho < 1, "rl.rho", rl.rho, "must be in [0, 1)")
     check(rl.lr_critic > 0, "rl.lr_critic", rl.lr_critic, "must be > 0")
     check(rl.lr_actor > 0, "rl.lr_actor", rl.lr_actor, "must be > 0")
+    check(rl.critics in (1, 2), "rl.critics", rl.critics, "must be 1 (DDPG) or 2 (TD3's clipped double Q)")
+    check(rl.policy_delay >= 1, "rl.policy_delay", rl.policy_delay, "must be >= 1 (1: the actor steps every update)")
+    check(math.isfinite(rl.target_noise) and rl.target_noise >= 0, "rl.target_noise", rl.target_noise,
+          "must be >= 0 (0: no target policy smoothing)")
+    check(math.isfinite(rl.target_noise_clip) and rl.target_noise_clip >= 0, "rl.target_noise_clip",
+          rl.target_noise_clip, "must be >= 0")
     check(noise.theta >= 0, "rl.noise.theta", noise.theta, "must be >= 0")
     check(noise.dt > 0, "rl.noise.dt", noise.dt, "must be > 0")
     check(0 <= noise.sigma_min, "rl.noise.sigma_min", noise.sigma_min, "must be >= 0")
