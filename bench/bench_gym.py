@@ -85,13 +85,31 @@ def timed_run(env: gym.Env, actions: np.ndarray, seed: int, warmup: int, render:
     return elapsed, resets
 
 
-def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 512) -> float:
-    """The median time of one training step of conf/encoder/<name>.yaml on ``frames`` random 100 x 100 frames."""
+ENCODER_LAYOUTS = ("default", "relu_first", "channels_last")  # the timed variants of each pixel encoder
+
+
+def _relu_first(stream: torch.nn.Sequential) -> torch.nn.Sequential:
+    """The stream with each ReLU back before its max pooling, fig. 4.6's order (the encoders pool first: the
+    same values and gradients, a quarter of the ReLU's work): the baseline the reorder is timed against."""
+    layers = list(stream)
+    for i in range(len(layers) - 1):
+        if isinstance(layers[i], torch.nn.MaxPool2d) and isinstance(layers[i + 1], torch.nn.ReLU):
+            layers[i], layers[i + 1] = torch.nn.ReLU(), layers[i]
+    return torch.nn.Sequential(*layers)
+
+
+def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 512,
+                         layout: str = "default") -> float:
+    """The median time of one training step of conf/encoder/<name>.yaml on ``frames`` random 100 x 100 frames;
+    ``layout``: the encoder as configured, with fig. 4.6's ReLU-then-pool order, or with encoder.channels_last."""
     cfg = compose_config("train_srl", ["env=pendulum", f"encoder={name}"]).encoder
     torch.set_num_threads(threads)
     torch.manual_seed(0)
+    options = encoder_options(OmegaConf.to_container(cfg, resolve=True))
     encoder = build_encoder(cfg.arch, ObservationSpec((100, 100, 3), None),
-                            **encoder_options(OmegaConf.to_container(cfg, resolve=True)))
+                            **{**options, "channels_last": layout == "channels_last"})
+    if layout == "relu_first":
+        encoder.camera_stream = _relu_first(encoder.camera_stream)
     opt = torch.optim.Adam(encoder.parameters())
     obs = {"camera": torch.randint(0, 256, (frames, 100, 100, 3), dtype=torch.uint8),
            "lidar": torch.zeros(frames, 0)}
@@ -174,11 +192,22 @@ def main(argv=None) -> int:
         console.print(f"{name}: task/floor = {ratio:.2f}x (bar: the pixel task keeps at least {BAR}x the bare "
                       f"render floor) {'PASS' if ratio >= BAR else 'MISS'}", markup=False, highlight=False)
     if args.encoders:
-        steps = Table(title="one encoder training step on 2 x 256 frames of 100 x 100 (s, median)")
-        for col in ("encoder", "1 thread", "2 threads"):
-            steps.add_column(col, justify="left" if col == "encoder" else "right")
+        steps = Table(title="one encoder training step on 2 x 256 frames of 100 x 100 (s, median; 1 thread unless "
+                            "named)")
+        # fig. 4.6 order: ReLU then pool (the baseline); default: pool then ReLU, NCHW; channels_last: NHWC
+        for col in ("encoder", "fig. 4.6 order", "default", "default, 2 threads", "channels_last",
+                    "fig. 4.6 / default", "default / channels_last"):
+            steps.add_column(col, justify="left" if col == "encoder" else "right", no_wrap=col == "encoder")
         for name in args.encoders:
-            steps.add_row(name, *(f"{encoder_step_seconds(name, t, args.repeats):.2f}" for t in (1, 2)))
+            seconds = {layout: [] for layout in ENCODER_LAYOUTS}
+            for _ in range(args.repeats):  # interleaved rounds, one step each, so a busy core slows all alike
+                for layout in ENCODER_LAYOUTS:
+                    seconds[layout].append(encoder_step_seconds(name, 1, 1, layout=layout))
+            t = {layout: statistics.median(v) for layout, v in seconds.items()}
+            two = encoder_step_seconds(name, 2, args.repeats)
+            steps.add_row(name, f"{t['relu_first']:.2f}", f"{t['default']:.2f}", f"{two:.2f}",
+                          f"{t['channels_last']:.2f}", f"{t['relu_first'] / t['default']:.2f}x",
+                          f"{t['default'] / t['channels_last']:.2f}x")
         console.print(steps)
     return 0
 

@@ -155,6 +155,61 @@ def test_the_box_actor_maps_tanh_onto_each_dimension_of_the_action_space():
     assert action.shape == (1,) and action[0] == pytest.approx(2.0)  # clipped to the limit
 
 
+def _pooled_pair(channels_last: bool = False):
+    from srlcli.srl.encoders import ObservationSpec, RgbPooledEncoder
+
+    torch.manual_seed(0)
+    spec = ObservationSpec((36, 36, 3), None)
+    encoder = RgbPooledEncoder(spec, camera_channels=(4, 8), hidden=(16,), output_noise_std=0.0,
+                               channels_last=channels_last)
+    frames = torch.randint(0, 256, (16, 36, 36, 3), dtype=torch.uint8)
+    frames[:8, :18] = 200  # flat areas, as a task's sky or floor: windows of equal values, where pooling ties
+    return encoder, {"camera": frames}
+
+
+def _train_step(encoder, obs):
+    encoder.zero_grad()
+    state = encoder(obs)
+    state.pow(2).sum().backward()
+    return state.detach(), {name: p.grad.clone() for name, p in encoder.named_parameters()}
+
+
+def test_the_pooled_stream_is_fig_4_6s_conv_norm_relu_pool_bit_for_bit_forward_and_backward():
+    from torch import nn
+
+    encoder, obs = _pooled_pair()
+    state, grads = _train_step(encoder, obs)
+    thesis = []  # the same layers in fig. 4.6's order: conv 3x3, batch norm, ReLU, 2x2 max pooling
+    for layer in encoder.camera_stream:
+        if isinstance(layer, nn.MaxPool2d):
+            thesis.append(layer)
+        elif isinstance(layer, nn.ReLU):
+            thesis.insert(len(thesis) - 1, nn.ReLU())
+        else:
+            thesis.append(layer)
+    assert [type(m).__name__ for m in thesis[:4]] == ["Conv2d", "BatchNorm2d", "ReLU", "MaxPool2d"]
+    ordered = nn.Sequential(*thesis)
+    original = encoder.camera_stream
+    encoder.camera_stream = ordered
+    state_thesis, grads_thesis = _train_step(encoder, obs)
+    encoder.camera_stream = original
+    assert torch.equal(state, state_thesis)
+    assert all(torch.equal(grads[k], grads_thesis[k]) for k in grads)
+
+
+def test_a_channels_last_encoder_computes_the_same_function_from_the_same_weights():
+    default, obs = _pooled_pair()
+    fast, _ = _pooled_pair(channels_last=True)
+    fast.load_state_dict(default.state_dict())  # the weights are interchangeable
+    (s0, g0), (s1, g1) = _train_step(default, obs), _train_step(fast, obs)
+    assert torch.allclose(s0, s1, rtol=1e-4, atol=1e-5)
+    # (a conv bias before batch norm has a zero gradient in exact arithmetic: what it gets is rounding)
+    assert all((g0[k] - g1[k]).abs().max() <= 1e-4 * g0[k].abs().max() + 1e-5 for k in g0)
+    assert not all(torch.equal(g0[k], g1[k]) for k in g0)  # other kernels: it is an option, not the default
+    assert fast._camera(obs).is_contiguous(memory_format=torch.channels_last)
+    assert default._camera(obs).is_contiguous()
+
+
 def test_the_velocity_state_is_the_difference_of_successive_states_from_zero_at_the_start():
     state = VelocityState(GroundTruthState(task_names=("cos_theta", "sin_theta", "theta_dot")))
     assert state.dim == 6

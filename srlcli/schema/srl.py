@@ -42,6 +42,9 @@ class EncoderConfig:
     stream_width: int = 64  # early fusion: width of each stream before fusing
     hidden: list[int] = field(default_factory=list)  # layers after fusion (early fusion, rgb_pooled)
     output_noise_std: float = 1e-6
+    # The camera stream on channels-last tensors: about 1.6x faster training on 100 x 100 frames (the gym tasks),
+    # no faster on the rooms' 32 x 24; other kernels, so not the same bits as the default
+    channels_last: bool = False
     # The recurrent encoder (fig. 4.8) only; None elsewhere (and then left out of artefact identities).
     base: str | None = None  # whose conv streams feed the LSTM: late_fusion | early_fusion
     lstm_hidden: int | None = None  # units per LSTM layer (256)

@@ -36,11 +36,16 @@ class ObservationSpec:
 
 
 def _conv2d_stream(channels: Sequence[int], in_channels: int = 3, pool: bool = False) -> nn.Sequential:
+    """Conv 3x3, batch norm and ReLU per width, with 2x2 max pooling after the ReLU where ``pool``.
+
+    The pooling runs before the ReLU instead: ReLU is monotone, so max(relu(x)) = relu(max(x)) exactly, and the
+    gradients are the same too (a window whose maximum is not positive passes none either way), while the ReLU
+    and its backward touch a quarter of the values. The layers keep their places (conv, norm, then the two), so
+    state dicts are as they were."""
     layers: list[nn.Module] = []
     for out in channels:
-        layers += [nn.Conv2d(in_channels, out, kernel_size=3, stride=1), nn.BatchNorm2d(out), nn.ReLU()]
-        if pool:
-            layers.append(nn.MaxPool2d(2))
+        layers += [nn.Conv2d(in_channels, out, kernel_size=3, stride=1), nn.BatchNorm2d(out)]
+        layers += [nn.MaxPool2d(2), nn.ReLU(inplace=True)] if pool else [nn.ReLU()]
         in_channels = out
     return nn.Sequential(*layers, nn.Flatten())
 
@@ -68,9 +73,13 @@ def _flat_size(stream: nn.Module, shape: tuple[int, ...]) -> int:
 class _Encoder(nn.Module):
     recurrent = False
 
-    def __init__(self, spec: ObservationSpec, state_dim: int, output_noise_std: float):
+    def __init__(self, spec: ObservationSpec, state_dim: int, output_noise_std: float, channels_last: bool = False):
         super().__init__()
         self.spec, self.state_dim, self.output_noise_std = spec, state_dim, output_noise_std
+        # The camera stream computes on channels-last (NHWC) tensors instead of NCHW ones: the frames arrive so,
+        # and on 100 x 100 frames oneDNN's convolutions, batch norm and pooling run about 1.6 times as fast on
+        # a CPU (bench/bench_gym.py). Other kernels, so other roundings: an option (encoder.channels_last).
+        self.channels_last = channels_last
         # Autocast dtype of the conv streams (torch.bfloat16), or None for float32 throughout. Not a weight:
         # set by ``set_precision`` for each use (training, rollout), never stored in the state dict.
         self.stream_dtype: torch.dtype | None = None
@@ -96,9 +105,12 @@ class _Encoder(nn.Module):
         return out.float()
 
     def _camera(self, obs: dict[str, Tensor]) -> Tensor:
-        # Contiguous NCHW: the permuted (channels-last) strides make batch norm several times slower on a CPU.
-        # Made contiguous while still uint8 (a quarter of the bytes to move), scaled in place.
-        return obs["camera"].permute(0, 3, 1, 2).contiguous().float().div_(255.0)
+        # Contiguous NCHW by default: on the rooms' 32 x 24 frames channels-last is no faster, and the default
+        # keeps the kernels (and so the bits) every artefact was made with. Made contiguous while still uint8 (a
+        # quarter of the bytes to move), scaled in place. With channels_last the permuted view's NHWC strides
+        # are kept, and every layer of the stream follows them (its Flatten still reads in NCHW order).
+        camera = obs["camera"].permute(0, 3, 1, 2)
+        return (camera if self.channels_last else camera.contiguous()).float().div_(255.0)
 
     def _lidar(self, obs: dict[str, Tensor]) -> Tensor:
         return (obs["lidar"].float() / self.spec.lidar_max_range_m).unsqueeze(1)
@@ -144,8 +156,8 @@ class LateFusionEncoder(_Encoder):
     """Fig. 4.5: each stream is reduced to the state size, concatenated, then one linear layer."""
 
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, camera_channels: Sequence[int] = (8, 16),
-                 lidar_channels: Sequence[int] = (8,), output_noise_std: float = 1e-6):
-        super().__init__(spec, state_dim, output_noise_std)
+                 lidar_channels: Sequence[int] = (8,), output_noise_std: float = 1e-6, channels_last: bool = False):
+        super().__init__(spec, state_dim, output_noise_std, channels_last)
         self.fusion = nn.Linear(_late_heads(self, spec, camera_channels, lidar_channels), state_dim)
 
     def forward(self, obs: dict[str, Tensor]) -> Tensor:
@@ -157,8 +169,8 @@ class EarlyFusionEncoder(_Encoder):
 
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, camera_channels: Sequence[int] = (16, 32),
                  lidar_channels: Sequence[int] = (32,), stream_width: int = 64, hidden: Sequence[int] = (64, 32),
-                 output_noise_std: float = 1e-6):
-        super().__init__(spec, state_dim, output_noise_std)
+                 output_noise_std: float = 1e-6, channels_last: bool = False):
+        super().__init__(spec, state_dim, output_noise_std, channels_last)
         width = _early_heads(self, spec, camera_channels, lidar_channels, stream_width)
         layers: list[nn.Module] = []
         for size in hidden:
@@ -174,8 +186,8 @@ class RgbPooledEncoder(_Encoder):
     """Fig. 4.6: camera only (e.g. 100x100 RGB of the gym tasks), conv + batch norm + max pooling."""
 
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, camera_channels: Sequence[int] = (16, 32, 32),
-                 hidden: Sequence[int] = (64,), output_noise_std: float = 1e-6):
-        super().__init__(spec, state_dim, output_noise_std)
+                 hidden: Sequence[int] = (64,), output_noise_std: float = 1e-6, channels_last: bool = False):
+        super().__init__(spec, state_dim, output_noise_std, channels_last)
         h, w, c = spec.camera_shape
         self.camera_stream = _conv2d_stream(camera_channels, c, pool=True)
         layers: list[nn.Module] = []
@@ -205,8 +217,8 @@ class RecurrentEncoder(_Encoder):
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, base: str = "early_fusion",
                  camera_channels: Sequence[int] = (4, 8), lidar_channels: Sequence[int] = (32,),
                  stream_width: int = 64, lstm_hidden: int = 256, lstm_layers: int = 2, dropout: float = 0.2,
-                 sequence_length: int = 8, context: str = "episode", output_noise_std: float = 1e-6):
-        super().__init__(spec, state_dim, output_noise_std)
+                 sequence_length: int = 8, context: str = "episode", output_noise_std: float = 1e-6, channels_last: bool = False):
+        super().__init__(spec, state_dim, output_noise_std, channels_last)
         if context not in CONTEXTS:
             raise ValueError(f"unknown recurrent context '{context}'; known: {', '.join(CONTEXTS)}")
         self.sequence_length, self.context = int(sequence_length), context
