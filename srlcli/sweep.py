@@ -130,7 +130,7 @@ def job_variant(c: SweepConfig) -> str:
     for rl=td3), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
     ground truth in part), "velocity" ([s, s - s_prev]; "velocity*20" with its difference scaled), several of
     them joined by spaces, or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior
-    set's file says."""
+    set's file says; "channels_last" for an encoder trained with encoder.channels_last."""
     reward = c.rl.reward
     departures = (  # (departs, label), in the order they are named
         (c.state.source != StateSource.gt and c.priors.reward_variation != "next",
@@ -152,6 +152,7 @@ def job_variant(c: SweepConfig) -> str:
         (c.state.velocity, "velocity" if c.state.velocity_scale == 1 else f"velocity*{c.state.velocity_scale:g}"),
         (c.state.source != StateSource.gt and c.priors.epochs != _set_epochs(c.priors.name),
          f"srl_epochs={c.priors.epochs}"),
+        (c.state.source != StateSource.gt and c.encoder.channels_last, "channels_last"),
     )
     return " ".join(label for departs, label in departures if departs)
 
