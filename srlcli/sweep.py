@@ -369,16 +369,26 @@ def _reward_bands(records: list[dict[str, Any]], sweep_dir: Path) -> None:
                   sweep_dir / f"rewards_{env}.png")
 
 
+def _gtc_cell(g: pd.DataFrame) -> str:
+    """The GTC column of one row of the summary, means over its seeds: a room's "x / y / theta"; a task's
+    entries by name ("x 0.07 / y 0.05 / ..." for the lander, whose ground truth has an x and a y but no theta);
+    "-" where no seed has one (the ground truth itself)."""
+    present = [c for c in g.columns if c.startswith("gtc_") and c != "gtc_mean" and g[c].notna().any()]
+    room = [f"gtc_{k}" for k in ("x", "y", "theta")]
+    if set(present) == set(room):
+        return " / ".join(f"{g[c].mean():.2f}" for c in room)
+    return " / ".join(f"{c.removeprefix('gtc_')} {g[c].mean():.2f}" for c in present) or "-"
+
+
 def summary_markdown(frame: pd.DataFrame) -> str:
     """The results table: per room and state source, hits in the last 100 (mean over seeds, each seed),
     GTC, and what the thesis found; failed jobs listed with their reasons."""
     lines = ["| env | target | state | seeds | hits in last 100 (mean; each seed) | reward of the last 10 (mean) | "
-             "GTC x / y / theta | KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|---|"]
+             "GTC (x / y / theta in a room) | KNN-MSE | thesis: solved? |", "|---|---|---|---|---|---|---|---|---|"]
     ok = frame[frame["status"] == "ok"]
     for (env, target, state, encoder), g in ok.groupby(["env", "target", "state", "encoder"], sort=False):
         hits = g["hits_last100"].dropna().astype(int).tolist() if "hits_last100" in g else []
-        gtc = ("{:.2f} / {:.2f} / {:.2f}".format(*(g[f"gtc_{k}"].mean() for k in ("x", "y", "theta")))
-               if "gtc_x" in g and g["gtc_x"].notna().any() else "-")
+        gtc = _gtc_cell(g)
         knn = f"{g['knn_mse'].mean():.3f}" if "knn_mse" in g and g["knn_mse"].notna().any() else "-"
         solved = g["thesis_solved"].iloc[0]
         thesis = "-" if solved is None or pd.isna(solved) else ("yes" if solved else "no")

@@ -338,3 +338,23 @@ def test_a_task_sweeps_variant_names_the_velocity_state_and_shortened_encoder_tr
     assert variant("state=gt_position_velocity_rate") == "gt=cos_theta,sin_theta velocity*20"
     assert variant("state=srl_velocity", "encoder.channels_last=true") == "velocity channels_last"
     assert variant("state=gt", "encoder.channels_last=true") == ""
+
+
+def test_the_sweep_summary_names_a_tasks_gtc_entries_where_its_ground_truth_has_no_theta():
+    from srlcli.sweep import summary_markdown
+
+    def row(env, state, **gtc):
+        return {"status": "ok", "env": env, "target": 0, "state": state, "encoder": "" if state == "gt" else "e",
+                "seed": 0, "hits_last100": 0, "mean_reward_last10": -100.0, "thesis_solved": None,
+                "knn_mse": 0.5 if gtc else None, **{f"gtc_{k}": v for k, v in gtc.items()}}
+
+    frame = pd.DataFrame([row("small_square", "set3", x=0.7, y=0.8, theta=0.5),
+                          row("lunar_lander", "set3", x=0.07, y=0.05, angle=0.1),
+                          row("lunar_lander", "gt")])
+    lines = summary_markdown(frame).splitlines()
+    room, lander, gt = (next(line for line in lines if f"| {env} | 0 | {state}" in line)
+                        for env, state in (("small_square", "set3 (e)"), ("lunar_lander", "set3 (e)"),
+                                           ("lunar_lander", "gt |")))
+    assert "| 0.70 / 0.80 / 0.50 |" in room
+    assert "| x 0.07 / y 0.05 / angle 0.10 |" in lander
+    assert gt.split("|")[7].strip() == "-"
