@@ -32,6 +32,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 import argparse
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -98,12 +99,11 @@ def _relu_first(stream: torch.nn.Sequential) -> torch.nn.Sequential:
     return torch.nn.Sequential(*layers)
 
 
-def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 512,
-                         layout: str = "default") -> float:
-    """The median time of one training step of conf/encoder/<name>.yaml on ``frames`` random 100 x 100 frames;
-    ``layout``: the encoder as configured, with fig. 4.6's ReLU-then-pool order, or with encoder.channels_last."""
+def encoder_step(name: str, frames: int = 512, layout: str = "default") -> Callable[[], float]:
+    """One training step of conf/encoder/<name>.yaml on ``frames`` random 100 x 100 frames, as a function that
+    takes it and returns its seconds; its first step (which allocates) is taken here, untimed. ``layout``: the
+    encoder as configured, with fig. 4.6's ReLU-then-pool order, or with encoder.channels_last."""
     cfg = compose_config("train_srl", ["env=pendulum", f"encoder={name}"]).encoder
-    torch.set_num_threads(threads)
     torch.manual_seed(0)
     options = encoder_options(OmegaConf.to_container(cfg, resolve=True))
     encoder = build_encoder(cfg.arch, ObservationSpec((100, 100, 3), None),
@@ -113,15 +113,16 @@ def encoder_step_seconds(name: str, threads: int, repeats: int, frames: int = 51
     opt = torch.optim.Adam(encoder.parameters())
     obs = {"camera": torch.randint(0, 256, (frames, 100, 100, 3), dtype=torch.uint8),
            "lidar": torch.zeros(frames, 0)}
-    times = []
-    for k in range(repeats + 1):
+
+    def step() -> float:
         t0 = time.perf_counter()
         encoder(obs).pow(2).mean().backward()
         opt.step()
         opt.zero_grad()
-        if k:  # the first step allocates: untimed
-            times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        return time.perf_counter() - t0
+
+    step()
+    return step
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -199,12 +200,18 @@ def main(argv=None) -> int:
                     "fig. 4.6 / default", "default / channels_last"):
             steps.add_column(col, justify="left" if col == "encoder" else "right", no_wrap=col == "encoder")
         for name in args.encoders:
+            torch.set_num_threads(1)
+            steps_of = {layout: encoder_step(name, layout=layout) for layout in ENCODER_LAYOUTS}
             seconds = {layout: [] for layout in ENCODER_LAYOUTS}
             for _ in range(args.repeats):  # interleaved rounds, one step each, so a busy core slows all alike
-                for layout in ENCODER_LAYOUTS:
-                    seconds[layout].append(encoder_step_seconds(name, 1, 1, layout=layout))
+                for layout, step in steps_of.items():
+                    seconds[layout].append(step())
             t = {layout: statistics.median(v) for layout, v in seconds.items()}
-            two = encoder_step_seconds(name, 2, args.repeats)
+            torch.set_num_threads(2)
+            two_threads = steps_of["default"]
+            two_threads()  # untimed: the second thread's pool starts
+            two = statistics.median(two_threads() for _ in range(args.repeats))
+            del steps_of
             steps.add_row(name, f"{t['relu_first']:.2f}", f"{t['default']:.2f}", f"{two:.2f}",
                           f"{t['channels_last']:.2f}", f"{t['relu_first'] / t['default']:.2f}x",
                           f"{t['default'] / t['channels_last']:.2f}x")

@@ -23,9 +23,11 @@ def ddpg_config(*overrides: str) -> DdpgConfig:
     return to_object(compose_config("train_rl", list(overrides)), TrainRlConfig).rl
 
 
-def agent(rho: float = 0.995, gamma: float = 0.99) -> DDPG:
+def agent(rho: float = 0.995, gamma: float = 0.99, **td3: float) -> DDPG:
+    """A small seeded agent; ``td3``: DDPG's TD3 keywords (critics, policy_delay, target_noise, ...)."""
     torch.manual_seed(0)
-    return DDPG(5, [32, 32], low=(0.0, -0.2), high=(0.15, 0.2), gamma=gamma, rho=rho, lr_critic=1e-3, lr_actor=1e-4)
+    return DDPG(5, [32, 32], low=(0.0, -0.2), high=(0.15, 0.2), gamma=gamma, rho=rho, lr_critic=1e-3, lr_actor=1e-4,
+                **td3)
 
 
 def test_the_config_holds_the_thesis_hyperparameters():
@@ -325,10 +327,8 @@ def test_the_same_seed_gives_bit_identical_episodes_networks_and_replay(state_so
 # TD3's changes (rl=td3), each off at the thesis's DDPG: Fujimoto et al. 2018, algorithm 1.
 
 def td3_agent(critics: int = 2, policy_delay: int = 2, target_noise: float = 0.2, clip: float = 0.5) -> DDPG:
-    torch.manual_seed(0)
-    return DDPG(5, [32, 32], low=(0.0, -0.2), high=(0.15, 0.2), gamma=0.99, rho=0.9, lr_critic=1e-3,
-                lr_actor=1e-4, critics=critics, policy_delay=policy_delay, target_noise=target_noise,
-                target_noise_clip=clip)
+    return agent(rho=0.9, critics=critics, policy_delay=policy_delay, target_noise=target_noise,
+                 target_noise_clip=clip)
 
 
 def test_td3_config_is_the_thesis_ddpg_with_the_papers_three_changes():
