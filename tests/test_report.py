@@ -107,6 +107,31 @@ def test_the_thesis_values_are_the_thesis_text():
     assert thesis_result("large_square", 0, "set3", "recurrent").solved is None  # no RQ1 verdict for it
 
 
+def test_the_thesis_rq2_values_are_the_thesis_text():
+    # 5.3: "the recurrent state representation allows the policy to reach the target 72 times"; target 2
+    # "reached only 56 and 50 times for the non-recurrent and recurrent based policies respectively"
+    assert thesis_result("large_square", 0, "set3_recurrent", "recurrent_late_fusion_thesis").hits == 72
+    assert thesis_result("large_square", 1, "set3_recurrent", "recurrent").hits == 50
+    assert thesis_result("large_square", 0, "set3", "late_fusion_thesis").hits == 98
+    # 5.3.2: "The non-recurrent state representation policy reaches the target only two times in these 100
+    # episodes. The recurrent based policy reaches the target location 50 out of 100 times."; 5.5.3 (the new,
+    # early-fusion architecture): "the robot reaches the target 51 times"
+    assert thesis_result("l_shape_one_color", 0, "set3", "late_fusion").hits == 2
+    assert thesis_result("l_shape_one_color", 0, "set3", "early_fusion").hits == 51
+    assert thesis_result("l_shape_one_color", 0, "set3_recurrent", "recurrent_window").hits == 50
+    # 5.3.3 and 6: "In the environment with colored cones, no good policy could be learned"
+    cones = thesis_result("large_square_cones", 0, "set3_recurrent", "recurrent")
+    assert cones.solved is False and cones.hits is None
+    # 5.4.1: "in the environment with visual feature reaches the target 80 times" (target 2, env.target=1);
+    # 5.4.2: "the agent learns to reach the target reliably" around the obstacle (set 3, non-recurrent)
+    assert thesis_result("large_square_feature", 1, "set3", "early_fusion").hits == 80
+    assert thesis_result("square_obstacle", 0, "set3", "early_fusion").solved is True
+    # no number where the thesis ran nothing: another prior set, another target, ground truth
+    assert thesis_result("l_shape_one_color", 0, "set4", "early_fusion") == thesis_result("nowhere", 0, "set3")
+    assert thesis_result("large_square_feature", 0, "set3", "early_fusion").hits is None
+    assert thesis_result("square_obstacle", 0, "gt").solved is None
+
+
 def test_a_report_of_a_sweep_with_known_hits(srl, tmp_path):
     sweep = make_sweep(tmp_path / "sweep", [("large_square", "set3", LARGE_SET3), ("large_square", "set1", LARGE_SET1),
                                             ("small_square", "set1", SMALL_SET1)], episodes=True,

@@ -4,6 +4,12 @@ RQ1 (5.2) gives a verdict per room and state source: ground truth solves all thr
 small square, set 2 the small square and the L-shape, sets 3 and 4 all three. It gives numbers of target
 hits in the last 100 episodes only for the large square (5.3, appendix F): the set-3 encoder reaches target
 1 (our env.target=0) 98 times and target 2 (env.target=1) 56 times.
+
+RQ2 (5.3, 5.4, 5.5) gives numbers for the recurrent encoder (fig. 4.8) beside the non-recurrent one: 72 and
+50 hits for the large square's two targets; 50 in the one-colour L-shape, where the thesis's late-fusion
+encoder reached it 2 times and its early-fusion encoder 51 (5.5.3, fig. 5.37); no policy in the large square
+with cones. With the visual feature near target 2 the non-recurrent encoder reached it 80 times (5.4.1), and
+in the square with an obstacle it learned to reach the target reliably (5.4.2).
 """
 
 from __future__ import annotations
@@ -16,6 +22,19 @@ SOLVED: dict[str, set[str]] = {"gt": set(RQ1_ROOMS), "set1": {"small_square"},
                                "set4": set(RQ1_ROOMS)}
 # (room, env.target, state source) -> hits in the last 100 episodes the thesis reports
 HITS: dict[tuple[str, int, str], int] = {("large_square", 0, "set3"): 98, ("large_square", 1, "set3"): 56}
+# RQ2 (5.3-5.5): (room, env.target) -> (hits or None, solved or None, source), for the recurrent encoder, and
+# for the non-recurrent set-3 encoder by its fusion (its RQ1 rooms above)
+RECURRENT: dict[tuple[str, int], tuple[int | None, bool | None, str]] = {
+    ("large_square", 0): (None, 72, "5.3, fig. 5.22a"), ("large_square", 1): (None, 50, "5.3, fig. 5.22b"),
+    ("l_shape_one_color", 0): (None, 50, "5.3.2, fig. 5.24"),
+    ("large_square_cones", 0): (False, None, "5.3.3, 6"),
+}
+NON_RECURRENT: dict[tuple[str, int, str], tuple[int | None, bool | None, str]] = {
+    ("l_shape_one_color", 0, "late_fusion"): (None, 2, "5.3.2, fig. 5.24"),
+    ("l_shape_one_color", 0, "early_fusion"): (None, 51, "5.5.3, fig. 5.37"),
+    ("large_square_feature", 1, ""): (None, 80, "5.4.1, fig. 5.28"),
+    ("square_obstacle", 0, ""): (True, None, "5.4.2, fig. 5.29"),
+}
 
 
 @dataclass(frozen=True)
@@ -26,9 +45,16 @@ class ThesisResult:
 
 
 def thesis_result(env: str, target: int, state: str, encoder: str = "") -> ThesisResult:
-    """The thesis's verdict (and number, where it gives one) for a room, target and state source. Only the
-    non-recurrent, offline encoders of RQ1 have one."""
-    if env not in RQ1_ROOMS or state not in SOLVED or "recurrent" in encoder:
+    """The thesis's verdict (and number, where it gives one) for a room, target and state source: the RQ1
+    rooms' prior sets and ground truth, and RQ2's recurrent and non-recurrent set-3 encoders."""
+    if "recurrent" in encoder:
+        return ThesisResult(*RECURRENT[(env, target)]) if (env, target) in RECURRENT else ThesisResult(None, None, "")
+    if state == "set3":
+        fusion = next((f for f in ("late_fusion", "early_fusion") if f in encoder), "")
+        for key in ((env, target, fusion), (env, target, "")):
+            if key in NON_RECURRENT:
+                return ThesisResult(*NON_RECURRENT[key])
+    if env not in RQ1_ROOMS or state not in SOLVED:
         return ThesisResult(None, None, "")
     hits = HITS.get((env, target, state))
     if target != 0:  # RQ1's verdicts are for target 1; target 2 has a number alone (one run in three solved it)
