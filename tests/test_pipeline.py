@@ -224,6 +224,9 @@ def test_experiment_configs_set_the_thesis_matrices(srl, tmp_path):
     assert "method: early_fusion,recurrent" in rq2  # each encoder with its own prior set, chosen by the method
     rq2_thesis = ok(srl("sweep", "+experiment=rq2_thesis", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "method: late_fusion_thesis,recurrent_late_fusion_thesis" in rq2_thesis and "env.target: 0,1" in rq2_thesis
+    for name in ("rq2_large_square", "rq2_l_shape_one_color", "rq2_cones", "rq2_feature", "rq2_obstacle"):
+        hydra = ok(srl("sweep", f"+experiment={name}", "--cfg", "hydra", cwd=tmp_path)).stdout
+        assert "seed: 0,1,2" in hydra and f"dir: ${{out_root}}/multirun/{name}" in hydra  # RQ2 rows over 3 seeds
 
 
 def test_the_thesis_experiments_use_the_thesis_encoder_as_its_text_describes_it():

@@ -9,4 +9,4 @@ hydra:
     params:
       env: large_square_feature
       method: early_fusion,recurrent
-      seed: 0
+      seed: 0,1,2

@@ -13,4 +13,4 @@ hydra:
     params:
       env: l_shape_one_color
       method: early_fusion,late_fusion,recurrent,recurrent_window
-      seed: 0
+      seed: 0,1,2

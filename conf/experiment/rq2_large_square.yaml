@@ -11,4 +11,4 @@ hydra:
       env: large_square
       env.target: 0,1
       method: early_fusion,recurrent
-      seed: 0
+      seed: 0,1,2

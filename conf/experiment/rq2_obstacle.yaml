@@ -8,4 +8,4 @@ hydra:
     params:
       env: square_obstacle
       method: early_fusion,recurrent
-      seed: 0
+      seed: 0,1,2
