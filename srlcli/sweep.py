@@ -125,6 +125,7 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
 def job_variant(c: SweepConfig) -> str:
     """How the job departs from the thesis's state and reward: "reward_variation=eq3_5" (a learned state's
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
+    "beside=set3-early_fusion" (a second encoder's state beside the first),
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "curriculum_gate=0.8",
     "episodes=500" (other than conf/rl/ddpg.yaml's 250), TD3's keys ("critics=2 policy_delay=2 target_noise=0.2"
     for rl=td3), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
@@ -137,6 +138,7 @@ def job_variant(c: SweepConfig) -> str:
          f"reward_variation={c.priors.reward_variation}"),
         (c.state.standardize, "standardized"),
         (bool(c.state.append), "".join(f"+{x}" for x in c.state.append)),
+        (bool(c.state.beside), f"beside={c.state.beside}"),
         (reward.collision != "thesis", f"collision={reward.collision}"),
         (bool(reward.shaping), f"shaping={reward.shaping:g}"),
         (reward.distance != "euclidean", f"distance={reward.distance}"),

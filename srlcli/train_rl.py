@@ -21,7 +21,7 @@ from srlcli.provenance import config_diff, config_identity, git_commit, run_conf
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import EncoderState, GroundTruthState, training_statistics, wrapped_state
+from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, training_statistics, wrapped_state
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import (
     StateSource,
@@ -57,6 +57,23 @@ def _encoder_file(c: TrainRlConfig) -> Path:
         raise ArtefactError(f"no encoder for state=srl at {path}; run `srl train-srl env={c.env.name} "
                             f"priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}{run}` first")
     return path
+
+
+def _beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, Any]]:
+    """The second encoder of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room), as a state
+    source computing in the rollout precision, and what its RL run records of it; raises ArtefactError saying
+    which train-srl to run if it is missing or unfinished."""
+    run = f"{c.state.beside}-seed{c.seed}"
+    path = srl_run_dir(c.out_root, c.env.name, run) / SRL_FILES["encoder"]
+    if not path.exists():
+        raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
+                            f"`srl train-srl env={c.env.name} seed={c.seed} ...` that names its run {run}")
+    encoder, meta = load_encoder(path, device)
+    _check_encoder(path, meta, c)
+    info: dict[str, Any] = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
+    if encoder.recurrent:  # carried through the episode as its own train-srl run trained it to be read
+        info["context"] = encoder.context
+    return EncoderState(encoder, device), info
 
 
 def _training_statistics(encoder_file: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -182,6 +199,11 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         encoder = build_encoder(c.encoder.arch, spec, **options).to(device).eval()
         encoder_config = {"arch": c.encoder.arch, **options}
 
+    beside, beside_info = None, {}
+    if c.state.beside:
+        beside, beside_info = _beside_encoder(c, device)
+        identity["beside_sha256"] = beside_info["sha256"]  # as the first encoder's: retrained, another run
+
     found = _existing_run(c, files, identity, run_dir)
     if found == "done":
         console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
@@ -197,14 +219,18 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     if srl:
         encoder.set_precision(rollout.dtype)
         encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
+    if beside is not None:
+        beside.encoder.set_precision(rollout.dtype)
+        encoder_info["beside"] = {**beside_info, "precision": rollout.name}
     task_names = ground_truth_names(c.env) if c.env.gym is not None else None
     keep = tuple(c.state.ground_truth) if c.state.ground_truth is not None else None
     statistics = None
     if c.state.standardize:
         statistics = mean, std = _training_statistics(_encoder_file(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
-    state = wrapped_state(EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep),
-                          statistics, c.state.velocity, c.state.velocity_scale, list(c.state.append))
+    source = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
+    state = wrapped_state(source if beside is None else JoinedState([source, beside]), statistics,
+                          c.state.velocity, c.state.velocity_scale, list(c.state.append))
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)

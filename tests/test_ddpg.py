@@ -380,13 +380,13 @@ def test_with_a_policy_delay_the_actor_and_targets_move_on_every_second_update_o
     for _ in range(100):
         memory.add(rng.standard_normal(5), [0.1, 0.0], 1.0, rng.standard_normal(5), False)
     snap = lambda net: [p.clone() for p in net.parameters()]  # noqa: E731
-    moved = lambda before, net: not all(torch.equal(b, p) for b, p in zip(before, net.parameters()))  # noqa: E731
+    moved = lambda before, net: not all(torch.equal(b, p) for b, p in zip(before, net.parameters(), strict=True))  # noqa: E731
     for i in range(4):
         nets = (a.actor, a.actor_target, a.critic_target, a.critic2_target, a.critic, a.critic2)
         before = [snap(n) for n in nets]
         log = a.update(memory.sample(16, rng))
         actor_step = i % 2 == 0
-        assert [moved(b, n) for b, n in zip(before, nets)] == [actor_step] * 4 + [True, True]
+        assert [moved(b, n) for b, n in zip(before, nets, strict=True)] == [actor_step] * 4 + [True, True]
         assert (log.actor_loss is not None) == actor_step and np.isfinite(log.critic_loss)
 
 
@@ -408,7 +408,8 @@ def test_a_td3_loop_restored_from_its_state_continues_as_the_uninterrupted_one(r
         second.run_episode()
     rows = lambda loop: [(r.steps, r.outcome, r.reward, r.critic_loss, r.actor_loss) for r in loop.logs]  # noqa: E731
     assert rows(second) == rows(whole)
-    assert all(torch.equal(p, q) for p, q in zip(whole.agent.critic2.parameters(), second.agent.critic2.parameters()))
+    assert all(torch.equal(p, q) for p, q in zip(whole.agent.critic2.parameters(), second.agent.critic2.parameters(),
+                                                   strict=True))
 
 
 def test_td3_names_its_runs_variant_and_leaves_the_thesis_ddpgs_identity_as_it_was():

@@ -207,6 +207,53 @@ def test_target_and_previous_action_follow_the_learned_state(srl, workspace, mon
     np.testing.assert_allclose(state({}, info), [*info["pose"], *info["target"], 0.15, -0.1], rtol=1e-6)
 
 
+def test_joined_states_lie_side_by_side_in_order_and_reset_together():
+    from srlcli.rl.state import GroundTruthState, JoinedState, VelocityState
+
+    pose = GroundTruthState(keep=("x_r", "y_r"))
+    moving = VelocityState(GroundTruthState(keep=("theta_r",)))
+    joined = JoinedState([pose, moving])
+    assert (joined.dim, joined.needs_camera) == (2 + 2, False)
+    first = {"pose": np.array([1.0, -0.5, 0.25]), "target": np.array([0.8, 0.7])}
+    second = {"pose": np.array([1.5, -0.5, 0.75]), "target": np.array([0.8, 0.7])}
+    np.testing.assert_allclose(joined({}, first), [1.0, -0.5, 0.25, 0.0])
+    np.testing.assert_allclose(joined({}, second), [1.5, -0.5, 0.75, 0.5])  # the second source's difference
+    joined.reset()  # reaches every source: the velocity starts again from zero
+    np.testing.assert_allclose(joined({}, second), [1.5, -0.5, 0.75, 0.0])
+    with pytest.raises(ValueError, match="at least two sources"):
+        JoinedState([pose])
+
+
+@WORKSPACE
+@pytest.mark.slow
+def test_a_second_encoder_state_beside_the_first(srl, workspace, monkeypatch):
+    from srlcli.data.dataset import file_sha256
+    from srlcli.rl.policy import ActorPolicy
+    from srlcli.rl.state import EncoderState, JoinedState
+    from srlcli.srl.checkpoint import load_encoder
+
+    ok(srl("train-rl", "state=srl_beside", "state.beside=set3-early_fusion", *TINY, cwd=workspace))
+    run = workspace / "outputs/small_square/rl/set3-early_fusion+set3-early_fusion-target0-seed0"
+    actor = load(run / "actor.pt")
+    encoder_file = workspace / "outputs/small_square/srl/set3-early_fusion-seed0/encoder.pt"
+    assert actor["state_dim"] == 5 + 5 and actor["config"]["state"]["beside"] == "set3-early_fusion"
+    beside = actor["encoder"]["beside"]
+    assert beside["path"].endswith("srl/set3-early_fusion-seed0/encoder.pt") and beside["precision"] == "fp32"
+    assert actor["config"]["beside_sha256"] == beside["sha256"] == file_sha256(encoder_file)
+    # the policy replays the joined state, each half the encoder's own state of the observation
+    monkeypatch.chdir(workspace)
+    policy = ActorPolicy(run / "actor.pt", "small_square", np.random.default_rng(0))
+    assert isinstance(policy.state, JoinedState) and policy.state.dim == 10
+    encoder, _ = load_encoder(encoder_file)
+    obs = {"camera": np.full((24, 32, 3), 90, np.uint8), "lidar": np.linspace(0.2, 3.5, 40).astype(np.float32)}
+    alone = EncoderState(encoder)(obs, {})
+    np.testing.assert_allclose(policy.state(obs, {}), np.concatenate([alone, alone]), rtol=1e-5, atol=1e-6)
+    # the plain state=srl run's identity has no beside key at all
+    from srlcli.config import compose_config
+    from srlcli.provenance import config_identity
+    assert "beside" not in config_identity(compose_config("train_rl", ["state=srl"]), ())["state"]
+
+
 def test_the_sincos_heading_is_continuous_where_the_angle_jumps():
     from srlcli.rl.state import GroundTruthState
 
@@ -236,6 +283,8 @@ def test_the_heading_at_its_default_leaves_run_identities_as_they_were_and_the_v
     assert variant() == ""
     assert variant("state.heading=sincos", "rl.episodes=500", "rl.start_curriculum=300") == \
         "start_curriculum=300 episodes=500 heading=sincos"
+    assert job_variant(to_object(compose_config("sweep", ["state=srl_beside"]), SweepConfig)) == \
+        "beside=set3-early_fusion"
 
 
 @pytest.mark.slow
@@ -286,6 +335,12 @@ def test_online_srl_retrains_the_encoder_clears_the_replay_and_restarts_the_nois
     (("state=srl", "state.heading=sincos"), "state.heading='sincos' is out of range: only for state=gt"),
     (("state=gt", "state.heading=degrees"), "state.heading='degrees' is out of range: must be angle"),
     (("state=srl", "state.append=[speed]"), "each one of target, previous_action"),
+    (("state=gt", "state.beside=set3-early_fusion"),
+     "state.beside='set3-early_fusion' is out of range: needs state=srl"),
+    (("state=srl_beside", "state.beside=set3-early_fusion-seed0"), "name it without its -seed<n>"),
+    (("state=srl_beside", "state.standardize=true"), "not with state.standardize"),
+    (("state=srl_beside", "state.beside=set2-early_fusion"),
+     "no encoder for state.beside=set2-early_fusion at outputs/small_square/srl/set2-early_fusion-seed0/encoder.pt"),
     (("rl.reward.collision=never",), "rl.reward.collision='never' is out of range: must be thesis"),
     (("rl.reward.shaping=-1",), "rl.reward.shaping=-1.0 is out of range: must be >= 0"),
     (("rl.rho=1.0",), "rl.rho=1.0 is out of range: must be in [0, 1)"),

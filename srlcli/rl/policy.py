@@ -11,10 +11,21 @@ import torch
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import linear_sigma, make_actor
-from srlcli.rl.state import EncoderState, GroundTruthState, wrapped_state
+from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, wrapped_state
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.torchio import load_payload
+
+
+def _encoder_state(info: dict[str, Any]) -> EncoderState:
+    """The encoder an RL run recorded (its ``encoder`` entry, or that entry's ``beside``) as the run computed its
+    states: a recurrent one with the run's context, each in the precision it ran in at rollout."""
+    encoder, _ = load_encoder(Path(info["path"]))
+    if "context" in info:
+        encoder.context = info["context"]
+    if "precision" in info:
+        encoder.set_precision(stream_dtype(info["precision"]))
+    return EncoderState(encoder)
 
 
 class ActorPolicy:
@@ -40,12 +51,9 @@ class ActorPolicy:
                                                tuple(gym["ground_truth"]) if gym else None,
                                                tuple(keep) if keep is not None else None)
         else:
-            encoder, _ = load_encoder(Path(payload["encoder"]["path"]))
-            if "context" in payload["encoder"]:  # a recurrent encoder, as the RL run computed its states
-                encoder.context = payload["encoder"]["context"]
-            if "precision" in payload["encoder"]:  # likewise the precision it ran in at rollout
-                encoder.set_precision(stream_dtype(payload["encoder"]["precision"]))
-            self.state = EncoderState(encoder)
+            self.state = _encoder_state(payload["encoder"])
+            if "beside" in payload["encoder"]:  # the second encoder's state beside the first (state.beside)
+                self.state = JoinedState([self.state, _encoder_state(payload["encoder"]["beside"])])
         # the states as the RL run's DDPG saw them: standardised, with their velocity, then its extras
         z = payload["encoder"].get("standardize") if payload["state_source"] != "gt" else None
         self.state = wrapped_state(self.state, None if z is None else (np.asarray(z["mean"]), np.asarray(z["std"])),

@@ -105,6 +105,26 @@ class EncoderState:
         return states[0, 0].float().cpu().numpy()
 
 
+class JoinedState:
+    """The states of several sources side by side, [s_1, s_2, ...], each source reset at an episode start: a
+    second encoder's state beside the first (``state.beside``), e.g. a single observation's pose beside a
+    recurrent encoder's memory of the episode."""
+
+    def __init__(self, sources: list[StateProvider]):
+        if len(sources) < 2:
+            raise ValueError(f"joining states needs at least two sources, got {len(sources)}")
+        self.sources = list(sources)
+        self.dim = sum(source.dim for source in self.sources)
+        self.needs_camera = any(source.needs_camera for source in self.sources)
+
+    def reset(self) -> None:
+        for source in self.sources:
+            source.reset()
+
+    def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
+        return np.concatenate([np.asarray(source(obs, info), np.float32) for source in self.sources])
+
+
 class StandardizedState:
     """(s - mean) / std of another state source, per dimension: the encoder's states put on one scale before
     the actor and critic see them (``state.standardize``; the statistics come from its training states)."""

@@ -105,6 +105,9 @@ class StateConfig:
     standardize: bool = False
     # extras after the state, from the env: "target" (x_t, y_t), "previous_action" (v, w); []: the state alone
     append: list[str] = field(default_factory=list)
+    # state=srl: a second train-srl run of the same room whose state DDPG sees after this encoder's, named
+    # without its seed (e.g. set3-early_fusion: outputs/<env>/srl/set3-early_fusion-seed<seed>/); "": none
+    beside: str = ""
     # state=gt: the heading as the angle theta_r (the thesis's) or as (cos, sin), continuous at theta = +-pi
     heading: str = "angle"
     # DDPG sees [s_t, s_t - s_{t-1}] (zeros at an episode's start), as the thesis's pendulum (5.4.3); off: s_t
@@ -200,6 +203,16 @@ def validate_state(state: StateConfig) -> None:
         check(state.source == StateSource.srl, "state.standardize", True, "needs state=srl (an encoder)")
         check(not online.enabled, "state.standardize", True,
               "not with online retraining (the training states' statistics go stale); use state=srl")
+    if state.beside:
+        check(state.source == StateSource.srl, "state.beside", state.beside, "needs state=srl (an encoder)")
+        check("/" not in state.beside and not state.beside.startswith("."), "state.beside", state.beside,
+              "name a train-srl run of the room without its seed (e.g. set3-early_fusion)")
+        check(not state.beside.rsplit("-", 1)[-1].startswith("seed"), "state.beside", state.beside,
+              "name it without its -seed<n>: the run of the same seed is read")
+        check(not online.enabled, "state.beside", state.beside,
+              "not with online retraining (it retrains one encoder); leave state.beside empty")
+        check(not state.standardize, "state.beside", state.beside,
+              "not with state.standardize (its statistics are one encoder's); leave one of them off")
     if online.enabled:
         check(state.source == StateSource.srl, "state.online.enabled", True, "needs state=srl (an encoder)")
         check(online.every >= 1, "state.online.every", online.every, "must be >= 1")

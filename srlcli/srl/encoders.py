@@ -217,7 +217,8 @@ class RecurrentEncoder(_Encoder):
     def __init__(self, spec: ObservationSpec, state_dim: int = 5, base: str = "early_fusion",
                  camera_channels: Sequence[int] = (4, 8), lidar_channels: Sequence[int] = (32,),
                  stream_width: int = 64, lstm_hidden: int = 256, lstm_layers: int = 2, dropout: float = 0.2,
-                 sequence_length: int = 8, context: str = "episode", output_noise_std: float = 1e-6, channels_last: bool = False):
+                 sequence_length: int = 8, context: str = "episode", output_noise_std: float = 1e-6,
+                 channels_last: bool = False):
         super().__init__(spec, state_dim, output_noise_std, channels_last)
         if context not in CONTEXTS:
             raise ValueError(f"unknown recurrent context '{context}'; known: {', '.join(CONTEXTS)}")
