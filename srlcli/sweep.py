@@ -85,7 +85,16 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["what"] = "rl"
     elif stage in ("evaluate", "plot") and "train_rl" not in resolved["stages"]:  # a representation alone
         values["what"] = "srl"
-    return OmegaConf.merge(compose_stage(stage, cfg, _SHARED[stage], **values), resolved.get(stage) or {})
+    out = OmegaConf.merge(compose_stage(stage, cfg, _SHARED[stage], **values), resolved.get(stage) or {})
+    if stage in ("collect", "train_srl"):  # the room's own dataset and encoder serve every target (appendix F)
+        out.env.target = room_target(out.env.name)
+    return out
+
+
+def room_target(env: str) -> int:
+    """The target conf/env/<env>.yaml names: the one a sweep's dataset is gathered with (its rewards, which the
+    priors read, are distances to it), whichever env.target the job's DDPG drives to."""
+    return int(compose_config("collect", [f"env={env}"]).env.target)
 
 
 def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:

@@ -10,6 +10,9 @@ import pandas as pd
 import pytest
 from conftest import ok, refused
 
+from srlcli.data.dataset import read_meta
+from srlcli.torchio import load_payload
+
 SRL_TINY = ("priors.epochs=1", "priors.batch_size=64")
 RL_TINY = ("rl.episodes=4", "env.max_steps=20", "rl.batch_size=16")
 SRL_RUN = "outputs/small_square/srl/set3-early_fusion-seed0"
@@ -183,6 +186,24 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_s
 def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
     frames = [_summary(cwd / "outputs/multirun/sweep").drop(columns="seconds") for cwd, _ in two_job_sweeps.values()]
     pd.testing.assert_frame_equal(*frames)
+
+
+@pytest.mark.slow
+def test_one_dataset_and_one_encoder_of_the_room_serve_both_targets_of_a_sweep(srl, tmp_path):
+    # appendix F: the large square's one set-3 encoder, DDPG to each of its two targets
+    ok(srl("sweep", "-m", "env=large_square", "env.target=0,1", *SWEEP_TINY, cwd=tmp_path))
+    summary = _summary(tmp_path / "outputs/multirun/sweep")
+    assert summary["status"].tolist() == ["ok", "ok"] and summary["target"].tolist() == [0, 1]
+    room = tmp_path / "outputs/large_square"
+    assert [p.name for p in (room / "data").glob("*.npz")] == ["train.npz"]
+    runs = lambda stage: sorted(p.name for p in (room / stage).iterdir() if p.is_dir())  # noqa: E731  (no locks)
+    assert runs("srl") == ["set3-early_fusion-seed0"]
+    assert runs("rl") == ["set3-early_fusion-target0-seed0", "set3-early_fusion-target1-seed0"]
+    # gathered with the room's own target, whose distances its rewards are
+    assert read_meta(room / "data/train.npz")["config"]["env"]["target"] == 0
+    target1 = load_payload(room / "rl/set3-early_fusion-target1-seed0/actor.pt", "actor", "")
+    assert target1["config"]["env"]["target"] == 1
+    assert target1["encoder"]["path"].endswith("large_square/srl/set3-early_fusion-seed0/encoder.pt")
 
 
 @pytest.mark.slow
