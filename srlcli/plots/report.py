@@ -41,7 +41,12 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         ax.grid(alpha=0.3, axis="x")
     axes[-1].set_xlim(-3, 103)
     axes[-1].set_xlabel("target hits in the last 100 episodes")
-    axes[0].legend(fontsize=7, loc="lower left")
+    legend: dict[str, object] = {}  # below the panels, clear of every dot and interval
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, handle)
+    axes[-1].legend(list(legend.values()), list(legend), fontsize=7, loc="upper center", ncol=len(legend),
+                    bbox_to_anchor=(0.5, -0.35 * 4 / max(sizes[-1] + 1, 1)))
     fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved; star: the thesis)")
     save_figure(fig, path)
 
