@@ -7,13 +7,13 @@
 # The pose-alone row (the limit of a state that forgets the cue): srl sweep -m env=t_maze state=gt_pose
 #   rl.reward.distance=path rl.episodes=2000 seed=0,1,2,3,4.
 #   srl sweep -m +experiment=memory_room method=early_fusion [hydra/launcher=joblib]
-#   srl sweep -m env=t_maze method=recurrent priors.epochs=3 rl.reward.distance=path rl.episodes=2000 seed=0,1,2,3
+#   srl sweep -m env=t_maze method=recurrent priors.epochs=3 rl.reward.distance=path rl.episodes=2000 seed=0,1,2,3,4
 # (the recurrent encoder for 3 of the thesis's 30 epochs: an epoch takes about 3 minutes on two cores).
+# The same with state=srl_beside: DDPG sees the recurrent state with the early-fusion encoder's beside it.
 # docs/results/memory_room.md: early fusion 0, 36, 16, 40, 45 hits with a target probe of 0.49 (the pose alone
-# 0.50); the recurrent encoder 63, 72, 2, 20 with a probe of 0.90-0.95: it remembers the cue, and DDPG on it
-# mostly does not use that. The early-fusion encoders and RL runs were trained at 21d2c1a and the recurrent ones
-# at 94a6a73; both sweeps were then run again (every stage reused, evaluate recomputed, the probe added) at the
-# commits the page names.
+# 0.50); the recurrent encoder 63, 72, 2, 20, 78 with a probe of 0.70-0.95: it remembers the cue, and DDPG on it
+# mostly does not use that; with the early-fusion state beside it 0, 4, 21, 44, 8. The runs were made at the
+# commits the page names (seeds 0-3 of the recurrent encoder run again with every stage reused).
 rl:
   episodes: 2000
   reward:
