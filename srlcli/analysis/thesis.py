@@ -22,14 +22,14 @@ SOLVED: dict[str, set[str]] = {"gt": set(RQ1_ROOMS), "set1": {"small_square"},
                                "set4": set(RQ1_ROOMS)}
 # (room, env.target, state source) -> hits in the last 100 episodes the thesis reports
 HITS: dict[tuple[str, int, str], int] = {("large_square", 0, "set3"): 98, ("large_square", 1, "set3"): 56}
-# RQ2 (5.3-5.5): (room, env.target) -> (hits or None, solved or None, source), for the recurrent encoder, and
+# RQ2 (5.3-5.5): (room, env.target) -> (solved or None, hits or None, source), for the recurrent encoder, and
 # for the non-recurrent set-3 encoder by its fusion (its RQ1 rooms above)
-RECURRENT: dict[tuple[str, int], tuple[int | None, bool | None, str]] = {
+RECURRENT: dict[tuple[str, int], tuple[bool | None, int | None, str]] = {
     ("large_square", 0): (None, 72, "5.3, fig. 5.22a"), ("large_square", 1): (None, 50, "5.3, fig. 5.22b"),
     ("l_shape_one_color", 0): (None, 50, "5.3.2, fig. 5.24"),
     ("large_square_cones", 0): (False, None, "5.3.3, 6"),
 }
-NON_RECURRENT: dict[tuple[str, int, str], tuple[int | None, bool | None, str]] = {
+NON_RECURRENT: dict[tuple[str, int, str], tuple[bool | None, int | None, str]] = {
     ("l_shape_one_color", 0, "late_fusion"): (None, 2, "5.3.2, fig. 5.24"),
     ("l_shape_one_color", 0, "early_fusion"): (None, 51, "5.5.3, fig. 5.37"),
     ("large_square_feature", 1, ""): (None, 80, "5.4.1, fig. 5.28"),
