@@ -30,7 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 from threadpoolctl import threadpool_limits
 
 from srlcli.analysis.thesis import thesis_result
-from srlcli.config import compose_config, compose_stage
+from srlcli.config import compose_config, compose_stage, load_room
 from srlcli.errors import SrlError
 from srlcli.paths import (
     RL_FILES,
@@ -94,7 +94,7 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
 def room_target(env: str) -> int:
     """The target conf/env/<env>.yaml names: the one a sweep's dataset is gathered with (its rewards, which the
     priors read, are distances to it), whichever env.target the job's DDPG drives to."""
-    return int(compose_config("collect", [f"env={env}"]).env.target)
+    return load_room(env).target
 
 
 def _lock_target(stage: str, stage_cfg: DictConfig) -> Path:

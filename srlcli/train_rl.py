@@ -59,6 +59,14 @@ def _encoder_file(c: TrainRlConfig) -> Path:
     return path
 
 
+def _checked_encoder(path: Path, device, c: TrainRlConfig, **kind) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+    """The encoder at ``path`` (``kind``: load_encoder's checks of what the config names), its checkpoint
+    metadata and what the RL run records of it; refused as _check_encoder says."""
+    encoder, meta = load_encoder(path, device, **kind)
+    _check_encoder(path, meta, c)
+    return encoder, meta, {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
+
+
 def _beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, Any]]:
     """The second encoder of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room), as a state
     source computing in the rollout precision, and what its RL run records of it; raises ArtefactError saying
@@ -68,9 +76,7 @@ def _beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, A
     if not path.exists():
         raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
                             f"`srl train-srl env={c.env.name} seed={c.seed} ...` that names its run {run}")
-    encoder, meta = load_encoder(path, device)
-    _check_encoder(path, meta, c)
-    info: dict[str, Any] = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
+    encoder, _, info = _checked_encoder(path, device, c)
     if encoder.recurrent:  # carried through the episode as its own train-srl run trained it to be read
         info["context"] = encoder.context
     return EncoderState(encoder, device), info
@@ -179,9 +185,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     recurrent, length = ARCHITECTURES[c.encoder.arch].recurrent, 0
     if srl and not (online_cfg.enabled and online_cfg.init == "random"):
         path = _encoder_file(c)
-        encoder, meta = load_encoder(path, device, recurrent=recurrent, encoder_name=c.encoder.name)
-        _check_encoder(path, meta, c)
-        encoder_info = {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
+        encoder, meta, encoder_info = _checked_encoder(path, device, c, recurrent=recurrent,
+                                                       encoder_name=c.encoder.name)
         encoder_config = meta["encoder_config"]
         length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
         if recurrent:  # how the state sees the episode: the config's word, else the checkpoint's

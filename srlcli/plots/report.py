@@ -46,7 +46,7 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(label, handle)
     axes[-1].legend(list(legend.values()), list(legend), fontsize=7, loc="upper center", ncol=len(legend),
-                    bbox_to_anchor=(0.5, -0.35 * 4 / max(sizes[-1] + 1, 1)))
+                    bbox_to_anchor=(0.5, -1.4 / (sizes[-1] + 1)))  # clear of the x label
     fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved; star: the thesis)")
     save_figure(fig, path)
 
