@@ -161,6 +161,7 @@ def job_variant(c: SweepConfig) -> str:
         (c.state.source == StateSource.gt and c.state.ground_truth is not None,
          f"gt={','.join(c.state.ground_truth or [])}"),
         (c.state.velocity, "velocity" if c.state.velocity_scale == 1 else f"velocity*{c.state.velocity_scale:g}"),
+        (c.state.velocity_lag != 1, f"velocity_lag={c.state.velocity_lag}"),
         (c.state.source != StateSource.gt and c.priors.epochs != _set_epochs(c.priors.name),
          f"srl_epochs={c.priors.epochs}"),
         (c.state.source != StateSource.gt and c.encoder.channels_last, "channels_last"),

@@ -236,6 +236,23 @@ def test_the_velocity_as_a_rate_is_the_difference_over_the_step_and_the_ground_t
         VelocityState(position, scale=0.0)
 
 
+def test_the_velocity_over_a_lag_is_the_mean_step_over_the_last_k_states_and_over_fewer_at_the_start():
+    position = GroundTruthState(task_names=("cos_theta", "sin_theta", "theta_dot"), keep=("cos_theta",))
+    state = VelocityState(position, scale=2.0, lag=3)
+    cos = [1.0, 0.5, -0.5, -1.0, 0.0, 2.0]
+    seen = [state({}, {"pose": np.array([c, 0.0, 0.0]), "target": np.zeros(0)})[1] for c in cos]
+    # zeros first; then 2 * (s_t - s_0) / t while fewer than 3 steps are kept; then 2 * (s_t - s_{t-3}) / 3
+    np.testing.assert_allclose(seen, [0.0, -1.0, -1.5, -4 / 3, -1 / 3, 5 / 3], rtol=1e-6)
+    state.reset()  # a new episode forgets the old one's states
+    assert state({}, {"pose": np.array([5.0, 0.0, 0.0]), "target": np.zeros(0)})[1] == 0.0
+    one = VelocityState(position)  # lag 1 is the thesis's s_t - s_{t-1}
+    np.testing.assert_allclose([one({}, {"pose": np.array([c, 0.0, 0.0]), "target": np.zeros(0)})[1] for c in cos],
+                               [0.0, -0.5, -1.0, -0.5, 1.0, 2.0], rtol=1e-6)
+    for bad in (0, 1.5):
+        with pytest.raises(ValueError, match="lag"):
+            VelocityState(position, lag=bad)
+
+
 # -- the stages ------------------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
@@ -282,6 +299,8 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     (("state=srl", "encoder=early_fusion"), "task 'pendulum' gives the camera alone: use encoder=rgb_pooled"),
     (("state=srl", "encoder=rgb_pooled", "state.append=[target]"), "task 'pendulum' has no target"),
     (("state=gt", "state.velocity_scale=20"), "set state.velocity=true too"),
+    (("state=gt", "state.velocity_lag=3"), "state.velocity_lag"),
+    (("state=srl_velocity", "encoder=rgb_pooled", "state.velocity_lag=0"), "whole number of steps >= 1"),
     (("state=gt", "state.ground_truth=[cos_theta,theta]"), "distinct names among task 'pendulum''s cos_theta"),
     (("state=srl", "encoder=rgb_pooled", "state.ground_truth=[cos_theta]"), "only for state=gt"),
     (("env=small_square", "state=gt", "state.ground_truth=[x_r,cos_theta_r]"),

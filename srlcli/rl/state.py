@@ -8,6 +8,7 @@ step (``context`` episode) or runs the LSTM from zero over the episode's last L 
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any, Protocol
 
 import numpy as np
@@ -153,25 +154,30 @@ def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class VelocityState:
-    """[s_t, scale * (s_t - s_{t-1})] of another state source, zeros for the difference at an episode's first
-    step (thesis 5.4.3: the pendulum's learned state holds its position, and balancing needs its speed too).
-    ``scale`` 1 is the thesis's difference; 1 / dt makes it a rate per second."""
+    """[s_t, scale * (s_t - s_{t-k}) / k] of another state source, zeros for the difference at an episode's first
+    step and over the steps there are before the k-th (thesis 5.4.3: the pendulum's learned state holds its
+    position, and balancing needs its speed too). ``scale`` 1 and ``lag`` k = 1 are the thesis's s_t - s_{t-1};
+    scale 1 / dt makes it a rate per second; k > 1 the mean step over the last k, less of a learned state's
+    frame-to-frame jitter in a slow motion's difference, k - 1 steps late."""
 
-    def __init__(self, source: StateProvider, scale: float = 1.0):
+    def __init__(self, source: StateProvider, scale: float = 1.0, lag: int = 1):
         if not (math.isfinite(scale) and scale > 0):
             raise ValueError(f"scale must be a finite number > 0, got {scale}")
-        self.source, self.scale = source, np.float32(scale)
+        if int(lag) != lag or lag < 1:
+            raise ValueError(f"lag must be a whole number of steps >= 1, got {lag}")
+        self.source, self.scale, self.lag = source, np.float32(scale), int(lag)
         self.dim, self.needs_camera = 2 * source.dim, source.needs_camera
-        self.previous: np.ndarray | None = None
+        self.history: deque[np.ndarray] = deque(maxlen=self.lag)
 
     def reset(self) -> None:
         self.source.reset()
-        self.previous = None
+        self.history.clear()
 
     def __call__(self, obs: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:
         s = np.asarray(self.source(obs, info), np.float32)
-        velocity = np.zeros_like(s) if self.previous is None else (s - self.previous) * self.scale
-        self.previous = s
+        steps = len(self.history)  # the oldest kept state is this many steps back
+        velocity = np.zeros_like(s) if not steps else (s - self.history[0]) * (self.scale / np.float32(steps))
+        self.history.append(s)
         return np.concatenate([s, velocity]).astype(np.float32)
 
 
@@ -198,11 +204,11 @@ class AugmentedState:
 
 
 def wrapped_state(source: StateProvider, standardize: tuple[np.ndarray, np.ndarray] | None = None,
-                  velocity: bool = False, velocity_scale: float = 1.0, append: list[str] | None = None
-                  ) -> StateProvider:
+                  velocity: bool = False, velocity_scale: float = 1.0, append: list[str] | None = None,
+                  velocity_lag: int = 1) -> StateProvider:
     """``source`` as DDPG sees it, in the one order train-rl and a replayed actor both use: standardised by
-    (mean, std), then [s, scale * (s - s_prev)] with ``velocity``, then the ``append`` extras."""
+    (mean, std), then [s, scale * (s_t - s_{t-lag}) / lag] with ``velocity``, then the ``append`` extras."""
     state = source if standardize is None else StandardizedState(source, *standardize)
     if velocity:
-        state = VelocityState(state, velocity_scale)
+        state = VelocityState(state, velocity_scale, velocity_lag)
     return AugmentedState(state, list(append)) if append else state

@@ -115,6 +115,9 @@ class StateConfig:
     # state.velocity: the difference times this (1: the thesis's s_t - s_{t-1}; 1 / dt: a rate per second, on
     # the scale of the state itself rather than one step's small change)
     velocity_scale: float = 1.0
+    # state.velocity: the difference over this many steps, per step, (s_t - s_{t-k}) / k (1: the thesis's
+    # s_t - s_{t-1}; more averages a learned state's frame-to-frame jitter out of a slow motion's difference)
+    velocity_lag: int = 1
     # state=gt: which ground-truth entries DDPG sees (null: all of them, the baseline); in a gym task e.g. the
     # pendulum's [cos_theta, sin_theta] with state.velocity, the thesis's [s, s - s_prev] on exact positions; in a
     # room e.g. [x_r, y_r, theta_r], the pose without the target (conf/state/gt_pose.yaml)
@@ -196,6 +199,10 @@ def validate_state(state: StateConfig) -> None:
           state.velocity_scale, "must be a finite number > 0 (1: the thesis's s_t - s_{t-1})")
     check(state.velocity or state.velocity_scale == 1, "state.velocity_scale", state.velocity_scale,
           "scales [s, s - s_prev]'s difference: set state.velocity=true too, or leave it at 1")
+    check(isinstance(state.velocity_lag, int) and state.velocity_lag >= 1, "state.velocity_lag",
+          state.velocity_lag, "must be a whole number of steps >= 1 (1: the thesis's s_t - s_{t-1})")
+    check(state.velocity or state.velocity_lag == 1, "state.velocity_lag", state.velocity_lag,
+          "spans [s, s - s_prev]'s difference: set state.velocity=true too, or leave it at 1")
     if state.ground_truth is not None:
         check(state.source == StateSource.gt, "state.ground_truth", list(state.ground_truth),
               "only for state=gt (it picks entries of the ground truth)")
