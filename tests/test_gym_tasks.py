@@ -356,6 +356,8 @@ def test_a_task_sweeps_variant_names_the_velocity_state_and_shortened_encoder_tr
     assert variant("state=gt_position_velocity") == "gt=cos_theta,sin_theta velocity"
     assert variant("state=gt_position_velocity_rate") == "gt=cos_theta,sin_theta velocity*20"
     assert variant("state=srl_velocity", "encoder.channels_last=true") == "velocity channels_last"
+    assert variant("state=srl_velocity", "state.velocity_lag=3") == "velocity velocity_lag=3"
+    assert variant("state=srl_velocity", "state.velocity_lag=1") == "velocity"  # the thesis's difference
     assert variant("state=gt", "encoder.channels_last=true") == ""
 
 
