@@ -90,7 +90,8 @@ def reward_bands(curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, int
         ax.fill_between(episodes, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
     ax.set_xlabel("episode")
     ax.set_ylabel(f"episode reward ({window}-episode moving average)")
-    ax.legend(fontsize=8)
+    # below the axes, one row a curve: clear of the curves however many variants a room or task holds
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, frameon=False)
     ax.grid(alpha=0.3)
     fig.suptitle(f"{title}: mean over seeds, {confidence:.0%} bootstrap band")
     save_figure(fig, path)
