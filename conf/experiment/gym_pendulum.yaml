@@ -6,8 +6,8 @@
 # two forms on the exact position (state=gt_position_velocity[_rate]), which tell the formulation from the encoder.
 # Episodes are Gymnasium's 200 steps; 150 of them, the noise decaying over all.
 # The learned state's one-step difference is as much wiggle as motion near balance (bench/velocity_noise.py); on
-# env=pendulum_pole rl=td3 state=srl_velocity, state.velocity_lag=3 (not the thesis's) balanced all five seeds
-# (docs/results/gym.md).
+# env=pendulum_pole state=srl_velocity, state.velocity_lag=3 (not the thesis's) balanced all five seeds under DDPG
+# and under TD3 (docs/results/gym.md).
 #   srl sweep -m +experiment=gym_pendulum [hydra/launcher=joblib]
 # On a two-core AVX2 CPU one epoch of the encoder takes about 7.5 min a seed even at rgb_pooled_small's widths, so
 # docs/results/gym.md ran encoder=rgb_pooled_small priors.epochs=5 (named in the report): 92 min for the six jobs.
