@@ -156,9 +156,9 @@ def training_statistics(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class VelocityState:
     """[s_t, scale * (s_t - s_{t-k}) / k] of another state source: zeros for the difference at an episode's first
     step, then the mean step over the steps there are until k of them are (thesis 5.4.3: the pendulum's learned
-    state holds its position, and balancing needs its speed too). ``scale`` 1 and ``lag`` k = 1 are the thesis's s_t - s_{t-1};
-    scale 1 / dt makes it a rate per second; k > 1 the mean step over the last k, less of a learned state's
-    frame-to-frame jitter in a slow motion's difference, k - 1 steps late."""
+    state holds its position, and balancing needs its speed too). ``scale`` 1 and ``lag`` k = 1 are the thesis's
+    s_t - s_{t-1}; scale 1 / dt makes it a rate per second; k > 1 the mean step over the last k, less of a
+    learned state's frame-to-frame jitter in a slow motion's difference, k - 1 steps late."""
 
     def __init__(self, source: StateProvider, scale: float = 1.0, lag: int = 1):
         if not (math.isfinite(scale) and scale > 0):
