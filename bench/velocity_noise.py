@@ -50,14 +50,16 @@ def main() -> None:
                         f"{SLOW_RADPS:g} rad/s")
     for column in ("run", "radius", "wiggle rms (harmonics)", "left by 10-NN", *(f"signal/noise k={k}" for k in lags)):
         table.add_column(column)
+    datasets: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # the runs of one room share its dataset: read once
     for run in args.runs:
         folder = srl_run_dir(args.out_root, args.env, run)
-        config = yaml.safe_load((folder / "config.yaml").read_text())
-        arrays = load_dataset(dataset_path(args.out_root, args.env, config["dataset"])).arrays
+        name = yaml.safe_load((folder / "config.yaml").read_text())["dataset"]
+        if name not in datasets:
+            arrays = load_dataset(dataset_path(args.out_root, args.env, name)).arrays
+            datasets[name] = np.asarray(arrays["pose"], np.float64), np.asarray(arrays["episode"])
         with np.load(folder / "states.npz") as npz:
             states = npz["states"].astype(np.float64)
-        pose, episode = np.asarray(arrays["pose"], np.float64), np.asarray(arrays["episode"])
-        pose, episode = pose[:len(states)], episode[:len(states)]
+        pose, episode = (a[:len(states)] for a in datasets[name])
         theta = np.arctan2(pose[:, 1], pose[:, 0])
         smooth = _smooth_fit(states, theta)
         wiggle = states - smooth

@@ -235,7 +235,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
     source = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
     state = wrapped_state(source if beside is None else JoinedState([source, beside]), statistics,
-                          c.state.velocity, c.state.velocity_scale, list(c.state.append), c.state.velocity_lag)
+                          c.state.velocity, c.state.velocity_scale, c.state.velocity_lag, list(c.state.append))
     online = None
     if srl and online_cfg.enabled:
         memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)

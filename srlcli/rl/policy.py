@@ -58,7 +58,7 @@ class ActorPolicy:
         z = payload["encoder"].get("standardize") if payload["state_source"] != "gt" else None
         self.state = wrapped_state(self.state, None if z is None else (np.asarray(z["mean"]), np.asarray(z["std"])),
                                    bool(config["state"].get("velocity")), config["state"].get("velocity_scale", 1.0),
-                                   list(config["state"].get("append") or []), config["state"].get("velocity_lag", 1))
+                                   config["state"].get("velocity_lag", 1), list(config["state"].get("append") or []))
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
         self.noise = OrnsteinUhlenbeckNoise(len(low), n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])

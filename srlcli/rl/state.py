@@ -204,8 +204,8 @@ class AugmentedState:
 
 
 def wrapped_state(source: StateProvider, standardize: tuple[np.ndarray, np.ndarray] | None = None,
-                  velocity: bool = False, velocity_scale: float = 1.0, append: list[str] | None = None,
-                  velocity_lag: int = 1) -> StateProvider:
+                  velocity: bool = False, velocity_scale: float = 1.0, velocity_lag: int = 1,
+                  append: list[str] | None = None) -> StateProvider:
     """``source`` as DDPG sees it, in the one order train-rl and a replayed actor both use: standardised by
     (mean, std), then [s, scale * (s_t - s_{t-lag}) / lag] with ``velocity``, then the ``append`` extras."""
     state = source if standardize is None else StandardizedState(source, *standardize)
