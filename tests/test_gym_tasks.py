@@ -293,6 +293,25 @@ def test_the_pendulum_goes_through_every_stage_and_the_report(srl, tmp_path):
     assert "velocity srl_epochs=1" in text  # the variant is named
 
 
+@pytest.mark.slow
+def test_pca_of_the_raw_frames_goes_through_the_pendulum_baselines_sweep_to_ddpg_and_the_report(srl, tmp_path):
+    proc = srl("sweep", "-m", "+experiment=baselines_pendulum", "method=pca", "encoder=pca", "collect.samples=300",
+               "rl.episodes=2", "env.max_steps=30", "seed=0", "hydra.sweep.dir=outputs/multirun/pendulum_pca",
+               cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "outputs/pendulum_pole/srl/pca-pca-seed0"
+    states = np.load(run / "states.npz")["states"]
+    assert states.shape == (300, 5) and np.isfinite(states).all()
+    # the projection of the frames, centred: the states have zero mean and falling variance per component
+    np.testing.assert_allclose(states.mean(axis=0), 0.0, atol=1e-3)
+    assert (np.diff(states.var(axis=0)) <= 1e-9).all()
+    actor = torch.load(tmp_path / "outputs/pendulum_pole/rl/pca-pca-velocity-lag3-target0-seed0/actor.pt",
+                       weights_only=False)
+    assert actor["state_dim"] == 10  # [s, (s_t - s_{t-3}) / 3]
+    tasks = pd.read_csv(tmp_path / "outputs/multirun/pendulum_pca/report/tasks.csv")
+    assert list(tasks["state"]) == ["pca"] and "velocity_lag=3" in tasks["variant"].iloc[0]
+
+
 @pytest.mark.parametrize("args, needle", [
     (("state=gt", "rl.reward.shaping=1"), "task 'pendulum' learns from its own reward"),
     (("state=gt", "rl.episodes=300", "rl.start_curriculum=100"), "task 'pendulum' starts where Gymnasium puts it"),

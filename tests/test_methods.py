@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import torch
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from sklearn.decomposition import PCA
 from threadpoolctl import threadpool_limits
 
@@ -20,13 +21,21 @@ from srlcli.data.dataset import load_dataset
 from srlcli.errors import ConfigError
 from srlcli.provenance import config_identity
 from srlcli.runtime import seed_everything
-from srlcli.schema import PriorSetConfig, TrainSrlConfig, to_object, validate_train_srl
+from srlcli.schema import (
+    PriorSetConfig,
+    TrainRlConfig,
+    TrainSrlConfig,
+    to_object,
+    validate_train_rl,
+    validate_train_srl,
+)
 from srlcli.schema.srl import METHOD_NAMES
 from srlcli.srl import methods
 from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.srl.methods import MethodHeads, fit_pca, forward_model, kl_divergence
 from srlcli.srl.trainer import PriorLoss, SrlData, encode_dataset, train_encoder
+from srlcli.sweep import stage_config
 
 SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
 BASELINES = ("autoencoder", "vae", "inverse", "forward", "reward", "inverse_forward", "forward_autoencoder", "pca",
@@ -111,6 +120,51 @@ def test_every_method_composes_into_its_prior_set_and_run_name(name):
     assert c.encoder.name == ("pca" if name == "pca" else "early_fusion")
     assert cfg.run == f"{name}-{c.encoder.name}-seed0"
     assert ("ground truth" in c.priors.description) == (name == "supervised")
+
+
+PENDULUM = Path(__file__).resolve().parents[1] / "conf/experiment/baselines_pendulum.yaml"
+
+
+def pendulum_job(*overrides: str) -> tuple[TrainSrlConfig, TrainRlConfig]:
+    """The train-srl and train-rl configs one job of `srl sweep -m +experiment=baselines_pendulum` runs."""
+    cfg = compose_config("sweep", ["+experiment=baselines_pendulum", *overrides])
+    srl_cfg = to_object(stage_config("train_srl", cfg), TrainSrlConfig)
+    rl_cfg = to_object(stage_config("train_rl", cfg), TrainRlConfig)
+    validate_train_srl(srl_cfg)
+    validate_train_rl(rl_cfg)
+    return srl_cfg, rl_cfg
+
+
+def test_the_pendulum_sweep_holds_every_method_but_pca_whose_encoder_is_named_beside_it():
+    listed = OmegaConf.load(PENDULUM).hydra.sweeper.params.method.split(",")
+    assert sorted(listed) == sorted({*BASELINES, "set3"} - {"pca"})
+    assert "method=pca encoder=pca" in PENDULUM.read_text()  # the second sweep, as the file gives it
+
+
+@pytest.mark.parametrize("name", ["set3", *BASELINES])
+def test_every_pendulum_job_trains_its_method_on_the_same_encoder_epochs_and_lagged_velocity(name):
+    extra = ("encoder=pca",) if name == "pca" else ()
+    srl_cfg, rl_cfg = pendulum_job(f"method={name}", *extra)
+    assert srl_cfg.env.name == rl_cfg.env.name == "pendulum_pole"
+    assert srl_cfg.priors.name == name and srl_cfg.priors.epochs == 5
+    assert srl_cfg.encoder.name == ("pca" if name == "pca" else "rgb_pooled_small")
+    assert rl_cfg.encoder.name == srl_cfg.encoder.name
+    assert rl_cfg.state.velocity and rl_cfg.state.velocity_lag == 3 and rl_cfg.rl.episodes == 150
+    assert rl_cfg.state.tag == f"{name}-{srl_cfg.encoder.name}-velocity-lag3"
+
+
+def test_method_set3_names_the_same_encoder_run_as_prior_set_3_alone():
+    ignore = ("overwrite", "resume", "out_root", "device")
+    keep = ("env=pendulum_pole", "encoder=rgb_pooled_small")
+    assert config_identity(composed("method=set3", *keep), ignore) == config_identity(composed(*keep), ignore)
+    assert composed("method=set3", *keep).run == "set3-rgb_pooled_small-seed0"
+
+
+def test_a_gym_task_takes_pca_and_the_pooled_encoder_and_refuses_one_that_needs_the_lidar():
+    validate_train_srl(train_srl_config("env=pendulum_pole", "method=pca"))
+    validate_train_srl(train_srl_config("env=pendulum_pole", "encoder=rgb_pooled"))
+    with pytest.raises(ConfigError, match="gives the camera alone: use encoder=rgb_pooled .*or method=pca"):
+        validate_train_srl(train_srl_config("env=pendulum_pole", "method=autoencoder"))  # early fusion
 
 
 @pytest.mark.parametrize("method, encoder, changes, match", [

@@ -19,7 +19,10 @@ def loss_curves(losses: pd.DataFrame, priors: list[str], title: str, path: Path)
     for name in priors:
         ax_priors.plot(losses["epoch"], losses[name], marker=".", label=name)
     ax_priors.set_title("each prior (unweighted)")
-    ax_priors.legend(fontsize=7)
+    if priors:
+        ax_priors.legend(fontsize=7)
+    else:  # a run fitted without a loss term (random)
+        ax_priors.text(0.5, 0.5, "no loss terms", ha="center", va="center", transform=ax_priors.transAxes)
     for ax in (ax_total, ax_priors):
         ax.set_xlabel("epoch")
         ax.grid(alpha=0.3)

@@ -135,9 +135,10 @@ def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
 
 
 def validate_encoder_fits(e: EncoderConfig, env: EnvConfig) -> None:
-    """Raises ConfigError when the encoder needs a sensor the env does not give (a gym task has no lidar)."""
-    check(env.gym is None or e.arch == "rgb_pooled", "encoder", e.name,
-          f"task '{env.name}' gives the camera alone: use encoder=rgb_pooled (fig. 4.6)")
+    """Raises ConfigError when the encoder needs a sensor the env does not give (a gym task has no lidar): there
+    only the pooled camera encoder and PCA (which projects whatever the observation holds) fit."""
+    check(env.gym is None or e.arch in ("rgb_pooled", "pca"), "encoder", e.name,
+          f"task '{env.name}' gives the camera alone: use encoder=rgb_pooled (fig. 4.6), or method=pca")
 
 
 def validate_priors(p: PriorSetConfig) -> None:
