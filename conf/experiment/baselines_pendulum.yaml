@@ -11,7 +11,7 @@
 #   srl sweep -m +experiment=baselines_pendulum method=pca encoder=pca hydra.sweep.dir=<out_root>/multirun/baselines_pendulum_pca
 # then srl report sweeps=[<both sweep folders>].
 # Cost on a two-core CPU (AVX2, fp32): about 25-30 min per gradient-trained encoder and 5 min per DDPG run, so
-# about 13 hours for the 30 jobs; PCA and random train nothing.
+# about 15 hours for the 30 jobs (27 encoders); PCA and random train nothing.
 defaults:
   - override /env: pendulum_pole
   - override /encoder: rgb_pooled_small
