@@ -2,7 +2,7 @@
 # The SRL baselines (docs/methods.md) on the pendulum from pixels (env=pendulum_pole, thesis 5.4.3), beside the
 # robotic priors, on the same data, state dimension, seeds, encoder, epochs and DDPG. Every method trains the
 # pooled camera encoder at rgb_pooled_small's widths for 5 epochs, the setting of the priors' pendulum rows in
-# docs/results/gym.md (an epoch at the thesis's widths takes about 7.5 min a seed on a two-core CPU), and DDPG
+# docs/results/gym.md (even at those widths an epoch takes about 7.5 min a seed on a two-core CPU), and DDPG
 # learns on [s_t, (s_t - s_{t-3}) / 3], the lagged velocity under which set 3's state balanced all five seeds
 # (the thesis's one-step difference is as much wiggle as motion near balance): named in the report's variant.
 # method=set3 is those set-3 runs. PCA projects the raw frames, so it runs as a second sweep with its encoder

@@ -180,5 +180,8 @@ def fit_pca(encoder: PcaEncoder, observations: Callable[[Tensor], dict[str, Tens
     pca = PCA(n_components=encoder.state_dim, svd_solver="randomized", random_state=seed).fit(x)
     encoder.mean.copy_(torch.as_tensor(pca.mean_, dtype=torch.float32))
     encoder.components.copy_(torch.as_tensor(pca.components_, dtype=torch.float32))
-    left_out = float(x.var(axis=0, ddof=1, dtype=np.float64).sum() - pca.explained_variance_.sum())
+    # per column in blocks: the same values as one x.var(axis=0), without a float64 copy of x (2 GB of pendulum frames)
+    variance = np.concatenate([x[:, a:a + 4096].var(axis=0, ddof=1, dtype=np.float64)
+                               for a in range(0, x.shape[1], 4096)])
+    left_out = float(variance.sum() - pca.explained_variance_.sum())
     return max(left_out, 0.0) / x.shape[1]
