@@ -13,6 +13,8 @@ from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_r
 
 # The names a config may give; srlcli/srl/ keys its registries on them (tests/test_layout.py holds them equal).
 ARCHITECTURE_NAMES = ("late_fusion", "early_fusion", "rgb_pooled", "recurrent", "pca")  # srl.encoders.ARCHITECTURES
+# the architectures that need no lidar: the pooled camera encoder, and PCA (it projects what the observation holds)
+CAMERA_ONLY_ARCHITECTURES = ("rgb_pooled", "pca")
 CONTEXTS = ("episode", "window")  # what a recurrent state has seen: the episode so far, or its last L steps
 SEQUENCES = ("window", "episode")  # where a recurrent encoder's training sequence starts (priors.sequences)
 PRIOR_NAMES = (  # srl.priors.PRIORS
@@ -135,9 +137,8 @@ def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:
 
 
 def validate_encoder_fits(e: EncoderConfig, env: EnvConfig) -> None:
-    """Raises ConfigError when the encoder needs a sensor the env does not give (a gym task has no lidar): there
-    only the pooled camera encoder and PCA (which projects whatever the observation holds) fit."""
-    check(env.gym is None or e.arch in ("rgb_pooled", "pca"), "encoder", e.name,
+    """Raises ConfigError when the encoder needs a sensor the env does not give (a gym task has no lidar)."""
+    check(env.gym is None or e.arch in CAMERA_ONLY_ARCHITECTURES, "encoder", e.name,
           f"task '{env.name}' gives the camera alone: use encoder=rgb_pooled (fig. 4.6), or method=pca")
 
 
