@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.srl-installed
 PYTHON ?= python3
 
-.PHONY: install run test test-fast bench lint clean
+.PHONY: install run test test-fast results bench lint clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ test-fast: TEST_SELECT := -m "not slow"
 test test-fast: $(STAMP)
 	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
+
+# Every results page made again from the archive (results/pages.yaml); `srl pages check=true` compares.
+results: $(STAMP)
+	$(VENV)/bin/srl pages
 
 bench: $(STAMP)
 	$(PY) bench/bench_env.py

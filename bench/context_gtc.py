@@ -23,7 +23,7 @@ from rich.table import Table
 
 from srlcli.analysis.metrics import gtc
 from srlcli.data.dataset import first_samples, load_dataset
-from srlcli.paths import dataset_path, srl_run_dir
+from srlcli.runs import dataset_path, srl_run_dir
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.srl.trainer import SrlData, encode_dataset
 

@@ -25,7 +25,7 @@ from sklearn.model_selection import cross_val_predict
 from sklearn.neighbors import KNeighborsRegressor
 
 from srlcli.data.dataset import load_dataset
-from srlcli.paths import dataset_path, srl_run_dir
+from srlcli.runs import dataset_path, srl_run_dir
 
 HARMONICS, SLOW_RADPS = 4, 1.0
 

@@ -14,8 +14,8 @@ defaults:
 
 what: all                     # srl | rl | all
 seed: 0
-srl_run: ${priors.name}-${encoder.name}-seed${seed}
-rl_run: ${state.tag}-target${env.target}-seed${seed}
+srl_run: ${srl_run:${priors.name},${encoder.name},${seed}}
+rl_run: ${rl_run:${state.tag},${env.target},${seed}}
 test_dataset: ""              # e.g. test: outputs/<env>/data/test.npz, gathered with `srl collect policy=actor`
 near_wall_m: 0.5              # near-wall subset: closest lidar reading below this (thesis 5.20)
 last_episodes: 100

@@ -15,7 +15,7 @@ dataset: train                # outputs/<env>/data/<dataset>.npz
 seed: 0
 device: auto                  # CUDA when present, else CPU
 precision: auto               # conv streams in bfloat16 where the CPU (AMX, AVX512-BF16) or GPU has it; fp32 | bf16
-run: ${priors.name}-${encoder.name}-seed${seed}
+run: ${srl_run:${priors.name},${encoder.name},${seed}}
 overwrite: false
 resume: false                 # continue an interrupted run from its last finished epoch (train_state.pt)
 out_root: outputs

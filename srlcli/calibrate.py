@@ -20,12 +20,11 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_verdict
 from srlcli.config import compose_stage
-from srlcli.paths import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
-from srlcli.provenance import git_commit
 from srlcli.rl.curriculum import crash_baseline_steps
+from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
 

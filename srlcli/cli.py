@@ -42,6 +42,10 @@ COMMANDS: dict[str, Command] = {
                       "results over seeds from sweep folders: IQM, 95% bootstrap intervals, the thesis beside them"),
     "sweep": Command("srlcli.sweep", "sweep",
                      "the whole pipeline as one job; with -m the experiment matrix and its summary table"),
+    "archive": Command("srlcli.archive", "archive",
+                       "the finished runs of sweep folders into the repository's archive (results/), one file a run"),
+    "pages": Command("srlcli.pages", "pages",
+                     "every results page made again from the archive (check=true: compare with the committed)"),
 }
 
 
@@ -59,6 +63,7 @@ def usage() -> str:
               "  srl sweep +experiment=quick          (the whole pipeline, small sizes: make run)",
               "  srl sweep -m priors=set1,set2,set3,set4 env=small_square,l_shape hydra/launcher=joblib",
               "  srl report sweeps=[outputs/multirun/sweep]   (IQM and intervals over seeds)",
+              "  srl archive sweeps=[outputs/multirun/sweep] name=my_matrix   (into results/my_matrix/)",
               "  srl calibrate env=l_shape     (does DDPG on ground truth solve the room?)",
               "  srl collect --help          (the command's config groups and keys)",
               "  srl collect --cfg job       (the composed config, without running)"]
@@ -130,13 +135,18 @@ def run_command(name: str, args: Sequence[str]) -> int:
     saved_argv = sys.argv
     sys.argv = ["srl", *args]  # Hydra names the app after argv[0]; `-sc install=bash` completes `srl`
     try:
-        app()
+        with _held_multirun(name, args) as extra:
+            sys.argv = ["srl", *args, *extra]
+            app()
         counted = _failed_sweep_jobs(command)
         failures = failures or counted  # jobs in this process raised their own; under joblib only counts come
         if failures:  # in a multirun every failed job is reported
             for exc in failures:
                 _err(f"srl {name}: error: {exc}")
             return EXIT_BAD_INPUT
+    except SrlError as exc:  # refused before any job ran (the multirun's folder is in use)
+        _err(f"srl {name}: error: {exc}")
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         kept = {"train-rl": "its last checkpoint is kept: continue with resume=true",
                 "train-srl": "the checkpoint of its last finished epoch is kept: continue with resume=true",
@@ -162,6 +172,19 @@ def run_command(name: str, args: Sequence[str]) -> int:
         if not user_wants_full_error:
             os.environ.pop("HYDRA_FULL_ERROR", None)
     return EXIT_OK
+
+
+_NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "-sc", "--shell-completion", "--hydra-help", "-p", "--package")
+
+
+def _held_multirun(name: str, args: Sequence[str]):
+    """For `srl sweep -m` that runs jobs: the sweep module's hold on its folder (refusing a second multirun
+    into it, numbering the jobs after the earlier ones), yielding the overrides that add; otherwise nothing."""
+    from contextlib import nullcontext
+
+    if name != "sweep" or not {"-m", "--multirun"} & set(args) or set(_NO_RUN_FLAGS) & set(args):
+        return nullcontext([])
+    return importlib.import_module(COMMANDS[name].module).multirun(list(args))
 
 
 # Groups a command takes beyond its defaults list: the sweep's experiments (+experiment=) and launchers.

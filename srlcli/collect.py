@@ -12,21 +12,24 @@ from omegaconf import DictConfig, OmegaConf
 from srlcli import __version__
 from srlcli.data.dataset import load_dataset, read_meta, save_dataset
 from srlcli.data.exploration import explore
-from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
-from srlcli.paths import (
+from srlcli.plots.preview import dataset_preview
+from srlcli.progress import progress_bar, stderr_console
+from srlcli.runs import (
     RL_FILES,
+    Decision,
+    Found,
     atomic_write,
+    config_identity,
     dataset_config_path,
     dataset_path,
     dataset_preview_path,
+    decide,
     ensure_writable_dir,
     file_lock,
+    git_commit,
     rl_run_dir,
 )
-from srlcli.plots.preview import dataset_preview
-from srlcli.progress import progress_bar, stderr_console
-from srlcli.provenance import config_diff, config_identity, git_commit
 from srlcli.schema import CollectConfig, to_object, validate_collect
 from srlcli.sim.registration import open_env
 
@@ -71,15 +74,12 @@ def _collect(cfg: DictConfig, c: CollectConfig, path: Path, console) -> Path:
 
         actor_file = rl_run_dir(c.out_root, c.env.name, c.actor_run) / RL_FILES["actor"]
         policy = ActorPolicy(actor_file, c.env.name, np.random.default_rng(c.seed))
-    if path.exists() and not c.overwrite:
-        old = read_meta(path).get("config", {})
-        if old == identity:
-            restored = _restore_companions(path, cfg, c)
-            console.print(f"dataset [bold]{path}[/] already exists with this config ({old.get('samples')} samples); "
-                          + (f"rewrote its missing {' and '.join(restored)}" if restored else "nothing to do"))
-            return path
-        raise ArtefactError(f"{path} exists with a different config ({config_diff(old, identity)}); "
-                            "pass overwrite=true to replace it, or name=<other> to keep both")
+    found = Found(read_meta(path).get("config", {}), finished=True) if path.exists() else None
+    if decide("dataset", path, found, identity, c.overwrite, rename="name=<other>") == Decision.done:
+        restored = _restore_companions(path, cfg, c)
+        console.print(f"dataset [bold]{path}[/] already exists with this config ({c.samples} samples); "
+                      + (f"rewrote its missing {' and '.join(restored)}" if restored else "nothing to do"))
+        return path
     ensure_writable_dir(path.parent)
 
     env = open_env(c.env, c.robot)

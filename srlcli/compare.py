@@ -19,18 +19,19 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
 from srlcli.errors import ArtefactError
-from srlcli.paths import (
+from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
+from srlcli.progress import stderr_console
+from srlcli.runs import (
     RL_FILES,
     SRL_FILES,
     atomic_write,
     compare_dir,
     ensure_writable_dir,
     rl_run_dir,
+    rl_run_on,
     srl_run_dir,
 )
-from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
-from srlcli.progress import stderr_console
-from srlcli.runs import finished_srl_files, test_representation, training_representation
+from srlcli.runs.finished import finished_srl_files, test_representation, training_representation
 from srlcli.schema import CompareConfig, to_object, validate_compare
 
 SETS = {"train": "training data", "train_near_wall": "training data near the walls", "test": "test data"}
@@ -43,12 +44,6 @@ def srl_files(c: CompareConfig, run: str) -> dict[str, Path]:
     return finished_srl_files(c.out_root, c.env.name, run,
                               f"no finished SRL run '{run}' at {run_dir}; finished runs in {c.env.name}: "
                               f"{', '.join(have) or 'none'} (train it with `srl train-srl env={c.env.name} ...`)")
-
-
-def rl_run_for(run: str, target: int) -> str:
-    """The train-rl run name on an SRL run's encoder: <priors>-<encoder>-seed<n> -> <...>-target<t>-seed<n>."""
-    head, sep, seed = run.rpartition("-seed")
-    return f"{head}-target{target}-seed{seed}" if sep else f"{run}-target{target}"
 
 
 def _bold_max(frame: pd.DataFrame) -> pd.DataFrame:
@@ -78,7 +73,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     validate_compare(c)
     console = stderr_console()
     files = {run: srl_files(c, run) for run in c.runs}  # every input checked before anything is written
-    rl_names = list(c.rl_runs) or [rl_run_for(run, c.env.target) for run in c.runs]
+    rl_names = list(c.rl_runs) or [rl_run_on(run, c.env.target) for run in c.runs]
     rl_found = {run: rl_run_dir(c.out_root, c.env.name, name) / RL_FILES["episodes"]
                 for run, name in zip(c.runs, rl_names, strict=True)}
     rl_found = {run: path for run, path in rl_found.items() if (path.parent / RL_FILES["actor"]).exists()}

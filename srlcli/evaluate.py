@@ -16,9 +16,15 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics, target_probe
-from srlcli.paths import atomic_write
 from srlcli.progress import stderr_console
-from srlcli.runs import crash_baseline, rl_run_files, srl_run_files, test_representation, training_representation
+from srlcli.runs import atomic_write
+from srlcli.runs.finished import (
+    crash_baseline,
+    rl_run_files,
+    srl_run_files,
+    test_representation,
+    training_representation,
+)
 from srlcli.schema import EvaluateConfig, to_object, validate_evaluate
 
 METRICS_FILE = "metrics.json"

@@ -19,12 +19,12 @@ from omegaconf import DictConfig
 from rich.console import Console
 
 from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
-from srlcli.paths import rl_run_dir, srl_run_dir
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
 from srlcli.plots.video import EpisodeVideo, planned_videos, write_episode_video
 from srlcli.progress import progress_bar, stderr_console
-from srlcli.runs import rl_run_files, srl_run_files, training_representation
+from srlcli.runs import rl_run_dir, srl_run_dir
+from srlcli.runs.finished import rl_run_files, srl_run_files, training_representation
 from srlcli.schema import EnvConfig, PlotConfig, to_object, validate_plot
 from srlcli.tracking import check_tracker, log_figures
 

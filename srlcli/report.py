@@ -6,14 +6,18 @@ source: hits in the last 100 episodes per seed, mean, IQM and its bootstrap inte
 KNN-MSE, the thesis's value and verdict, whether ours agrees), ``improvement.csv`` (P(X > Y) for every two
 sources of a room), ``hits.png`` and ``rewards_<env>_target<t>.png``; the gym tasks from pixels, which have no
 target to hit, get ``tasks.csv`` instead (the mean episode reward of the last 10 episodes per seed, with its
-IQM and interval, GTC per ground-truth entry, KNN-MSE, the thesis's finding). Runs from different commits, or a
-seed counted twice, are refused: a table must come from one version of the code.
+IQM and interval, GTC per ground-truth entry, KNN-MSE, the thesis's finding).
+
+A row pools the runs of one identity (the digest of their config) at one numerics version, whatever commit or
+machine made them; runs that differ in anything else are rows of their own, labelled by the keys in which their
+configs differ. It reads the archive (``archive=``, ``srl archive``'s
+folders) as it reads sweep folders, and each run's episodes at the version its record names.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +27,7 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import crash_optimum
 from srlcli.analysis.seeds import (
-    duplicate_seeds,
+    distinguish,
     improvement_rows,
     moving_average,
     probe_rows,
@@ -33,81 +37,162 @@ from srlcli.analysis.seeds import (
 )
 from srlcli.analysis.statistics import mean_band
 from srlcli.errors import ArtefactError
-from srlcli.paths import (
+from srlcli.plots.report import hits_figure, probe_figure, reward_bands
+from srlcli.progress import stderr_console
+from srlcli.runs import (
     REPORT_FILES,
     RL_FILES,
     SWEEP_FILES,
     atomic_write,
     ensure_writable_dir,
-    read_job_records,
-    read_sweep_record,
     report_dir,
     sweep_job_dirs,
 )
-from srlcli.plots.report import hits_figure, probe_figure, reward_bands
-from srlcli.progress import stderr_console
+from srlcli.runs.records import (
+    archive_files,
+    checked_artefact,
+    read_archive_entry,
+    read_episodes,
+    read_invocations,
+    read_job_records,
+)
 from srlcli.schema import ReportConfig, to_object, validate_report
 
 
 def command_line(c: ReportConfig) -> str:
-    """The `srl report` command that makes this report: the sweeps and every key not at its default."""
+    """The `srl report` command that makes this report: the sweeps or archive and every key not at its default."""
     default = ReportConfig(sweeps=[])
-    parts = [f"sweeps=[{','.join(c.sweeps)}]"]
+    parts = [f"sweeps=[{','.join(c.sweeps)}]"] if c.sweeps else []
+    parts += [f"archive=[{','.join(c.archive)}]"] if c.archive else []
     for f in fields(ReportConfig):
         value = getattr(c, f.name)
-        if f.name != "sweeps" and value != getattr(default, f.name):
+        if f.name not in ("sweeps", "archive") and value != getattr(default, f.name):
             parts.append(f"{f.name}={str(value).lower() if isinstance(value, bool) else value}")
     return "srl report " + " ".join(parts)
 
 
-def load_sweeps(c: ReportConfig) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, pd.DataFrame],
-                                          list[str]]:
-    """The job records of every sweep folder (each tagged with its folder, each with its crash-optimum verdict),
-    one line of facts per folder, the finished RL runs' episodes by run folder and the episode files missing;
-    raises ArtefactError for a folder that is no sweep, mixed commits or a seed counted twice."""
-    records, sweeps = [], []
-    for folder in c.sweeps:
-        path = Path(folder)
-        jobs = sweep_job_dirs(path)
-        if not jobs:
-            raise ArtefactError(f"no sweep at {folder}: it has no job folders <n>/{SWEEP_FILES['job']}; give the "
-                                "folder of an `srl sweep -m` run (its hydra.sweep.dir), e.g. outputs/multirun/sweep")
-        found = read_job_records(path)
-        for r in found:
-            r["sweep"] = folder
-        info = read_sweep_record(path) or {}
-        commits = sorted({r.get("commit", "unknown") for r in found})
-        sweeps.append({"folder": folder, "command": info.get("command", ""),
-                       "commit": info.get("commit") or ", ".join(commits),
-                       "machine": info.get("machine", ""), "started": info.get("started", ""),
-                       "wall_seconds": info.get("wall_seconds"),
-                       "job_seconds": float(sum(r.get("seconds", 0) or 0 for r in found)),
-                       "ok": sum(r.get("status") == "ok" for r in found),
-                       "failed": sum(r.get("status") != "ok" for r in found),
-                       "unfinished": len(jobs) - len(found)})
-        records += found
-    if not any(r.get("status") == "ok" for r in records):
-        raise ArtefactError(f"no finished job in {', '.join(c.sweeps)}: wait for the sweep to finish, or rerun it")
-    commits = sorted({r.get("commit", "unknown") for r in records})
-    if len(commits) > 1 and not c.allow_mixed_commits:
-        raise ArtefactError(f"the sweeps mix runs of {len(commits)} commits ({', '.join(x[:12] for x in commits)}); "
-                            "report the runs of one commit, or pass allow_mixed_commits=true (the report lists them)")
-    twice = duplicate_seeds(records)
-    if twice:
-        raise ArtefactError(f"a seed counted twice: {', '.join(twice[:3])}{' ...' if len(twice) > 3 else ''} is in "
-                            "more than one sweep folder; name each run's folder once")
-    episodes, missing = {}, []
-    for r in records:
+@dataclass
+class Loaded:
+    """What a report reads: the job records (each with its ``run_key``), one line of facts per multirun, the
+    finished runs' episodes by run key, and the finished runs that have no episodes table."""
+
+    records: list[dict[str, Any]] = field(default_factory=list)
+    sweeps: list[dict[str, Any]] = field(default_factory=list)
+    episodes: dict[str, pd.DataFrame] = field(default_factory=dict)
+    missing: list[str] = field(default_factory=list)
+
+
+def run_key(record: dict[str, Any]) -> str:
+    """A run as the report counts it: identity, numerics version and seed."""
+    return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-seed{record['seed']}"
+
+
+def _sweep_line(folder: str, invocation: dict[str, Any], found: list[dict[str, Any]], unfinished: int | str) -> dict:
+    return {"folder": folder, "command": invocation.get("command", ""), "commit": invocation.get("commit") or
+            ", ".join(sorted({r["provenance"].get("commit", "unknown") for r in found})),
+            "machine": invocation.get("machine", ""), "started": invocation.get("started", ""),
+            "wall_seconds": invocation.get("wall_seconds"),
+            "job_seconds": float(sum(r.get("seconds", 0) or 0 for r in found)),
+            "ok": sum(r.get("status") == "ok" for r in found), "failed": sum(r.get("status") != "ok" for r in found),
+            "unfinished": unfinished}
+
+
+def _invocation_of(job: int, invocations: list[dict[str, Any]]) -> int | None:
+    """The index of the multirun that wrote job number ``job`` (the last one that started at or before it)."""
+    starts = [i for i, inv in enumerate(invocations) if inv.get("first_job", 0) <= job]
+    return starts[-1] if starts else None
+
+
+def _load_sweep(folder: str, into: Loaded) -> None:
+    path = Path(folder)
+    jobs = sweep_job_dirs(path)
+    if not jobs:
+        raise ArtefactError(f"no sweep at {folder}: it has no job folders <n>/{SWEEP_FILES['job']}; give the "
+                            "folder of an `srl sweep -m` run (its hydra.sweep.dir), e.g. outputs/multirun/sweep")
+    found = read_job_records(path)
+    invocations = read_invocations(path) or [{}]
+    by_invocation: dict[int | None, list[dict[str, Any]]] = {}
+    for r in found:
+        by_invocation.setdefault(_invocation_of(r["job"], invocations), []).append(r)
+    done = {r["job"] for r in found}
+    for i, inv in enumerate(invocations):
+        last = inv.get("last_job")
+        own = [int(j.name) for j in jobs if _invocation_of(int(j.name), invocations) == i]
+        into.sweeps.append(_sweep_line(folder, inv, by_invocation.get(i, []),
+                                       sum(j not in done for j in own) if last is not None or i == len(invocations) - 1
+                                       else 0))
+    for r in found:
+        r["run_key"] = run_key(r)
         if r.get("status") != "ok" or not r.get("rl_run_dir"):
             continue
-        path = Path(r["rl_run_dir"]) / RL_FILES["episodes"]
-        if not path.exists():
-            missing.append(str(path))
+        episodes = checked_artefact(r, "rl_episodes")
+        if episodes is None:
+            into.missing.append(str(Path(r["rl_run_dir"]) / RL_FILES["episodes"]))
             continue
-        episodes[r["rl_run_dir"]] = frame = pd.read_csv(path)
-        # sweeps made before job records held it: the crash-optimum verdict from the episodes themselves
-        r.setdefault("metrics", {}).setdefault("crash_optimum", crash_optimum(frame)["detected"])
-    return records, sweeps, episodes, missing
+        into.episodes[r["run_key"]] = read_episodes(episodes, r["config"].get("rl", {}).get("episodes"))
+    into.records += found
+
+
+def _load_archive(folder: str, into: Loaded) -> None:
+    files = archive_files(Path(folder))
+    if not files:
+        raise ArtefactError(f"no archived runs under {folder}; write them with `srl archive sweeps=[<sweep folder>] "
+                            f"into={folder}`")
+    lines: dict[tuple, dict[str, Any]] = {}
+    for f in files:
+        entry = read_archive_entry(f)
+        sweep = entry.get("sweep", {})
+        r = {**entry["record"], "sweep": sweep.get("folder") or folder}
+        r["run_key"] = run_key(r)
+        if "episodes" in entry:
+            into.episodes[r["run_key"]] = pd.DataFrame(entry["episodes"])
+        into.records.append(r)
+        lines.setdefault((sweep.get("folder"), sweep.get("command"), sweep.get("started")), {**sweep, "runs": []}
+                         )["runs"].append(r)
+    for line in sorted(lines.values(), key=lambda x: (str(x.get("started")), str(x.get("folder")))):
+        into.sweeps.append(_sweep_line(line.get("folder") or folder, line, line["runs"], "-"))
+
+
+def load_runs(c: ReportConfig) -> Loaded:
+    """Every record of the sweep folders and archive folders, each finished run once with its episodes read at
+    the version its record names; raises ArtefactError for a folder that is neither, a bad record or artefact,
+    or one run recorded twice with different results."""
+    loaded = Loaded()
+    for folder in c.sweeps:
+        _load_sweep(folder, loaded)
+    for folder in c.archive:
+        _load_archive(folder, loaded)
+    if not any(r.get("status") == "ok" for r in loaded.records):
+        where = ", ".join([*c.sweeps, *c.archive])
+        raise ArtefactError(f"no finished job in {where}: wait for the sweep to finish, or rerun it")
+    loaded.records = _once(loaded.records, loaded.episodes)
+    for r in loaded.records:
+        frame = loaded.episodes.get(r["run_key"])
+        if frame is not None:  # the crash-optimum verdict from the episodes, where the record has none
+            r.setdefault("metrics", {}).setdefault("crash_optimum", crash_optimum(frame)["detected"])
+    distinguish(loaded.records)
+    return loaded
+
+
+def _once(records: list[dict[str, Any]], episodes: dict[str, pd.DataFrame]) -> list[dict[str, Any]]:
+    """The finished records with each run once: the same run recorded twice (a sweep rerun into another folder
+    that found it done, or a run archived and also in its sweep folder) counts once; two records of one run
+    whose results differ are refused."""
+    kept: dict[str, dict[str, Any]] = {}
+    out = []
+    for r in records:
+        if r.get("status") != "ok":
+            out.append(r)
+            continue
+        first = kept.get(r["run_key"])
+        if first is None:
+            kept[r["run_key"]] = r
+            out.append(r)
+        elif first.get("metrics") != r.get("metrics"):
+            raise ArtefactError(f"the run {r['env']}/target{r['target']}/{r['state']}/seed{r['seed']} (identity "
+                                f"{r['identity']}) is recorded twice with different results, in {first['sweep']} and "
+                                f"{r['sweep']}; report one of them")
+    return out
 
 
 def reward_curves(records: list[dict[str, Any]], episodes: dict[str, pd.DataFrame], c: ReportConfig) -> dict:
@@ -115,8 +200,8 @@ def reward_curves(records: list[dict[str, Any]], episodes: dict[str, pd.DataFram
     (cut to the shortest run)."""
     runs: dict[tuple, dict[str, list[np.ndarray]]] = {}
     for r in records:
-        if r.get("status") == "ok" and r.get("rl_run_dir") in episodes:
-            reward = episodes[r["rl_run_dir"]]["reward"].to_numpy()
+        if r.get("status") == "ok" and r.get("run_key") in episodes:
+            reward = episodes[r["run_key"]]["reward"].to_numpy()
             runs.setdefault((r["env"], r["target"]), {}).setdefault(source_label(r), []).append(
                 moving_average(reward, c.window))
     bands: dict[tuple, dict] = {}
@@ -171,10 +256,13 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
              records: list[dict[str, Any]], figures: list[str], missing: list[str], link: str = "",
              tasks: pd.DataFrame | None = None, probes: pd.DataFrame | None = None) -> str:
     """The report as markdown; figure links are ``link`` + file name."""
-    commits = sorted({r.get("commit", "unknown") for r in records})
+    commits = sorted({r["provenance"].get("commit", "unknown") for r in records})
+    versions = sorted({r["provenance"].get("numerics_version") for r in records}, key=str)
+    pooled = (f"; a row pools the runs of one identity (config digest) at one numerics version across the "
+              f"{len(commits)} commits" if len(commits) > 1 else "")
     lines = ["# Results over seeds", "",
-             f"Made by `{command_line(c)}` from the sweeps below; commit {', '.join(f'`{x}`' for x in commits)}"
-             + (" (mixed commits: allow_mixed_commits=true)" if len(commits) > 1 else "") + ".", "",
+             f"Made by `{command_line(c)}` from the sweeps below; commit {', '.join(f'`{x}`' for x in commits)}, "
+             f"numerics version {', '.join(map(str, versions))}{pooled}.", "",
              "## Sweeps", "",
              "| folder | command | commit | machine | started | wall time | jobs ok / failed / unfinished |",
              "|---|---|---|---|---|---|---|"]
@@ -279,8 +367,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     c: ReportConfig = to_object(cfg, ReportConfig)
     validate_report(c)
     console = stderr_console()
-    records, sweeps, episodes, missing = load_sweeps(c)
-    bands = reward_curves(records, episodes, c)
+    loaded = load_runs(c)
+    records, sweeps, missing = loaded.records, loaded.sweeps, loaded.missing
+    bands = reward_curves(records, loaded.episodes, c)
     rooms = [r for r in records if not r.get("task")]  # the gym tasks have no target to hit: a table of their own
     rows = result_rows(rooms, c.solved_hits, c.min_seeds, c.confidence, c.resamples, c.seed)
     improvement = improvement_rows(rooms, c.confidence, c.resamples, c.seed)

@@ -11,13 +11,12 @@ is recorded with its reason while the others go on, and the end of the multirun 
 from __future__ import annotations
 
 import importlib
-import json
 import math
-import os
-import platform
 import sys
 import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -32,25 +31,35 @@ from threadpoolctl import threadpool_limits
 from srlcli.analysis.thesis import thesis_result
 from srlcli.config import compose_config, compose_stage, load_room
 from srlcli.errors import SrlError
-from srlcli.paths import (
+from srlcli.paths import conf_dir
+from srlcli.progress import stderr_console
+from srlcli.runs import (
     RL_FILES,
-    SWEEP_FILES,
     atomic_write,
     compare_dir,
-    conf_dir,
+    compare_run_name,
     dataset_path,
     file_lock,
-    read_job_records,
-    read_sweep_record,
+    git_commit,
+    machine,
+    provenance,
     rl_run_dir,
     srl_run_dir,
+    srl_run_name,
 )
-from srlcli.progress import stderr_console
-from srlcli.provenance import git_commit
+from srlcli.runs.records import (
+    job_identity,
+    next_job_number,
+    read_invocations,
+    read_job_records,
+    run_artefacts,
+    sweep_lock,
+    write_invocations,
+    write_job_record,
+)
 from srlcli.runtime import set_threads
 from srlcli.schema import SWEEP_STAGES, DdpgConfig, StateSource, SweepConfig, to_object, validate_sweep
 
-JOB_FILE, SWEEP_FILE = SWEEP_FILES["job"], SWEEP_FILES["sweep"]
 STAGES = {stage: f"srlcli.{stage}" for stage in SWEEP_STAGES}  # each stage's module
 # Which of the sweep's nodes each stage's config takes (replaced whole, never merged: a prior set's weights
 # must not be unioned with another's).
@@ -193,13 +202,16 @@ def main(cfg: DictConfig) -> dict[str, Any] | float:
         threadpool_limits(limits=c.threads)
     console = stderr_console()
     job_dir = _job_dir()
-    record: dict[str, Any] = {**_describe(c), "status": "running", "stages": {}, "threads": c.threads,
-                              "precision": c.precision, "commit": git_commit()}
+    stages = stages_for(c)
+    config, digest = job_identity(cfg, stages, c.state.source == StateSource.gt)
+    record: dict[str, Any] = {**_describe(c), "status": "running", "identity": digest, "config": config,
+                              "provenance": provenance(), "stages": {}, "threads": c.threads,
+                              "precision": c.precision}
     if job_dir is not None:
         record["overrides"] = list(HydraConfig.get().overrides.task)
     start = time.perf_counter()
     try:
-        for stage in stages_for(c):
+        for stage in stages:
             stage_cfg = stage_config(stage, cfg)
             t0 = time.perf_counter()
             with file_lock(_lock_target(stage, stage_cfg)):
@@ -211,6 +223,10 @@ def main(cfg: DictConfig) -> dict[str, Any] | float:
                 record["figures"] = _figure_folders(stage_cfg)
             if stage == "train_rl":
                 record["rl_run_dir"] = str(result)
+            if stage == "train_srl":
+                record["srl_run_dir"] = str(result)
+        record["artefacts"] = run_artefacts(*(Path(record[k]) if k in record else None
+                                              for k in ("rl_run_dir", "srl_run_dir")))
         if c.objective is not None:
             record["objective"] = {"name": c.objective, "value": objective_value(record, c.objective)}
         record["status"] = "ok"
@@ -222,9 +238,7 @@ def main(cfg: DictConfig) -> dict[str, Any] | float:
     finally:
         record["seconds"] = round(time.perf_counter() - start, 2)
         if job_dir is not None:
-            job_dir.mkdir(parents=True, exist_ok=True)
-            with atomic_write(job_dir / JOB_FILE) as tmp:
-                tmp.write_text(json.dumps(record, indent=2) + "\n")
+            write_job_record(job_dir, record)
     if job_dir is None:  # a single run: the table and the figures, for the person at the terminal
         _report(record, console)
     else:
@@ -336,12 +350,12 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
     for r in records:
         if r.get("status") == "ok" and r["state"] != "gt" and not r.get("online") and r.get("rl_run_dir"):
             runs = groups.setdefault((r["env"], r["target"], r["seed"]), {})
-            runs.setdefault(f"{r['state']}-{r['encoder']}-seed{r['seed']}", Path(r["rl_run_dir"]).name)
+            runs.setdefault(srl_run_name(r["state"], r["encoder"], r["seed"]), Path(r["rl_run_dir"]).name)
     written = []
     for (env, target, seed), runs in groups.items():
         if len(runs) < 2:
             continue
-        name = f"{sweep_dir.name}-target{target}-seed{seed}"
+        name = compare_run_name(sweep_dir.name, target, seed)
         try:
             compare.main(compose_config("compare", [f"env={env}", f"env.target={target}", f"seed={seed}",
                                                     f"runs=[{','.join(runs)}]", f"rl_runs=[{','.join(runs.values())}]",
@@ -417,24 +431,29 @@ def summary_markdown(frame: pd.DataFrame) -> str:
 
 
 class SweepSummary(Callback):
-    """Hydra callback: clears old job records when a multirun starts, writes the summary when it ends."""
+    """Hydra callback: notes the multirun in sweep.json when it starts (beside the earlier ones: records are
+    never deleted), and when it ends writes the summary of every record in the folder, its comparisons and its
+    report."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(str(config.hydra.sweep.dir))
-        for old in sweep_dir.glob(f"*/{JOB_FILE}"):
-            old.unlink()
-        _write_sweep_record(sweep_dir, {"command": " ".join(["srl", "sweep", *sys.argv[1:]]) if
-                                        Path(sys.argv[0]).name == "srl" else " ".join(sys.argv),
-                                        "commit": git_commit(), "machine": _machine(),
-                                        "started": _now(), "ended": None, "wall_seconds": None})
+        invocations = read_invocations(sweep_dir)
+        typed = [a for a in sys.argv[1:] if not a.startswith("hydra.sweep.subdir='${job_num:")]  # not the user's
+        invocations.append({"command": " ".join(["srl", "sweep", *typed]) if Path(sys.argv[0]).name == "srl"
+                            else " ".join(sys.argv), "commit": git_commit(), "machine": machine(),
+                            "started": _now(), "ended": None, "wall_seconds": None,
+                            "first_job": next_job_number(sweep_dir), "last_job": None})
+        write_invocations(sweep_dir, invocations)
         self._t0 = time.perf_counter()
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = Path(str(config.hydra.sweep.dir))
-        record = read_sweep_record(sweep_dir) or {}
-        if hasattr(self, "_t0"):
-            record.update(ended=_now(), wall_seconds=round(time.perf_counter() - self._t0, 1))
-            _write_sweep_record(sweep_dir, record)
+        invocations = read_invocations(sweep_dir)
+        if hasattr(self, "_t0") and invocations:
+            last = next_job_number(sweep_dir) - 1
+            invocations[-1].update(ended=_now(), wall_seconds=round(time.perf_counter() - self._t0, 1),
+                                   last_job=last if last >= invocations[-1]["first_job"] else None)
+            write_invocations(sweep_dir, invocations)
         frame = write_summary(sweep_dir)
         console = stderr_console()
         if frame is None:
@@ -449,6 +468,31 @@ class SweepSummary(Callback):
                       f"({len(frame) - failed} ok, {failed} failed)")
         if "optuna" in str(config.hydra.sweeper.get("_target_", "")).lower():
             _study_report(config, sweep_dir, console)
+
+
+def multirun_folder(args: list[str]) -> Path:
+    """The folder (hydra.sweep.dir) a `srl sweep -m` with these arguments writes into, composed as Hydra
+    composes a multirun's config: without the swept values."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides([a for a in args if not a.startswith("-")])
+    fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base=None, job_name="sweep"):
+        cfg = compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
+    return Path(str(cfg.hydra.sweep.dir))
+
+
+@contextmanager
+def multirun(args: list[str]) -> Iterator[list[str]]:
+    """Holds the multirun's folder for its life (a second `srl sweep -m` into it meanwhile is refused) and
+    yields the overrides that number its jobs after the job folders already there, so that no earlier record
+    is overwritten."""
+    sweep_dir = multirun_folder(args)
+    with sweep_lock(sweep_dir):
+        offset = next_job_number(sweep_dir)
+        given = any(a.startswith("hydra.sweep.subdir=") for a in args)
+        yield [] if offset == 0 or given else [f"hydra.sweep.subdir='${{job_num:${{hydra.job.num}},{offset}}}'"]
 
 
 def _study_report(config: DictConfig, sweep_dir: Path, console) -> None:
@@ -478,25 +522,6 @@ def _study_report(config: DictConfig, sweep_dir: Path, console) -> None:
 
 def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
-
-
-def _machine() -> str:
-    """The processor and core count the sweep ran on (timings and last bits depend on it)."""
-    model = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{model}, {os.cpu_count()} cores, {platform.system()}"
-
-
-def _write_sweep_record(sweep_dir: Path, record: dict[str, Any]) -> None:
-    sweep_dir.mkdir(parents=True, exist_ok=True)
-    with atomic_write(sweep_dir / SWEEP_FILE) as tmp:
-        tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
 # Failed-job counts of the multiruns that ended in this process, for the CLI's exit code. Hydra runs this

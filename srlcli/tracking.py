@@ -21,8 +21,7 @@ from typing import Any, Protocol
 import yaml
 
 from srlcli.errors import TrackerError
-from srlcli.paths import tracked_run_name
-from srlcli.provenance import flatten
+from srlcli.runs import flatten, tracked_run_name
 from srlcli.schema import LoggerConfig
 
 # The step the config and the figures are logged at: before every epoch and episode (1, 2, ...), so that a

@@ -12,16 +12,31 @@ from omegaconf import DictConfig, OmegaConf
 
 from srlcli import __version__
 from srlcli.analysis.metrics import crash_optimum, crash_warning
-from srlcli.data.dataset import file_sha256
 from srlcli.errors import ArtefactError
-from srlcli.paths import RL_FILES, SRL_FILES, atomic_write, ensure_writable_dir, file_lock, rl_run_dir, srl_run_dir
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
-from srlcli.provenance import config_diff, config_identity, git_commit, run_config
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
 from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, training_statistics, wrapped_state
+from srlcli.runs import (
+    RL_FILES,
+    SRL_FILES,
+    Decision,
+    Found,
+    atomic_write,
+    beside_run_name,
+    config_identity,
+    decide,
+    ensure_writable_dir,
+    file_lock,
+    file_sha256,
+    git_commit,
+    rl_run_dir,
+    run_config,
+    srl_run_dir,
+    srl_run_name,
+)
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import (
     StateSource,
@@ -52,7 +67,7 @@ def _encoder_file(c: TrainRlConfig) -> Path:
         return path
     path = srl_run_dir(c.out_root, c.env.name, c.state.encoder_run) / SRL_FILES["encoder"]
     if not path.exists():
-        default = f"{c.priors.name}-{c.encoder.name}-seed{c.seed}"
+        default = srl_run_name(c.priors.name, c.encoder.name, c.seed)
         run = "" if c.state.encoder_run == default else f" run={c.state.encoder_run}"
         raise ArtefactError(f"no encoder for state=srl at {path}; run `srl train-srl env={c.env.name} "
                             f"priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}{run}` first")
@@ -71,7 +86,7 @@ def _beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, A
     """The second encoder of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room), as a state
     source computing in the rollout precision, and what its RL run records of it; raises ArtefactError saying
     which train-srl to run if it is missing or unfinished."""
-    run = f"{c.state.beside}-seed{c.seed}"
+    run = beside_run_name(c.state.beside, c.seed)
     path = srl_run_dir(c.out_root, c.env.name, run) / SRL_FILES["encoder"]
     if not path.exists():
         raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
@@ -114,28 +129,18 @@ def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
 def _existing_run(c: TrainRlConfig, files: dict[str, Path], identity: dict[str, Any], run_dir: Path) -> str | dict:
     """Decides what to do with what is already in ``run_dir``: "fresh", "done", or the checkpoint to resume.
     Raises ArtefactError, before anything is written, when the folder holds something else."""
-    if c.overwrite:
-        return "fresh"
     fix = "pass overwrite=true to replace it, or run=<other name>"
-    if files["actor"].exists():
-        old = load_payload(files["actor"], "actor", fix)
-        if old.get("config") == identity:
-            return "done"
-        raise ArtefactError(f"{run_dir} holds a finished run with a different config "
-                            f"({config_diff(old.get('config', {}), identity)}); {fix}")
-    if files["checkpoint"].exists():
+    found, ck = None, None
+    if files["actor"].exists() and not c.overwrite:
+        found = Found(load_payload(files["actor"], "actor", fix).get("config", {}), finished=True)
+    elif files["checkpoint"].exists() and not c.overwrite:
         ck = load_payload(files["checkpoint"], "train-rl checkpoint", fix)
         if ck.get("format_version") != FORMAT_VERSION:
             raise ArtefactError(f"{files['checkpoint']} has format {ck.get('format_version')}, this srl reads "
                                 f"{FORMAT_VERSION}; {fix}")
-        if ck.get("config") != identity:
-            raise ArtefactError(f"{run_dir} holds an unfinished run with a different config "
-                                f"({config_diff(ck.get('config', {}), identity)}); resume needs the same config; {fix}")
-        if not c.resume:
-            raise ArtefactError(f"{run_dir} holds an unfinished run (episode {ck['loop']['episode']}/{c.rl.episodes}); "
-                                "pass resume=true to continue it, or overwrite=true to start over")
-        return ck
-    return "fresh"
+        found = Found(ck.get("config", {}), finished=False, progress=f"episode {ck['loop']['episode']}/{c.rl.episodes}")
+    decision = decide("run", run_dir, found, identity, c.overwrite, c.resume)
+    return ck if decision == Decision.resume else decision.value
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:

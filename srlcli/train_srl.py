@@ -12,12 +12,25 @@ from omegaconf import DictConfig, OmegaConf
 
 from srlcli import __version__
 from srlcli.analysis.representation import ground_truth_correlation
-from srlcli.data.dataset import file_sha256, first_samples, load_dataset
+from srlcli.data.dataset import first_samples, load_dataset
 from srlcli.errors import ArtefactError
-from srlcli.paths import SRL_FILES, atomic_write, dataset_path, ensure_writable_dir, file_lock, srl_run_dir
 from srlcli.plots.losses import loss_curves
 from srlcli.progress import progress_bar, stderr_console
-from srlcli.provenance import config_diff, config_identity, git_commit, run_config
+from srlcli.runs import (
+    SRL_FILES,
+    Decision,
+    Found,
+    atomic_write,
+    config_identity,
+    dataset_path,
+    decide,
+    ensure_writable_dir,
+    file_lock,
+    file_sha256,
+    git_commit,
+    run_config,
+    srl_run_dir,
+)
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything
 from srlcli.schema import TrainSrlConfig, ground_truth_names, to_object, validate_train_srl
 from srlcli.srl.checkpoint import read_checkpoint, save_encoder
@@ -62,19 +75,16 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     cfg.precision = precision.name  # what was computed in, not the word asked: auto names no result
     identity = config_identity(cfg, _NOT_IDENTITY)
     resume = None  # what continuing an interrupted run needs: its train_state.pt, with the weights it matches
-    if files["encoder"].exists() and not c.overwrite:
+    found = None
+    if files["encoder"].exists():
         old = read_checkpoint(files["encoder"])
-        complete = old.get("epoch") == c.priors.epochs and files["states"].exists()
-        if old.get("config") == identity and complete:
-            console.print(f"SRL run [bold]{run_dir}[/] already exists with this config; nothing to do")
-            return run_dir
-        if old.get("config") != identity:
-            raise ArtefactError(f"{run_dir} holds a run with a different config "
-                                f"({config_diff(old.get('config', {}), identity)}); pass overwrite=true to replace "
-                                "it, or run=<other name>")
-        if not c.resume:
-            raise ArtefactError(f"{run_dir} holds an unfinished run (epoch {old.get('epoch')} of {c.priors.epochs}); "
-                                "pass resume=true to continue it, or overwrite=true to start over")
+        found = Found(old.get("config", {}), finished=old.get("epoch") == c.priors.epochs and files["states"].exists(),
+                      progress=f"epoch {old.get('epoch')} of {c.priors.epochs}")
+    decision = decide("run", run_dir, found, identity, c.overwrite, c.resume)
+    if decision == Decision.done:
+        console.print(f"SRL run [bold]{run_dir}[/] already exists with this config; nothing to do")
+        return run_dir
+    if decision == Decision.resume:
         resume = load_payload(files["train_state"], "train-srl state", "start over with overwrite=true")
         if resume.get("epoch") != old.get("epoch"):
             raise ArtefactError(f"{files['train_state']} is of epoch {resume.get('epoch')} but encoder.pt of epoch "

@@ -77,8 +77,8 @@ def write_study(result: StudyResult, objective: str, sweep_dir: Path, command: s
     best_trial.yaml (the best trial, its value and command) into ``sweep_dir``; returns their paths."""
     from omegaconf import OmegaConf
 
-    from srlcli.paths import atomic_write
     from srlcli.plots.study import study_figure
+    from srlcli.runs import atomic_write
 
     paths = {key: sweep_dir / name for key, name in STUDY_FILES.items()}
     with atomic_write(paths["trials"]) as tmp:

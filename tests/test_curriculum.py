@@ -154,7 +154,7 @@ def test_a_curriculum_reaching_into_the_counted_episodes_is_refused(srl, tmp_pat
 
 
 def test_the_curriculum_at_its_default_leaves_run_identities_and_job_variants_as_they_were():
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig, to_object
     from srlcli.sweep import job_variant
 

@@ -413,7 +413,7 @@ def test_a_td3_loop_restored_from_its_state_continues_as_the_uninterrupted_one(r
 
 
 def test_td3_names_its_runs_variant_and_leaves_the_thesis_ddpgs_identity_as_it_was():
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig
     from srlcli.sweep import job_variant
 

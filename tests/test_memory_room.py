@@ -10,8 +10,8 @@ import pytest
 
 from srlcli.data.dataset import load_dataset
 from srlcli.errors import ConfigError
-from srlcli.paths import dataset_path
 from srlcli.rl.state import GroundTruthState
+from srlcli.runs import dataset_path
 from srlcli.schema import validate_env
 from srlcli.srl.memory import steps_in_episode
 

@@ -19,7 +19,7 @@ from srlcli.analysis.metrics import gtc
 from srlcli.config import compose_config
 from srlcli.data.dataset import load_dataset
 from srlcli.errors import ConfigError
-from srlcli.provenance import config_identity
+from srlcli.runs import config_identity
 from srlcli.runtime import seed_everything
 from srlcli.schema import (
     PriorSetConfig,

@@ -59,7 +59,7 @@ def test_the_default_reading_keeps_the_identity_of_runs_made_before_it_was_named
     from omegaconf import OmegaConf
 
     from srlcli.config import compose_config
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
 
     default = config_identity(compose_config("train_srl", ["priors=set2"]), ())
     named = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=next"]), ())

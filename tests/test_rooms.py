@@ -84,7 +84,7 @@ def test_a_shaping_distance_that_does_not_exist_is_refused():
 
 def test_the_shaping_distance_at_its_default_leaves_run_identities_as_they_were():
     from srlcli.config import compose_config
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
 
     plain = config_identity(compose_config("train_rl", ["state=gt"]), ())
     assert "reward" not in plain["rl"]  # the identity of a run made before rl.reward existed

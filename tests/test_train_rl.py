@@ -227,9 +227,9 @@ def test_joined_states_lie_side_by_side_in_order_and_reset_together():
 @WORKSPACE
 @pytest.mark.slow
 def test_a_second_encoder_state_beside_the_first(srl, workspace, monkeypatch):
-    from srlcli.data.dataset import file_sha256
     from srlcli.rl.policy import ActorPolicy
     from srlcli.rl.state import EncoderState, JoinedState
+    from srlcli.runs import file_sha256
     from srlcli.srl.checkpoint import load_encoder
 
     ok(srl("train-rl", "state=srl_beside", "state.beside=set3-early_fusion", *TINY, cwd=workspace))
@@ -250,7 +250,7 @@ def test_a_second_encoder_state_beside_the_first(srl, workspace, monkeypatch):
     np.testing.assert_allclose(policy.state(obs, {}), np.concatenate([alone, alone]), rtol=1e-5, atol=1e-6)
     # the plain state=srl run's identity has no beside key at all
     from srlcli.config import compose_config
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
     assert "beside" not in config_identity(compose_config("train_rl", ["state=srl"]), ())["state"]
 
 
@@ -272,7 +272,7 @@ def test_the_sincos_heading_is_continuous_where_the_angle_jumps():
 
 def test_the_heading_at_its_default_leaves_run_identities_as_they_were_and_the_variant_names_it():
     from srlcli.config import compose_config
-    from srlcli.provenance import config_identity
+    from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig, to_object
     from srlcli.sweep import job_variant
 

@@ -3,5 +3,5 @@
 # encoder_path=<.../encoder.pt> names one explicitly.
 source: srl
 tag: ${priors.name}-${encoder.name}
-encoder_run: ${priors.name}-${encoder.name}-seed${seed}
+encoder_run: ${srl_run:${priors.name},${encoder.name},${seed}}
 encoder_path: ""

@@ -3,7 +3,7 @@
 # replay memory is cleared and the noise schedule restarts (4.2.1). init=random starts from random weights.
 source: srl
 tag: ${priors.name}-${encoder.name}-online
-encoder_run: ${priors.name}-${encoder.name}-seed${seed}
+encoder_run: ${srl_run:${priors.name},${encoder.name},${seed}}
 encoder_path: ""
 online:
   enabled: true

@@ -14,9 +14,12 @@ import pandas as pd
 
 from srlcli.analysis.statistics import improvement_interval, iqm_interval
 from srlcli.analysis.thesis import RQ1_ROOMS, task_finding, thesis_result
+from srlcli.runs.identity import flatten
 
-KEY = ("env", "target", "state", "encoder", "online", "variant")  # variant: "standardized" or "" (state.standardize)
-_KEY_DEFAULTS = {"encoder": "", "online": False, "variant": ""}  # records made before a field existed
+# variant: how the run departs from the thesis ("standardized", "episodes=500"), with the keys that tell apart
+# runs of other configs (distinguish); run: the identity and numerics version the row pools
+KEY = ("env", "target", "state", "encoder", "online", "variant", "run")
+_KEY_DEFAULTS = {"encoder": "", "online": False, "variant": ""}
 _STATE_ORDER = {"gt": 0, "set1": 1, "set2": 2, "set3": 3, "set4": 4}
 
 
@@ -30,24 +33,44 @@ def source_label(record: dict[str, Any]) -> str:
 
 
 def group_key(record: dict[str, Any]) -> tuple:
-    return tuple(record.get(k, _KEY_DEFAULTS.get(k)) for k in KEY)
+    run = f"{record['identity']}-v{record['provenance'].get('numerics_version')}"
+    return (*(record.get(k, _KEY_DEFAULTS.get(k)) for k in KEY[:-1]), run)
+
+
+def distinguish(records: list[dict[str, Any]]) -> None:
+    """Adds to each record's ``variant`` the keys in which its config differs from the other configs of its room,
+    target and state source ("rl.lr_critic=0.001"; "numerics v2" where only the numerics version differs), so
+    that runs of different identities never share a row's label. Changes the records in place."""
+    groups: dict[tuple, dict[str, dict[str, Any]]] = {}
+    for r in records:
+        groups.setdefault(group_key(r)[:-1], {}).setdefault(group_key(r)[-1], r)
+    extra: dict[str, str] = {}
+    for runs in groups.values():
+        if len(runs) < 2:
+            continue
+        flat = {run: flatten(r["config"]) for run, r in runs.items()}
+        keys = sorted({k for f in flat.values() for k in f if len({repr(g.get(k)) for g in flat.values()}) > 1})
+        for run, f in flat.items():
+            words = [f"{k}={_value(f.get(k))}" for k in keys]
+            extra[run] = " ".join(words) or f"numerics v{runs[run]['provenance'].get('numerics_version')}"
+    for r in records:
+        words = extra.get(group_key(r)[-1])
+        if words:
+            r["variant"] = f"{r.get('variant') or ''} {words}".strip()
+
+
+def _value(v: Any) -> str:
+    if v is None:
+        return "unset"
+    if isinstance(v, list):
+        return "[" + ",".join(map(str, v)) + "]"
+    return f"{v:g}" if isinstance(v, float) else str(v)
 
 
 def _order(key: tuple) -> tuple:
-    env, target, state, encoder, online, variant = key
+    env, target, state, encoder, online, variant, _ = key
     room = RQ1_ROOMS.index(env) if env in RQ1_ROOMS else len(RQ1_ROOMS)  # the thesis's order, then the others
     return room, env, target, _STATE_ORDER.get(state, 9), state, encoder, online, variant
-
-
-def duplicate_seeds(records: list[dict[str, Any]]) -> list[str]:
-    """Runs (room, target, source, seed) that appear in more than one finished record: each would count twice."""
-    seen: dict[tuple, int] = {}
-    for r in records:
-        if r.get("status") == "ok":
-            k = (*group_key(r), r["seed"])
-            seen[k] = seen.get(k, 0) + 1
-    return [f"{k[0]}/target{k[1]}/{k[2]}{'/' + k[3] if k[3] else ''}{'/' + k[5] if k[5] else ''}/seed{k[-1]}"
-            for k, n in seen.items() if n > 1]
 
 
 def verdict(low: float, high: float, solved_hits: int) -> str:
@@ -90,7 +113,7 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
     rows = []
     for key in sorted(set(groups) | set(failed), key=_order):
         runs = sorted(groups.get(key, []), key=lambda r: r["seed"])
-        env, target, state, encoder, online, variant = key
+        env, target, state, encoder, online, variant, _ = key
         row: dict[str, Any] = {"env": env, "target": target, "source": source_label(runs[0] if runs else
                                                                                      dict(zip(KEY, key, strict=True))),
                                "state": state, "encoder": encoder, "online": online, "variant": variant,
@@ -130,7 +153,7 @@ def task_rows(records: list[dict[str, Any]], confidence: float = 0.95, resamples
     rows = []
     for key in sorted(groups, key=_order):
         runs = sorted(groups[key], key=lambda r: r["seed"])
-        env, target, state, encoder, online, variant = key
+        env, target, state, encoder, online, variant, _ = key
         reward = np.array([r["metrics"]["mean_reward_last10"] for r in runs], dtype=np.float64)
         est = iqm_interval(reward, confidence, resamples, seed)
         names = [k.removeprefix("gtc_") for k in runs[0]["metrics"] if k.startswith("gtc_") and k != "gtc_mean"]
@@ -180,7 +203,7 @@ def improvement_rows(records: list[dict[str, Any]], confidence: float = 0.95, re
         if r.get("status") == "ok" and "hits_last100" in r.get("metrics", {}):
             hits.setdefault(group_key(r), []).append(float(r["metrics"]["hits_last100"]))
     rows = []
-    rooms = sorted({k[:2] for k in hits}, key=lambda room: _order((*room, "", "", False, "")))
+    rooms = sorted({k[:2] for k in hits}, key=lambda room: _order((*room, "", "", False, "", "")))
     for room in rooms:
         keys = sorted((k for k in hits if k[:2] == room), key=_order)
         for y_key, x_key in combinations(keys, 2):  # the later source against the earlier one

@@ -71,6 +71,12 @@ def improvement_interval(x: np.ndarray, y: np.ndarray, confidence: float = 0.95,
     point = float(improvement(a, b))
     if (len(a) == 1 and len(b) == 1) or (np.all(a == a[0]) and np.all(b == b[0])):
         return Estimate(point, point, point)
+    if len(a) == 1:  # a single run has nothing to resample: only the other side varies
+        return _interval(point, _bootstrap((b,), lambda y, axis=-1: improvement(a, y, axis), confidence, resamples,
+                                           seed))
+    if len(b) == 1:
+        return _interval(point, _bootstrap((a,), lambda x, axis=-1: improvement(x, b, axis), confidence, resamples,
+                                           seed))
     return _interval(point, _bootstrap((a, b), improvement, confidence, resamples, seed))
 
 

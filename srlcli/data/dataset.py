@@ -7,7 +7,6 @@ by its config's ``env.gym.ground_truth``.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import zipfile
 from dataclasses import dataclass
@@ -17,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from srlcli.errors import ArtefactError
-from srlcli.paths import atomic_write
+from srlcli.runs.files import atomic_write
 
 SCHEMA_VERSION = 1
 
@@ -87,15 +86,6 @@ def load_dataset(path: Path) -> Dataset:
         raise ArtefactError(f"{path} is not a readable srl dataset ({exc}); delete it and run srl collect again") \
             from None
     return Dataset(arrays, meta)
-
-
-def file_sha256(path: Path) -> str:
-    """Returns the hex SHA-256 of a file: the identity later stages record for the dataset they used."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
 
 
 def first_samples(arrays: dict[str, np.ndarray], n: int) -> dict[str, np.ndarray]:

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 
 from matplotlib.figure import Figure  # noqa: E402
 
-from srlcli.paths import atomic_write  # noqa: E402
+from srlcli.runs import atomic_write  # noqa: E402
 
 
 def save_figure(fig: Figure, path: Path, dpi: int = 120) -> None:

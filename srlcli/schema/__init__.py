@@ -21,12 +21,16 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from srlcli.runs.layout import register_resolvers
 from srlcli.schema.analysis import (
+    ArchiveConfig,
     CompareConfig,
     EvaluateConfig,
     KnnConfig,
+    PagesConfig,
     PlotConfig,
     ReportConfig,
+    validate_archive,
     validate_compare,
     validate_evaluate,
     validate_plot,
@@ -92,14 +96,17 @@ from srlcli.schema.world import (
 __all__ = [
     "APPENDABLE_NAMES", "ARCHITECTURE_NAMES", "COLLISION_OPTIONS", "CONTEXTS", "DISTANCE_OPTIONS", "PRIOR_NAMES",
     "LOGGER_KINDS", "OUTCOMES", "REWARD_VARIATIONS", "ROOM_GROUND_TRUTH", "SWEEP_STAGES",
-    "ActionLimits", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig", "CompareConfig", "CueConfig",
+    "ActionLimits", "ArchiveConfig", "BlockConfig", "CalibrateConfig", "CameraConfig", "CollectConfig",
+    "CompareConfig", "CueConfig",
     "DdpgConfig", "DdpgNoiseConfig", "DriveMode", "EncoderConfig", "EnvConfig", "EvaluateConfig", "GymTaskConfig",
     "KnnConfig",
-    "LidarConfig", "LoggerConfig", "OUNoiseConfig", "OnlineSrlConfig", "PlotConfig", "PoseConfig", "PriorSetConfig",
+    "LidarConfig", "LoggerConfig", "OUNoiseConfig", "OnlineSrlConfig", "PagesConfig", "PlotConfig", "PoseConfig",
+    "PriorSetConfig",
     "ReportConfig", "RewardConfig", "RlRewardConfig", "RobotConfig", "StateConfig", "StateSource", "SweepConfig",
     "TrainRlConfig", "TrainSrlConfig", "WallConfig",
     "ground_truth_names", "observed_shapes", "register_schemas", "to_object",
-    "validate_calibrate", "validate_collect", "validate_compare", "validate_ddpg", "validate_encoder",
+    "validate_archive", "validate_calibrate", "validate_collect", "validate_compare", "validate_ddpg",
+    "validate_encoder",
     "validate_env", "validate_evaluate", "validate_logger", "validate_plot", "validate_priors", "validate_report",
     "validate_robot",
     "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
@@ -116,6 +123,7 @@ def digest(*values: Any) -> str:
 # Registered on import: a sweep job in another process (joblib) resolves its config without the CLI's set-up.
 if not OmegaConf.has_resolver("digest"):
     OmegaConf.register_new_resolver("digest", digest)
+register_resolvers()  # the run names the configs interpolate (${srl_run:...}, ${rl_run:...})
 
 
 def register_schemas() -> None:
@@ -131,6 +139,8 @@ def register_schemas() -> None:
     cs.store(name="compare_schema", node=CompareConfig)
     cs.store(name="report_schema", node=ReportConfig)
     cs.store(name="calibrate_schema", node=CalibrateConfig)
+    cs.store(name="archive_schema", node=ArchiveConfig)
+    cs.store(name="pages_schema", node=PagesConfig)
 
 
 def to_object(cfg: DictConfig | Any, schema: type) -> Any:

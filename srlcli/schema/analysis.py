@@ -78,6 +78,7 @@ class ReportConfig:
     """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
 
     sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir), each with <n>/job.json
+    archive: list[str] = field(default_factory=list)  # archive folders (results/<name>/), written by srl archive
     name: str = "report"  # outputs/report/<name>/
     out: str = ""  # the report's folder; "": <out_root>/report/<name>
     markdown: str = ""  # also write the report's markdown here (docs/results.md), figure links relative to it
@@ -88,7 +89,6 @@ class ReportConfig:
     solved_hits: int = 90  # a room counts as solved with at least this many hits in the last 100 episodes
     min_seeds: int = 3  # fewer seeds than this give numbers but no verdict
     window: int = 10  # moving average of the reward curves
-    allow_mixed_commits: bool = False  # report runs made at different commits (the report says so)
 
 
 def validate_evaluate(cfg: EvaluateConfig) -> None:
@@ -145,9 +145,10 @@ def validate_compare(cfg: CompareConfig) -> None:
 
 def validate_report(cfg: ReportConfig) -> None:
     """Raises ConfigError naming the first report key outside its range."""
-    check(len(cfg.sweeps) >= 1, "sweeps", list(cfg.sweeps),
-          "name at least one sweep folder, e.g. sweeps=[outputs/multirun/sweep]")
+    check(len(cfg.sweeps) + len(cfg.archive) >= 1, "sweeps", list(cfg.sweeps),
+          "name at least one sweep folder, e.g. sweeps=[outputs/multirun/sweep], or archive=[results/<name>]")
     check(len(set(cfg.sweeps)) == len(cfg.sweeps), "sweeps", list(cfg.sweeps), "each folder once")
+    check(len(set(cfg.archive)) == len(cfg.archive), "archive", list(cfg.archive), "each folder once")
     check_run_name(cfg.name)
     check(0.5 <= cfg.confidence < 1, "confidence", cfg.confidence, "must be in [0.5, 1)")
     check(cfg.resamples >= 100, "resamples", cfg.resamples, "must be >= 100")
@@ -155,3 +156,28 @@ def validate_report(cfg: ReportConfig) -> None:
     check(cfg.min_seeds >= 1, "min_seeds", cfg.min_seeds, "must be >= 1")
     check(cfg.window >= 1, "window", cfg.window, "must be >= 1")
     check(not cfg.markdown or cfg.markdown.endswith(".md"), "markdown", cfg.markdown, "must end in .md, or be empty")
+
+
+@dataclass
+class ArchiveConfig:
+    """The finished runs of sweep folders into the repository's archive: <root>/<name>/, one file per run."""
+
+    sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir)
+    name: str = MISSING  # the collection: results/<name>/
+    root: str = "results"
+
+
+def validate_archive(cfg: ArchiveConfig) -> None:
+    """Raises ConfigError naming the first archive key outside its range."""
+    check(len(cfg.sweeps) >= 1, "sweeps", list(cfg.sweeps), "name at least one sweep folder, e.g. "
+          "sweeps=[outputs/multirun/sweep]")
+    check(len(set(cfg.sweeps)) == len(cfg.sweeps), "sweeps", list(cfg.sweeps), "each folder once")
+    check_run_name(cfg.name)
+
+
+@dataclass
+class PagesConfig:
+    """Every results page of the repository, made again from the archive by the report commands of a manifest."""
+
+    manifest: str = "results/pages.yaml"
+    check: bool = False  # make the pages into a scratch folder and compare them with the committed ones

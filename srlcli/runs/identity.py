@@ -1,38 +1,27 @@
-"""What every artefact records about how it was made: the config that defines it and the code version."""
+"""A run's identity and provenance: the config that defines what it makes, its digest, and the code, machine and
+package versions that made it."""
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
+import platform
 import subprocess
 from collections.abc import Mapping
+from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf, open_dict
-
-# Keys added after artefacts were made with the behaviour they now name: at this value they are left out of the
-# identity, so those artefacts stay current (and naming the default explicitly names the same run).
-ADDED_KEYS = {("priors", "reward_variation"): "next",
-              ("priors", "objective"): {}, ("priors", "fit"): "gradient", ("priors", "vae_beta"): 1.0,
-              ("priors", "decoder_hidden"): [50, 50], ("priors", "model_hidden"): [32, 16],
-              ("priors", "sequences"): "window", ("priors", "burn_in"): 0, ("priors", "tbptt"): 0,
-              ("state", "standardize"): False, ("state", "append"): [], ("state", "beside"): "",
-              ("env", "gym", "draw_action"): True, ("state", "heading"): "angle", ("state", "velocity"): False,
-              ("state", "velocity_scale"): 1.0, ("state", "velocity_lag"): 1, ("encoder", "channels_last"): False,
-              ("rl", "start_curriculum"): 0, ("rl", "curriculum_gate"): 0.0,
-              ("rl", "critics"): 1, ("rl", "policy_delay"): 1, ("rl", "target_noise"): 0.0,
-              ("rl", "target_noise_clip"): 0.5,
-              ("rl", "reward", "distance"): "euclidean",  # before its parent: then rl.reward is at its default
-              ("rl", "reward"): {"collision": "thesis", "shaping": 0.0}}
 
 
 def config_identity(cfg: DictConfig, ignore: tuple[str, ...]) -> dict[str, Any]:
     """Returns the resolved config without Hydra's node and the ``ignore`` keys (where or how to write or
     run, not what is made): two runs with equal identities produce the same artefact."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    identity = _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
-    for (*nodes, key), default in ADDED_KEYS.items():
-        identity = _without_default(identity, nodes, key, default)
-    return identity
+    return _without_unset({k: v for k, v in resolved.items() if k not in ignore and k != "hydra"})
 
 
 def run_config(cfg: DictConfig) -> DictConfig:
@@ -44,19 +33,15 @@ def run_config(cfg: DictConfig) -> DictConfig:
     return out
 
 
-def _without_default(d: dict[str, Any], nodes: list[str], key: str, default: Any) -> dict[str, Any]:
-    """``d`` without ``key`` under the nested ``nodes`` where it holds ``default`` (copies, never mutates)."""
-    if not nodes:
-        return {k: v for k, v in d.items() if not (k == key and v == default)}
-    head, *rest = nodes
-    if not isinstance(d.get(head), dict):
-        return d
-    return {**d, head: _without_default(d[head], rest, key, default)}
+def identity_digest(identity: dict[str, Any]) -> str:
+    """Returns 16 hex digits of the SHA-256 of an identity's canonical JSON: equal digests, the same run's
+    numbers (at one numerics version)."""
+    return hashlib.sha256(json.dumps(identity, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def _without_unset(d: dict[str, Any]) -> dict[str, Any]:
-    """Drops None-valued keys at every depth: an optional key left unset (the recurrent encoder's LSTM
-    sizes on a late-fusion encoder) must not change the identity of artefacts made before it existed."""
+    """Drops None-valued keys at every depth: an optional key left unset (the recurrent encoder's LSTM sizes on
+    a late-fusion encoder) names nothing the run computes with."""
     return {k: _without_unset(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
 
 
@@ -86,3 +71,41 @@ def config_diff(old: dict[str, Any], new: dict[str, Any], limit: int = 3) -> str
                if a.get(k) != b.get(k)]
     more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
     return "; ".join(changed[:limit]) + more
+
+
+# The packages whose versions can change a run's numbers, or how its records are read.
+PACKAGES = ("torch", "numpy", "pybullet", "gymnasium", "scipy", "scikit-learn", "pandas", "hydra-core", "omegaconf")
+
+
+@cache
+def machine() -> str:
+    """The processor and core count this runs on (timings and last bits depend on it)."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores, {platform.system()}"
+
+
+@cache
+def package_versions() -> dict[str, str]:
+    """The installed versions of ``PACKAGES`` (and Python), "-" for one not installed."""
+    versions = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "-"
+    return versions
+
+
+def provenance() -> dict[str, Any]:
+    """What made a record: the commit, the machine, the package versions and the numerics version."""
+    from srlcli import NUMERICS_VERSION, __version__
+
+    return {"commit": git_commit(), "machine": machine(), "packages": package_versions(),
+            "numerics_version": NUMERICS_VERSION, "srl_version": __version__}

@@ -13,10 +13,11 @@ import pandas as pd
 import torch
 from omegaconf import OmegaConf
 
-from srlcli.data.dataset import file_sha256, load_dataset
+from srlcli.data.dataset import load_dataset
 from srlcli.errors import ArtefactError
-from srlcli.paths import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
 from srlcli.rl.curriculum import crash_baseline_steps
+from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
+from srlcli.runs.files import file_sha256
 from srlcli.schema import CompareConfig, EvaluateConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES

@@ -1,0 +1,90 @@
+"""Writing a run's files safely: atomic replacement, a folder proven writable, a lock per artefact, a checksum."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from srlcli.errors import ArtefactError
+
+
+def ensure_writable_dir(folder: Path) -> None:
+    """Creates ``folder`` if needed and proves a file can be written there; raises ArtefactError if not."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise ArtefactError(
+            f"cannot write to output folder {folder}: {exc.strerror or exc}; set out_root=<a writable folder>"
+        ) from None
+
+
+@contextmanager
+def atomic_write(path: Path) -> Iterator[Path]:
+    """Yields a temporary path beside ``path``; renames it onto ``path`` only if the block succeeds."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def file_sha256(path: Path) -> str:
+    """Returns the SHA-256 of a file's bytes, read in blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+_HELD: set[Path] = set()  # the artefact locks this process holds: a stage inside a sweep job takes its own again
+
+
+@contextmanager
+def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
+    """Holds an exclusive lock on ``.<name>.lock`` beside ``artefact`` for the block, so that no two processes
+    make the same artefact at once. ``wait``: parallel sweep jobs that would make the same artefact (a shared
+    dataset, say) run one after another: the first makes it, the others then find it and skip. Without
+    ``wait`` (a stage's own command), an artefact another process is making is refused at once with
+    ArtefactError, since its config may differ. Taking a lock this process already holds is a no-op. A POSIX
+    advisory lock: released when the holder exits, even if killed."""
+    import fcntl
+
+    created = [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
+    try:
+        artefact.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
+                            "set out_root=<a writable folder>") from None
+    lock = (artefact.parent / f".{artefact.name}.lock").resolve()
+    if lock in _HELD:
+        yield
+        return
+    with open(lock, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX if wait else fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
+                                "or give this run another name (name=... for collect, run=... otherwise)") from None
+        _HELD.add(lock)
+        try:
+            yield
+        except BaseException:
+            if created:  # refused or failed in folders this call made: leave nothing behind, not even the lock
+                lock.unlink(missing_ok=True)
+                for folder in created:  # innermost first
+                    try:
+                        folder.rmdir()
+                    except OSError:  # something else was written there meanwhile
+                        break
+            raise
+        finally:
+            _HELD.discard(lock)
+            fcntl.flock(handle, fcntl.LOCK_UN)

@@ -1,0 +1,269 @@
+"""A sweep job's record and the archive of finished runs.
+
+A multirun's folder holds one folder per job, ``<n>/job.json``, and ``sweep.json``, the list of the multiruns
+that wrote into it. Records are append-only: a multirun into a folder that holds records numbers its jobs after
+them (``${job_num:...}``) and never deletes or rewrites one, and two multiruns never write into one folder at
+once (``sweep_lock``). A record names its run by identity (the digest of the job's whole config less what
+cannot change a number, the seed recorded beside it), carries that config, its provenance (commit, machine,
+package versions, numerics version) and the SHA-256 of every artefact it was made from, so that a report reads
+exactly those versions.
+
+The archive (``results/`` in the repository) holds one gzip'd JSON file per finished run, self-contained:
+the record, the per-episode table, the SRL losses per epoch and the evaluate metrics; no weights, no
+trajectories. ``srl report archive=[...]`` reads it as it reads sweep folders.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import gzip
+import io
+import json
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from omegaconf import DictConfig
+
+from srlcli.errors import ArtefactError
+from srlcli.runs.files import atomic_write, file_sha256
+from srlcli.runs.identity import config_identity, identity_digest
+from srlcli.runs.layout import RL_FILES, SRL_FILES, SWEEP_FILES, sweep_job_dirs
+
+ARCHIVE_FORMAT = 1
+ARCHIVE_SUFFIX = ".json.gz"
+ARCHIVE_RUN_LIMIT_BYTES = 100_000
+ARCHIVE_TOTAL_LIMIT_BYTES = 50_000_000
+# Keys of a sweep job's config that cannot change a number: where it writes, where it reports, whether it may
+# replace or continue files, what an optimiser reads, Hydra's own node; the seed is recorded beside the identity.
+NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed")
+# Parts of a sweep job's config that a ground-truth run never reads (no dataset, no encoder).
+LEARNED_ONLY = ("priors", "encoder", "collect", "train_srl", "dataset")
+REQUIRED = ("env", "target", "state", "seed", "status", "identity", "config", "provenance")
+METRICS_FILE = "metrics.json"
+
+
+def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tuple[dict[str, Any], str]:
+    """A sweep job's identity (its config less ``NOT_IDENTITY``, with the stages it runs that make numbers, and
+    without the groups a ground-truth run never reads) and its digest."""
+    identity = config_identity(cfg, NOT_IDENTITY)
+    identity["stages"] = [s for s in stages if s != "plot"]  # figures change no number
+    if ground_truth:
+        for key in LEARNED_ONLY:
+            identity.pop(key, None)
+    return identity, identity_digest(identity)
+
+
+def run_artefacts(rl_run_dir: Path | None, srl_run_dir: Path | None) -> dict[str, dict[str, str]]:
+    """The files a record was made from, each with its path and SHA-256: the RL run's episodes.csv and
+    metrics.json, the SRL run's losses.csv and metrics.json, where they exist."""
+    candidates = {}
+    if rl_run_dir is not None:
+        candidates.update(rl_episodes=rl_run_dir / RL_FILES["episodes"], rl_metrics=rl_run_dir / METRICS_FILE)
+    if srl_run_dir is not None:
+        candidates.update(srl_losses=srl_run_dir / SRL_FILES["losses"], srl_metrics=srl_run_dir / METRICS_FILE)
+    return {k: {"path": str(p), "sha256": file_sha256(p)} for k, p in candidates.items() if p.exists()}
+
+
+def checked_artefact(record: dict[str, Any], name: str) -> Path | None:
+    """The path of the record's artefact ``name``, checked against its recorded SHA-256; None if the record names
+    none. Raises ArtefactError naming the run when the file is gone or changed since the record was made."""
+    entry = record.get("artefacts", {}).get(name)
+    if entry is None:
+        return None
+    path = Path(entry["path"])
+    where = f"job {record.get('job', '?')} of {record.get('sweep', '?')}"
+    if not path.exists():
+        raise ArtefactError(f"{path}, which {where} was made from, is gone; rerun that sweep job into a new folder")
+    if file_sha256(path) != entry["sha256"]:
+        raise ArtefactError(f"{path} changed since {where} recorded it (another run replaced it, e.g. with "
+                            "overwrite=true); report the sweep that made the new run, or rerun this one")
+    return path
+
+
+def read_episodes(path: Path, episodes: int | None = None) -> pd.DataFrame:
+    """An RL run's episodes.csv; raises ArtefactError naming the file when it is empty, truncated or malformed,
+    or holds fewer rows than the ``episodes`` its config trains for."""
+    try:
+        frame = pd.read_csv(path)
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ArtefactError(f"{path} is not a readable episodes table ({_first_line(exc)}); train the run again "
+                            "with overwrite=true") from None
+    missing = [c for c in ("episode", "reward", "steps", "outcome") if c not in frame]
+    if missing or not len(frame):
+        raise ArtefactError(f"{path} is {'empty' if not len(frame) else 'missing ' + ', '.join(missing)}: not an "
+                            "episodes table of `srl train-rl`; train the run again with overwrite=true")
+    if episodes is not None and len(frame) < episodes:
+        raise ArtefactError(f"{path} holds {len(frame)} episodes but its run trains for {episodes}: it is "
+                            "unfinished or cut; continue it with resume=true, or train it again")
+    return frame
+
+
+def read_json_object(path: Path, what: str, fix: str) -> dict[str, Any]:
+    """A JSON file that must hold an object; raises ArtefactError naming the file and ``fix`` otherwise."""
+    try:
+        value = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ArtefactError(f"{path} is not a readable {what} ({_first_line(exc)}); {fix}") from None
+    if not isinstance(value, dict):
+        raise ArtefactError(f"{path} is not a {what} (a JSON {type(value).__name__}, not an object); {fix}")
+    return value
+
+
+def read_job_record(path: Path) -> dict[str, Any]:
+    """One job.json, checked for the fields a report reads; raises ArtefactError naming the file."""
+    fix = f"rerun that sweep job into a new folder, or move {Path(path).parent} out of the sweep folder"
+    record = read_json_object(path, "sweep job record", fix)
+    missing = [k for k in REQUIRED if k not in record]
+    if missing:
+        raise ArtefactError(f"{path} lacks {', '.join(missing)}: not a job record of this srl; {fix}")
+    return record
+
+
+def read_job_records(sweep_dir: Path) -> list[dict[str, Any]]:
+    """Every job.json of a multirun folder, in job order, each with its job number (``job``) and folder
+    (``sweep``)."""
+    records = []
+    for job in sweep_job_dirs(sweep_dir):
+        path = job / SWEEP_FILES["job"]
+        if path.exists():
+            records.append({**read_job_record(path), "job": int(job.name), "sweep": str(sweep_dir)})
+    return records
+
+
+def write_job_record(job_dir: Path, record: dict[str, Any]) -> None:
+    """Writes a job's record once; a folder that already holds one is an error (records are never rewritten)."""
+    path = job_dir / SWEEP_FILES["job"]
+    job_dir.mkdir(parents=True, exist_ok=True)
+    if path.exists() and record.get("status") != "running":
+        old = read_json_object(path, "sweep job record", "")
+        if old.get("status") != "running":
+            raise ArtefactError(f"{path} holds the record of an earlier job; give the multirun a new "
+                                "hydra.sweep.dir, records are never rewritten")
+    with atomic_write(path) as tmp:
+        tmp.write_text(json.dumps(record, indent=2, sort_keys=False) + "\n")
+
+
+def read_invocations(sweep_dir: Path) -> list[dict[str, Any]]:
+    """The multiruns that wrote into a folder (sweep.json), oldest first: command, commit, machine, start, end,
+    wall time and the job numbers each wrote; [] where there is no sweep.json."""
+    path = Path(sweep_dir) / SWEEP_FILES["sweep"]
+    if not path.exists():
+        return []
+    value = read_json_object(path, "sweep record", f"move {path} aside; the job records are read without it")
+    runs = value.get("invocations")
+    if not isinstance(runs, list) or not all(isinstance(r, dict) for r in runs):
+        raise ArtefactError(f"{path} holds no list of invocations: not a sweep record of this srl; move it aside")
+    return runs
+
+
+def write_invocations(sweep_dir: Path, invocations: list[dict[str, Any]]) -> None:
+    Path(sweep_dir).mkdir(parents=True, exist_ok=True)
+    with atomic_write(Path(sweep_dir) / SWEEP_FILES["sweep"]) as tmp:
+        tmp.write_text(json.dumps({"invocations": invocations}, indent=2) + "\n")
+
+
+def next_job_number(sweep_dir: Path) -> int:
+    """The first job number after every job folder already in ``sweep_dir`` (0 in a new folder)."""
+    jobs = sweep_job_dirs(sweep_dir)
+    return int(jobs[-1].name) + 1 if jobs else 0
+
+
+@contextmanager
+def sweep_lock(sweep_dir: Path) -> Iterator[None]:
+    """Holds ``<sweep>/.sweep.lock`` for a multirun's life: a second multirun into the folder meanwhile is
+    refused with ArtefactError (a POSIX advisory lock: released when the holder exits, even if killed)."""
+    sweep_dir = Path(sweep_dir)
+    try:
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        handle = open(sweep_dir / SWEEP_FILES["lock"], "a")
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
+                            "hydra.sweep.dir=<a writable folder>") from None
+    with handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ArtefactError(f"another srl sweep is writing into {sweep_dir} right now; wait for it to end, or "
+                                "give this one hydra.sweep.dir=<another folder>") from None
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+# ---- the archive ----
+
+def archive_name(record: dict[str, Any]) -> str:
+    """An archived run's file name: <env>-<identity digest>-seed<n>.json.gz (one file per run)."""
+    return f"{record['env']}-{record['identity']}-seed{record['seed']}{ARCHIVE_SUFFIX}"
+
+
+def archive_entry(record: dict[str, Any], invocation: dict[str, Any] | None) -> dict[str, Any]:
+    """A finished job as the archive keeps it: the record (without machine-local paths), the multirun that made
+    it, the episodes table and the SRL losses as columns, the evaluate metrics. Every file is read at the
+    version the record names (checked_artefact)."""
+    kept = {k: v for k, v in record.items() if k not in ("artefacts", "figures", "rl_run_dir", "srl_run_dir",
+                                                          "traceback")}
+    entry: dict[str, Any] = {"format": ARCHIVE_FORMAT, "record": kept,
+                             "sweep": {"folder": record.get("sweep"), "job": record.get("job"),
+                                       **({k: invocation.get(k) for k in ("command", "commit", "machine",
+                                                                          "started", "wall_seconds")}
+                                          if invocation else {})},
+                             "sha256": {k: v["sha256"] for k, v in record.get("artefacts", {}).items()}}
+    episodes = checked_artefact(record, "rl_episodes")
+    if episodes is not None:
+        frame = read_episodes(episodes, record["config"].get("rl", {}).get("episodes"))
+        entry["episodes"] = _columns(frame)
+    losses = checked_artefact(record, "srl_losses")
+    if losses is not None:
+        entry["srl_losses"] = _columns(pd.read_csv(losses))
+    for name in ("rl_metrics", "srl_metrics"):
+        path = checked_artefact(record, name)
+        if path is not None:
+            entry[name] = read_json_object(path, "metrics file", "evaluate the run again")
+    return entry
+
+
+def _columns(frame: pd.DataFrame) -> dict[str, list]:
+    """A table as {column: values}, NaN as null: ``pd.DataFrame(columns)`` gives it back."""
+    return {c: [None if pd.isna(v) else v for v in frame[c].tolist()] for c in frame.columns}
+
+
+def encode_entry(entry: dict[str, Any]) -> bytes:
+    """An archive entry as gzip'd JSON, byte for byte the same for the same entry (no time stamp in the gzip
+    header)."""
+    text = json.dumps(entry, sort_keys=True, separators=(",", ":")).encode()
+    buffer = io.BytesIO()
+    with gzip.GzipFile(fileobj=buffer, mode="wb", mtime=0, compresslevel=9) as f:
+        f.write(text)
+    return buffer.getvalue()
+
+
+def decode_entry(data: bytes) -> dict[str, Any]:
+    """An archive entry from its gzip'd JSON."""
+    return json.loads(gzip.decompress(data))
+
+
+def read_archive_entry(path: Path) -> dict[str, Any]:
+    """One archived run; raises ArtefactError naming the file when it is not an archive entry of this srl."""
+    try:
+        entry = decode_entry(Path(path).read_bytes())
+    except (OSError, EOFError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ArtefactError(f"{path} is not a readable archive entry ({_first_line(exc)}); restore it from git "
+                            "(git checkout -- <file>)") from None
+    if not isinstance(entry, dict) or entry.get("format") != ARCHIVE_FORMAT or "record" not in entry:
+        raise ArtefactError(f"{path} is not an archive entry of format {ARCHIVE_FORMAT}; restore it from git")
+    return entry
+
+
+def archive_files(folder: Path) -> list[Path]:
+    """Every archived run under ``folder``, in name order."""
+    return sorted(Path(folder).rglob(f"*{ARCHIVE_SUFFIX}"))
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
