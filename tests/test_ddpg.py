@@ -9,6 +9,7 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from srlcli import NUMERICS_VERSION
 from srlcli.config import compose_config
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
@@ -269,12 +270,14 @@ def _pinned_run(state_source: str, episodes: int) -> dict:
             "trajectories": trajectories.hexdigest(), "learnt": learnt.hexdigest()}
 
 
-# Recorded from the loop before its speed-ups (commit 189bc36): every speed-up must leave the results
+# The loop's numbers per numerics version (srlcli.NUMERICS_VERSION): a change that alters them fails here until
+# the version is bumped and the new numbers are recorded under it, in the same commit, saying why.
+# Version 1: recorded from the loop before its speed-ups (commit 189bc36): every speed-up must leave the results
 # bit-identical. The last bits of a float depend on the CPU's kernels and the torch build (torch 2.13 CPU build
 # here), so the record is kept per kernel set torch dispatches to (torch.backends.cpu.get_cpu_capability()):
 # AVX512 recorded at 189bc36 on an AVX512 machine, AVX2 recorded from b373e50 (the code before the gym tasks)
 # on an AVX2-only machine. A machine of another kernel set needs its record made from the code before a change.
-PINNED = {
+PINNED = {1: {
     "AVX512": {
         "gt": {"episodes": [(37, "collision", -49.02327489348816, -20.0, 0.15, 12.279339999564597, 1.5461390485634674),
                             (40, "timeout", -33.53057296417069, -1.5433491806987996, 0.10666666666666666,
@@ -313,15 +316,20 @@ PINNED = {
                 "trajectories": "603412e3343d6798f72f6c1497f53ddea9d5b27fb02f6bb75d716e2d4df533ba",
                 "learnt": "3a753ffe6ab107a01838cdfb70b2b5c68efe8c909700908054fb58f37755f21e"},
     },
-}
+}}
 
 
 @pytest.mark.parametrize("state_source, episodes", [("gt", 4), ("srl", 3)])
 def test_the_same_seed_gives_bit_identical_episodes_networks_and_replay(state_source, episodes):
     kernels = torch.backends.cpu.get_cpu_capability()
-    assert kernels in PINNED, (f"no record of this loop for the {kernels} kernels: make one from the code before "
-                               "the change (see PINNED)")
-    assert _pinned_run(state_source, episodes) == PINNED[kernels][state_source]
+    assert NUMERICS_VERSION in PINNED, (f"numerics version {NUMERICS_VERSION} has no record of this loop: record "
+                                        "its numbers under the new version (see PINNED)")
+    assert kernels in PINNED[NUMERICS_VERSION], (f"no record of this loop for the {kernels} kernels: make one from "
+                                                 "the code before the change (see PINNED)")
+    got = _pinned_run(state_source, episodes)
+    assert got == PINNED[NUMERICS_VERSION][kernels][state_source], (
+        f"the DDPG loop's numbers changed at numerics version {NUMERICS_VERSION}: if on purpose, bump "
+        "srlcli.NUMERICS_VERSION and record the new numbers under it in the same commit; if not, find what changed")
 
 
 # TD3's changes (rl=td3), each off at the thesis's DDPG: Fujimoto et al. 2018, algorithm 1.

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from srlcli import NUMERICS_VERSION
 from srlcli.srl.pairing import PairMemory, find_action_partners, find_partners
 
 
@@ -363,12 +364,18 @@ def test_partner_search_reproduces_recorded_partners():
     got = {c: find_partners(memory, anchors, c, rng, eps=0.006, mu=0.6)
            for c in ("none", "action_reward", "reward_variation")}
     c1, c2, found = find_action_partners(memory, anchors, rng, eps=0.006, mu=0.6)
-    assert {c: (p.tolist(), f.tolist()) for c, (p, f) in got.items()} == RECORDED["find_partners"]
-    assert (c1.tolist(), c2.tolist(), found.tolist()) == RECORDED["algorithm_3"]
-    assert rng.integers(1 << 30) == RECORDED["next_draw"]
+    recorded = RECORDED.get(NUMERICS_VERSION)
+    assert recorded is not None, (f"numerics version {NUMERICS_VERSION} has no record of the partner search: "
+                                  "record its partners under the new version (see RECORDED)")
+    changed = (f"the partner search's partners changed at numerics version {NUMERICS_VERSION}: if on purpose, bump "
+               "srlcli.NUMERICS_VERSION and record them under it in the same commit")
+    assert {c: (p.tolist(), f.tolist()) for c, (p, f) in got.items()} == recorded["find_partners"], changed
+    assert (c1.tolist(), c2.tolist(), found.tolist()) == recorded["algorithm_3"], changed
+    assert rng.integers(1 << 30) == recorded["next_draw"], changed
 
 
-RECORDED = {
+# The partners per numerics version (srlcli.NUMERICS_VERSION).
+RECORDED = {1: {
     "find_partners": {
         "none": ([4357, 5661, 5285, 3069, 5645, 5857, 5823, 486, 2720, 3648, 1697, 2255], [True] * 12),
         "action_reward": ([1200, 5054, 3053, 5741, 5807, 75, 1317, 3156, 5553, 338, 4874, 124],
@@ -379,7 +386,7 @@ RECORDED = {
                     [4619, 5054, 4541, 4454, 3523, 75, 2567, 1387, 3591, 338, 1646, 1510],
                     [True] * 6 + [False] + [True] * 5),
     "next_draw": 868625467,
-}
+}}
 
 
 def test_lone_matches_and_the_wrapping_last_split_match_the_reference():

@@ -38,7 +38,9 @@ ARCHIVE_RUN_LIMIT_BYTES = 100_000
 ARCHIVE_TOTAL_LIMIT_BYTES = 50_000_000
 # Keys of a sweep job's config that cannot change a number: where it writes, where it reports, whether it may
 # replace or continue files, what an optimiser reads, Hydra's own node; the seed is recorded beside the identity.
-NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed")
+NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed", "plot")
+# Stage keys of a sweep job that say how often to save or how much to draw, not what is computed.
+NOT_IDENTITY_STAGE_KEYS = (("collect", "preview_frames"), ("train_rl", "checkpoint_every"))
 # Parts of a sweep job's config that a ground-truth run never reads (no dataset, no encoder).
 LEARNED_ONLY = ("priors", "encoder", "collect", "train_srl", "dataset")
 REQUIRED = ("env", "target", "state", "seed", "status", "identity", "config", "provenance")
@@ -50,6 +52,9 @@ def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tupl
     without the groups a ground-truth run never reads) and its digest."""
     identity = config_identity(cfg, NOT_IDENTITY)
     identity["stages"] = [s for s in stages if s != "plot"]  # figures change no number
+    for node, key in NOT_IDENTITY_STAGE_KEYS:
+        if isinstance(identity.get(node), dict):
+            identity[node] = {k: v for k, v in identity[node].items() if k != key}
     if ground_truth:
         for key in LEARNED_ONLY:
             identity.pop(key, None)
