@@ -15,6 +15,14 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# rliable (the guide's archive example, tested) in a Python of its own: it needs arch < 8, which does not import
+# with the pandas 3 the package uses.
+RLIABLE := .venv-rliable
+$(RLIABLE)/.installed:
+	@test -x $(RLIABLE)/bin/python || $(PYTHON) -m venv $(RLIABLE)
+	$(RLIABLE)/bin/python -m pip install --quiet rliable "pandas<3"
+	@touch $@
+
 # The main job: the whole pipeline (collect, train-srl, train-rl, evaluate, plot) on the small square at
 # reduced sizes, under outputs/quick/; it ends with its metrics table and the folders of its figures.
 run: $(STAMP)
@@ -30,7 +38,7 @@ run: $(STAMP)
 TEST_WORKERS ?= 2
 test:      TEST_SELECT :=
 test-fast: TEST_SELECT := -m "not slow"
-test test-fast: $(STAMP)
+test test-fast: $(STAMP) $(RLIABLE)/.installed
 	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
@@ -53,4 +61,4 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check srlcli tests bench
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info
+	rm -rf $(VENV) $(RLIABLE) build dist *.egg-info

@@ -32,6 +32,7 @@ from srlcli.runs import (
     srl_run_dir,
 )
 from srlcli.runs.finished import finished_srl_files, test_representation, training_representation
+from srlcli.runs.records import read_episodes
 from srlcli.schema import CompareConfig, to_object, validate_compare
 
 SETS = {"train": "training data", "train_near_wall": "training data near the walls", "test": "test data"}
@@ -116,7 +117,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             tables[(run, subset)] = pc_correlation(rep.states[mask], rep.pose[mask], names=rep.names)
             row[f"gtc_mean_{subset}"] = gtc(rep.states[mask], rep.pose[mask], rep.names)["mean"]
         if run in rl_found:
-            metrics = rl_metrics(pd.read_csv(rl_found[run]))
+            metrics = rl_metrics(read_episodes(rl_found[run]))
             row.update(rl_run=rl_found[run].parent.name, episodes=metrics["episodes"],
                        hits_last100=metrics["hits_last"], hits_total=int(metrics["outcomes"]["target"]))
         summary.append(row)
@@ -130,7 +131,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     with atomic_write(out / "summary.csv") as tmp:
         pd.DataFrame(summary).to_csv(tmp, index=False, float_format="%.4f")
     if rl_found:
-        rewards_and_hits({run: pd.read_csv(path) for run, path in rl_found.items()},
+        rewards_and_hits({run: read_episodes(path) for run, path in rl_found.items()},
                          f"{title}, target {c.env.target}: RL on each representation", out / "rewards.png")
     for row in summary:
         hits = (f", RL {row['rl_run']}: {row['hits_last100']} hits in the last 100 of {row['episodes']}"

@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from srlcli.config import compose_config
@@ -31,7 +32,11 @@ def read_manifest(path: Path) -> dict[str, Any]:
     """The manifest: {"pages": [{"page", "report": [args]}], "lost": [page, ...]}; raises ArtefactError."""
     if not path.exists():
         raise ArtefactError(f"no page manifest at {path}; give manifest=<results/pages.yaml>")
-    data = OmegaConf.to_container(OmegaConf.load(path))
+    try:
+        data = OmegaConf.to_container(OmegaConf.load(path))
+    except (yaml.YAMLError, ValueError) as exc:
+        raise ArtefactError(f"{path} is not readable YAML ({type(exc).__name__}: "
+                            f"{str(exc).strip().splitlines()[0]}); fix the manifest") from None
     if not isinstance(data, dict) or not isinstance(data.get("pages", []), list):
         raise ArtefactError(f"{path} is no page manifest (a 'pages' list of page/report entries, a 'lost' list)")
     return {"pages": data.get("pages") or [], "lost": data.get("lost") or []}

@@ -55,6 +55,7 @@ from srlcli.runs.records import (
     read_episodes,
     read_invocations,
     read_job_records,
+    run_key,
 )
 from srlcli.schema import ReportConfig, to_object, validate_report
 
@@ -80,11 +81,6 @@ class Loaded:
     sweeps: list[dict[str, Any]] = field(default_factory=list)
     episodes: dict[str, pd.DataFrame] = field(default_factory=dict)
     missing: list[str] = field(default_factory=list)
-
-
-def run_key(record: dict[str, Any]) -> str:
-    """A run as the report counts it: identity, numerics version and seed."""
-    return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-seed{record['seed']}"
 
 
 def _sweep_line(folder: str, invocation: dict[str, Any], found: list[dict[str, Any]], unfinished: int | str) -> dict:

@@ -153,18 +153,19 @@ def test_a_curriculum_reaching_into_the_counted_episodes_is_refused(srl, tmp_pat
     assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").rglob("*.pt"))
 
 
-def test_the_curriculum_at_its_default_leaves_run_identities_and_job_variants_as_they_were():
+def test_the_curriculum_is_part_of_a_runs_identity_and_named_by_its_job_variant():
     from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig, to_object
     from srlcli.sweep import job_variant
 
     plain = config_identity(compose_config("train_rl", ["state=gt"]), ())
-    assert "start_curriculum" not in plain["rl"]
+    assert plain["rl"]["start_curriculum"] == 0 and job_variant(
+        to_object(compose_config("sweep", ["state=gt"]), SweepConfig)) == ""
     assert config_identity(compose_config("train_rl", ["state=gt", "rl.start_curriculum=150"]),
                            ())["rl"]["start_curriculum"] == 150
     variant = job_variant(to_object(compose_config("sweep", ["state=gt", "rl.start_curriculum=150"]), SweepConfig))
     assert variant == "start_curriculum=150"
-    assert "curriculum_gate" not in plain["rl"]
+    assert plain["rl"]["curriculum_gate"] == 0.0
     gated = ["state=gt", "rl.start_curriculum=150", "rl.curriculum_gate=0.8"]
     assert config_identity(compose_config("train_rl", gated), ())["rl"]["curriculum_gate"] == 0.8
     variant = job_variant(to_object(compose_config("sweep", gated), SweepConfig))

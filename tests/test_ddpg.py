@@ -420,13 +420,13 @@ def test_a_td3_loop_restored_from_its_state_continues_as_the_uninterrupted_one(r
                                                    strict=True))
 
 
-def test_td3_names_its_runs_variant_and_leaves_the_thesis_ddpgs_identity_as_it_was():
+def test_td3_names_its_runs_variant_and_the_thesis_ddpgs_identity_holds_td3s_keys_off():
     from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig
     from srlcli.sweep import job_variant
 
     plain = config_identity(compose_config("train_rl", ["state=gt"]), ())["rl"]
-    assert not {"critics", "policy_delay", "target_noise", "target_noise_clip"} & set(plain)
+    assert (plain["critics"], plain["policy_delay"], plain["target_noise"]) == (1, 1, 0.0)
     td3 = config_identity(compose_config("train_rl", ["state=gt", "rl=td3"]), ())["rl"]
     assert (td3["critics"], td3["policy_delay"], td3["target_noise"]) == (2, 2, 0.2)
     variant = job_variant(to_object(compose_config("sweep", ["state=gt", "rl=td3"]), SweepConfig))

@@ -343,7 +343,7 @@ def test_the_task_table_holds_each_seeds_last_ten_episode_reward_with_its_iqm_an
             metrics["gtc_mean"], metrics["knn_mse"] = float(np.mean(list(gtc.values()))), 0.5 + seed
         return {"env": "pendulum", "target": 0, "state": state, "encoder": "" if state == "gt" else "rgb_pooled",
                 "online": False, "variant": "" if state == "gt" else "velocity", "seed": seed, "status": "ok",
-                "task": True, "metrics": metrics}
+                "task": True, "metrics": metrics, "identity": state, "provenance": {"numerics_version": 1}}
 
     records = [record("gt", s, r) for s, r in enumerate((-150.0, -140.0, -160.0))]
     records += [record("set3", s, r, cos_theta=c, sin_theta=0.9) for s, r, c in

@@ -101,10 +101,10 @@ def test_the_method_registry_is_keyed_on_the_schema_names():
     assert tuple(methods.METHODS) == METHOD_NAMES
 
 
-def test_the_robotic_priors_identity_holds_none_of_the_new_keys():
+def test_the_robotic_priors_identity_holds_the_methods_keys_at_their_defaults():
     ignore = ("overwrite", "resume", "out_root", "device")
     identity = config_identity(composed("priors=set3"), ignore)
-    assert not set(NEW_KEYS) & set(identity["priors"])
+    assert set(NEW_KEYS) <= set(identity["priors"]) and identity["priors"]["fit"] == "gradient"
     # naming the defaults explicitly names the same run
     explicit = ("priors.fit=gradient", "priors.vae_beta=1.0", "priors.decoder_hidden=[50,50]",
                 "priors.model_hidden=[32,16]")

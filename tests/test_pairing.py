@@ -56,7 +56,7 @@ def test_the_readings_of_the_reward_variation_follow_their_own_equations():
         PairMemory.from_arrays(np.zeros((8, 2)), R, END, reward_variation="previous")
 
 
-def test_the_default_reading_keeps_the_identity_of_runs_made_before_it_was_named():
+def test_naming_the_default_reading_names_the_same_run_and_another_reading_another():
     from omegaconf import OmegaConf
 
     from srlcli.config import compose_config
@@ -65,15 +65,15 @@ def test_the_default_reading_keeps_the_identity_of_runs_made_before_it_was_named
     default = config_identity(compose_config("train_srl", ["priors=set2"]), ())
     named = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=next"]), ())
     other = config_identity(compose_config("train_srl", ["priors=set2", "priors.reward_variation=eq3_5"]), ())
-    assert "reward_variation" not in default["priors"] and default == named
+    assert default["priors"]["reward_variation"] == "next" and default == named
     assert other["priors"]["reward_variation"] == "eq3_5" and other != default
-    # likewise the DDPG and state options added since: at their defaults, no key in a train-rl identity
+    # likewise the DDPG and state options: at their defaults in a train-rl identity, another value another run
     rl = config_identity(compose_config("train_rl", ["state=srl"]), ())
-    assert "reward" not in rl["rl"] and "standardize" not in rl["state"] and "append" not in rl["state"]
+    assert rl["rl"]["reward"]["shaping"] == 0.0 and rl["state"]["standardize"] is False and rl["state"]["append"] == []
     shaped = config_identity(compose_config("train_rl", ["state=srl", "rl.reward.shaping=1"]), ())
-    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0}
+    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0, "distance": "euclidean"}
     before = OmegaConf.to_container(compose_config("train_srl", ["priors=set2"]).priors)
-    assert before["reward_variation"] == "next"  # shown in the config; only the identity leaves it out
+    assert before["reward_variation"] == "next"  # the config and the identity name it alike
 
 
 @pytest.mark.parametrize("condition", ["action", "action_reward", "reward_variation"])

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from srlcli import NUMERICS_VERSION
 from srlcli.analysis.statistics import improvement_interval, iqm, iqm_interval, mean_band
 from srlcli.analysis.thesis import thesis_result
 
@@ -21,32 +22,54 @@ LARGE_SET1 = [67, 60, 80]
 SMALL_SET1 = [100, 100, 100]
 
 
+def job_record(env: str, state: str, seed: int, commit: str = COMMIT, overrides: tuple[str, ...] = (),
+               numerics: int = NUMERICS_VERSION) -> dict:
+    """A finished job's record as `srl sweep -m` writes it, for the real sweep config of ``env`` and ``state``
+    (its identity and config composed as a job's are), with no metrics yet."""
+    from srlcli.config import compose_config
+    from srlcli.runs.records import job_identity
+
+    choice = "state=gt" if state == "gt" else f"priors={state}"
+    cfg = compose_config("sweep", [f"env={env}", choice, f"seed={seed}", *overrides])
+    gt = state == "gt"
+    config, digest = job_identity(cfg, ["train_rl", "evaluate"] if gt else list(cfg.stages), gt)
+    return {"env": env, "target": 0, "state": state, "encoder": "" if gt else "early_fusion", "online": False,
+            "variant": "standardized" if "state=srl_standardized" in overrides else "", "seed": seed,
+            "status": "ok", "seconds": 60.0, "identity": digest, "config": config,
+            "provenance": {"commit": commit, "machine": "test", "numerics_version": numerics}}
+
+
 def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str = COMMIT,
-               episodes: bool = False, crashing: tuple[tuple[str, str, int], ...] = ()) -> Path:
+               episodes: bool = False, crashing: tuple[tuple[str, str, int], ...] = (), first_seed: int = 0,
+               overrides: tuple[str, ...] = (), numerics: int = NUMERICS_VERSION) -> Path:
     """A sweep folder as `srl sweep -m` leaves it: <n>/job.json per job and sweep.json, with known hits."""
+    from srlcli.runs import file_sha256
+
     n = 0
     for env, state, hits in runs:
-        for seed, h in enumerate(hits):
-            record = {"env": env, "target": 0, "state": state, "encoder": "" if state == "gt" else "early_fusion",
-                      "online": False, "seed": seed, "status": "ok", "seconds": 60.0, "commit": commit,
+        for seed, h in enumerate(hits, start=first_seed):
+            record = {**job_record(env, state, seed, commit, overrides, numerics),
                       "metrics": {"hits_last100": h, "solved_after": 150 + seed if h >= 90 else None,
                                   "gtc_mean": 0.6 + 0.01 * seed, "gtc_x": 0.7, "gtc_y": 0.7, "gtc_theta": 0.4,
                                   "knn_mse": 0.01, "knn_mse_reference": 0.002 + 0.001 * seed}}
             if episodes:
                 rl = folder / "rl" / f"{env}-{state}-{seed}"
                 rl.mkdir(parents=True)
-                crash = (env, state, seed) in crashing  # 30 episodes: searches of 40 steps, then crashes after 5
-                pd.DataFrame({"episode": np.arange(1, 31), "reward": np.linspace(-50, 10, 30) + seed,
-                              "steps": [40] * 15 + [5 if crash else 20] * 15,
-                              "outcome": ["timeout"] * 15 + ["collision" if crash else "target"] * 15}
+                crash = (env, state, seed) in crashing  # 250 episodes: searches of 40 steps, then crashes after 5
+                pd.DataFrame({"episode": np.arange(1, 251), "reward": np.linspace(-50, 10, 250) + seed,
+                              "steps": [40] * 125 + [5 if crash else 20] * 125,
+                              "outcome": ["timeout"] * 125 + ["collision" if crash else "target"] * 125}
                              ).to_csv(rl / "episodes.csv", index=False)
                 record["rl_run_dir"] = str(rl)
+                record["artefacts"] = {"rl_episodes": {"path": str(rl / "episodes.csv"),
+                                                       "sha256": file_sha256(rl / "episodes.csv")}}
             (folder / str(n)).mkdir(parents=True)
             (folder / str(n) / "job.json").write_text(json.dumps(record))
             n += 1
-    (folder / "sweep.json").write_text(json.dumps({"command": "srl sweep -m seed=0,1,2", "commit": commit,
-                                                   "machine": "test", "started": "2026-12-15T10:00:00+00:00",
-                                                   "ended": None, "wall_seconds": 600.0}))
+    (folder / "sweep.json").write_text(json.dumps({"invocations": [
+        {"command": "srl sweep -m seed=0,1,2", "commit": commit, "machine": "test",
+         "started": "2026-12-15T10:00:00+00:00", "ended": None, "wall_seconds": 600.0, "first_job": 0,
+         "last_job": n - 1}]}))
     return folder
 
 
@@ -181,20 +204,33 @@ def test_the_markdown_page_links_the_figures_of_its_folder(srl, tmp_path):
 
 
 @pytest.mark.slow
-def test_mixed_commits_and_seeds_counted_twice_are_refused(srl, tmp_path):
+def test_runs_of_one_identity_pool_across_commits_and_one_run_recorded_twice_counts_once(srl, tmp_path):
     a = make_sweep(tmp_path / "a", [("small_square", "set1", SMALL_SET1)])
-    b = make_sweep(tmp_path / "b", [("large_square", "set1", LARGE_SET1)], commit="f" * 40)
+    b = make_sweep(tmp_path / "b", [("small_square", "set1", [97, 99])], commit="f" * 40, first_seed=3)
     proc = srl("report", f"sweeps=[{a},{b}]", cwd=tmp_path)
-    assert proc.returncode == 2 and "mix runs of 2 commits" in proc.stderr and "allow_mixed_commits=true" in proc.stderr
-    assert "\n" not in proc.stderr.strip() and not (tmp_path / "outputs/report").exists()
-    proc = srl("report", f"sweeps=[{a},{b}]", "allow_mixed_commits=true", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
+    rows = pd.read_csv(tmp_path / "outputs/report/report/report.csv")
+    assert rows["seeds"].tolist() == [5] and rows["hits"].tolist() == ["100 100 100 97 99"]
     md = (tmp_path / "outputs/report/report/report.md").read_text()
-    assert COMMIT in md and "f" * 40 in md and "mixed commits" in md
+    assert COMMIT in md and "f" * 40 in md and "across the 2 commits" in md
+    # the same runs in another folder (a sweep that found them done) count once
     again = make_sweep(tmp_path / "again", [("small_square", "set1", SMALL_SET1)])
-    proc = srl("report", f"sweeps=[{a},{again}]", "name=twice", cwd=tmp_path)
-    assert proc.returncode == 2 and "a seed counted twice: small_square/target0/set1" in proc.stderr
+    proc = srl("report", f"sweeps=[{a},{again}]", "name=again", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert pd.read_csv(tmp_path / "outputs/report/again/report.csv")["seeds"].tolist() == [3]
+    # but one run recorded with other results is refused, naming it
+    other = make_sweep(tmp_path / "other", [("small_square", "set1", [100, 100, 40])])
+    proc = srl("report", f"sweeps=[{a},{other}]", "name=twice", cwd=tmp_path)
+    assert proc.returncode == 2 and "recorded twice with different results" in proc.stderr
+    assert "small_square/target0/set1/seed2" in proc.stderr and "\n" not in proc.stderr.strip()
     assert not (tmp_path / "outputs/report/twice").exists()
+    # another numerics version is another row, labelled by it
+    newer = make_sweep(tmp_path / "newer", [("small_square", "set1", [90, 91, 92])], numerics=NUMERICS_VERSION + 1)
+    proc = srl("report", f"sweeps=[{a},{newer}]", "name=versions", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    sources = pd.read_csv(tmp_path / "outputs/report/versions/report.csv")["source"].tolist()
+    assert sources == [f"set1 (early_fusion, numerics v{NUMERICS_VERSION})",
+                       f"set1 (early_fusion, numerics v{NUMERICS_VERSION + 1})"]
 
 
 @pytest.mark.slow
@@ -206,10 +242,8 @@ def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_
     assert proc.returncode == 2 and "no sweep at" in proc.stderr and "\n" not in proc.stderr.strip()
     sweep = make_sweep(tmp_path / "sweep", [("small_square", "set1", SMALL_SET1)])
     (sweep / "3").mkdir()
-    (sweep / "3" / "job.json").write_text(json.dumps({"env": "small_square", "target": 0, "state": "set1",
-                                                      "encoder": "early_fusion", "online": False, "seed": 3,
-                                                      "status": "failed", "reason": "train-rl diverged",
-                                                      "commit": COMMIT}))
+    (sweep / "3" / "job.json").write_text(json.dumps({**job_record("small_square", "set1", 3), "status": "failed",
+                                                      "reason": "train-rl diverged"}))
     (sweep / "4").mkdir()  # still running: a folder without its record
     proc = srl("report", f"sweeps=[{sweep}]", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -222,9 +256,8 @@ def test_a_folder_that_is_no_sweep_is_refused_and_failed_or_unfinished_jobs_are_
 @pytest.mark.slow
 def test_a_standardized_variant_is_its_own_row_not_a_seed_counted_twice(srl, tmp_path):
     plain = make_sweep(tmp_path / "plain", [("large_square", "set3", LARGE_SET3)])
-    variant = make_sweep(tmp_path / "variant", [("large_square", "set3", [100, 100, 99, 98, 97])])
-    for f in variant.glob("*/job.json"):
-        f.write_text(json.dumps({**json.loads(f.read_text()), "variant": "standardized"}))
+    variant = make_sweep(tmp_path / "variant", [("large_square", "set3", [100, 100, 99, 98, 97])],
+                         overrides=("state=srl_standardized",))
     proc = srl("report", f"sweeps=[{plain},{variant}]", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     rows = pd.read_csv(tmp_path / "outputs/report/report/report.csv")

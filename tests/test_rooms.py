@@ -82,14 +82,14 @@ def test_a_shaping_distance_that_does_not_exist_is_refused():
         RewardForLearning(RlRewardConfig(shaping=1.0, distance="manhattan"), load_room("u_shape"), 0.99, CLEARANCE)
 
 
-def test_the_shaping_distance_at_its_default_leaves_run_identities_as_they_were():
+def test_the_shaping_distance_is_part_of_a_runs_identity():
     from srlcli.config import compose_config
     from srlcli.runs import config_identity
 
     plain = config_identity(compose_config("train_rl", ["state=gt"]), ())
-    assert "reward" not in plain["rl"]  # the identity of a run made before rl.reward existed
+    assert plain["rl"]["reward"] == {"collision": "thesis", "shaping": 0.0, "distance": "euclidean"}
     shaped = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1"]), ())
-    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0}  # as before rl.reward.distance existed
+    assert shaped["rl"]["reward"] == {"collision": "thesis", "shaping": 1.0, "distance": "euclidean"}
     path = config_identity(compose_config("train_rl", ["state=gt", "rl.reward.shaping=1",
                                                        "rl.reward.distance=path"]), ())
     assert path["rl"]["reward"]["distance"] == "path"

@@ -270,13 +270,13 @@ def test_the_sincos_heading_is_continuous_where_the_angle_jumps():
         GroundTruthState("degrees")
 
 
-def test_the_heading_at_its_default_leaves_run_identities_as_they_were_and_the_variant_names_it():
+def test_the_heading_is_part_of_a_runs_identity_and_the_variant_names_it():
     from srlcli.config import compose_config
     from srlcli.runs import config_identity
     from srlcli.schema import SweepConfig, to_object
     from srlcli.sweep import job_variant
 
-    assert "heading" not in config_identity(compose_config("train_rl", ["state=gt"]), ())["state"]
+    assert config_identity(compose_config("train_rl", ["state=gt"]), ())["state"]["heading"] == "angle"
     assert config_identity(compose_config("train_rl", ["state=gt", "state.heading=sincos"]),
                            ())["state"]["heading"] == "sincos"
     variant = lambda *o: job_variant(to_object(compose_config("sweep", ["state=gt", *o]), SweepConfig))  # noqa: E731

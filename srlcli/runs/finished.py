@@ -5,12 +5,13 @@ run's encoder gives its training data or a test set. evaluate, plot and compare 
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import torch
+import yaml
 from omegaconf import OmegaConf
 
 from srlcli.data.dataset import load_dataset
@@ -18,6 +19,7 @@ from srlcli.errors import ArtefactError
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
 from srlcli.runs.files import file_sha256
+from srlcli.runs.records import read_episodes
 from srlcli.schema import CompareConfig, EvaluateConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
@@ -41,8 +43,23 @@ def finished_srl_files(out_root: str, env: str, run: str, missing: str) -> dict[
     if not files["states"].exists():
         epoch = read_checkpoint(files["encoder"]).get("epoch")
         raise ArtefactError(f"the SRL run at {run_dir} is incomplete (stopped after epoch {epoch}, no states.npz); "
-                            "run its `srl train-srl` again with overwrite=true")
+                            "continue it with its `srl train-srl ... resume=true`")
+    read_npz(files["states"], ("states", "dataset_sha256"), "train the run again with overwrite=true")
     return files
+
+
+def read_npz(path: Path, keys: tuple[str, ...], fix: str) -> dict[str, np.ndarray]:
+    """The arrays ``keys`` of an .npz file; raises ArtefactError naming the file when it is empty, truncated,
+    not an .npz or lacks one of them."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            missing = [k for k in keys if k not in npz.files]
+            if missing:
+                raise ArtefactError(f"{path} lacks {', '.join(missing)}; {fix}")
+            return {k: npz[k] for k in npz.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ArtefactError(f"{path} is not a readable .npz file ({text}); {fix}") from None
 
 
 def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
@@ -53,7 +70,7 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
         _check_finite_run(files, run_dir)
         return files
     if files["checkpoint"].exists():
-        done = len(pd.read_csv(files["episodes"])) if files["episodes"].exists() else 0
+        done = len(read_episodes(files["episodes"])) if files["episodes"].exists() else 0
         raise ArtefactError(f"the RL run at {run_dir} is incomplete (checkpointed after {done} episodes); "
                             "continue it with its `srl train-rl ... resume=true`")
     raise ArtefactError(f"no RL run at {run_dir}; run `srl train-rl env={c.env.name} state={c.state.source.value} "
@@ -63,14 +80,27 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
 def crash_baseline(c: EvaluateConfig, files: dict[str, Path]) -> float | None:
     """The crash check's baseline (``analysis.metrics.crash_optimum``) for an RL run whose config.yaml names a
     start curriculum: the steps of the shortest drive from the room's start (``rl.curriculum``)."""
-    rl = OmegaConf.load(files["config"]).get("rl") or {}
+    rl = read_run_config(files["config"]).get("rl") or {}
     return crash_baseline_steps(c.env, int(rl.get("start_curriculum") or 0), c.robot.collision_distance_m)
+
+
+def read_run_config(path: Path) -> dict:
+    """A run's config.yaml as a dict; raises ArtefactError naming the file when it is not a YAML mapping."""
+    try:
+        value = OmegaConf.to_container(OmegaConf.load(path))
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        raise ArtefactError(f"{path} is not a readable run config ({type(exc).__name__}); train the run again "
+                            "with overwrite=true") from None
+    if not isinstance(value, dict):
+        raise ArtefactError(f"{path} is not a run config (no mapping); train the run again with overwrite=true")
+    return value
 
 
 def _check_finite_run(files: dict[str, Path], run_dir: Path) -> None:
     """Refuses a run that diverged: a non-finite reward or trajectory value, or a loss that turned NaN
     after it was finite (before the replay holds a batch there is no loss, NaN by design)."""
-    episodes = pd.read_csv(files["episodes"])
+    config = read_run_config(files["config"])
+    episodes = read_episodes(files["episodes"], int((config.get("rl") or {}).get("episodes", 0)) or None)
     problems = [f"{col} in episode {int(episodes['episode'][~np.isfinite(episodes[col])].iloc[0])}"
                 for col in ("reward", "terminal_reward") if not np.isfinite(episodes[col]).all()]
     for col in ("critic_loss", "actor_loss"):
@@ -78,9 +108,9 @@ def _check_finite_run(files: dict[str, Path], run_dir: Path) -> None:
         finite = np.isfinite(values)
         if finite.any() and not finite[int(np.argmax(finite)):].all():
             problems.append(f"{col} in episode {int(episodes['episode'].iloc[np.flatnonzero(~finite)[-1]])}")
-    with np.load(files["trajectories"]) as traj:
-        problems += [f"trajectory {k}" for k in ("pose", "action", "reward", "q") if k in traj
-                     and not np.isfinite(traj[k]).all()]
+    traj = read_npz(files["trajectories"], ("pose", "action", "reward"), "train the run again with overwrite=true")
+    problems += [f"trajectory {k}" for k in ("pose", "action", "reward", "q") if k in traj
+                 and not np.isfinite(traj[k]).all()]
     if problems:
         raise ArtefactError(f"the RL run at {run_dir} has non-finite values ({', '.join(problems)}): it diverged; "
                             "train it again with overwrite=true and smaller rl.lr_critic / rl.lr_actor")
@@ -107,8 +137,8 @@ def training_representation(c: EvaluateConfig | CompareConfig, files: dict[str, 
     if not data_file.exists():
         raise ArtefactError(f"the dataset {data_file} of SRL run {files['encoder'].parent} is gone; "
                             f"run `srl collect env={c.env.name}` again")
-    with np.load(files["states"]) as npz:
-        states, sha = npz["states"], str(npz["dataset_sha256"])
+    npz = read_npz(files["states"], ("states", "dataset_sha256"), "train the run again with overwrite=true")
+    states, sha = npz["states"], str(npz["dataset_sha256"])
     if sha != file_sha256(data_file):
         raise ArtefactError(f"{data_file} changed since SRL run {files['encoder'].parent} was trained; "
                             "train it again with overwrite=true")

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
 from srlcli.errors import ArtefactError
 from srlcli.runs.files import atomic_write, file_sha256
@@ -50,7 +50,10 @@ METRICS_FILE = "metrics.json"
 def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tuple[dict[str, Any], str]:
     """A sweep job's identity (its config less ``NOT_IDENTITY``, with the stages it runs that make numbers, and
     without the groups a ground-truth run never reads) and its digest."""
-    identity = config_identity(cfg, NOT_IDENTITY)
+    unseeded = cfg.copy()
+    with open_dict(unseeded):  # values the seed names (run folders: ...-seed<n>) are no part of the identity
+        unseeded.seed = 0
+    identity = config_identity(unseeded, NOT_IDENTITY)
     identity["stages"] = [s for s in stages if s != "plot"]  # figures change no number
     for node, key in NOT_IDENTITY_STAGE_KEYS:
         if isinstance(identity.get(node), dict):
@@ -59,6 +62,11 @@ def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tupl
         for key in LEARNED_ONLY:
             identity.pop(key, None)
     return identity, identity_digest(identity)
+
+
+def run_key(record: dict[str, Any]) -> str:
+    """A run as a report counts it, once: <identity>-v<numerics version>-seed<n>."""
+    return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-seed{record['seed']}"
 
 
 def run_artefacts(rl_run_dir: Path | None, srl_run_dir: Path | None) -> dict[str, dict[str, str]]:
@@ -98,8 +106,8 @@ def read_episodes(path: Path, episodes: int | None = None) -> pd.DataFrame:
                             "with overwrite=true") from None
     missing = [c for c in ("episode", "reward", "steps", "outcome") if c not in frame]
     if missing or not len(frame):
-        raise ArtefactError(f"{path} is {'empty' if not len(frame) else 'missing ' + ', '.join(missing)}: not an "
-                            "episodes table of `srl train-rl`; train the run again with overwrite=true")
+        raise ArtefactError(f"{path} is {'missing ' + ', '.join(missing) if missing else 'empty'}: not an episodes "
+                            "table of `srl train-rl`; train the run again with overwrite=true")
     if episodes is not None and len(frame) < episodes:
         raise ArtefactError(f"{path} holds {len(frame)} episodes but its run trains for {episodes}: it is "
                             "unfinished or cut; continue it with resume=true, or train it again")
@@ -240,7 +248,7 @@ def _columns(frame: pd.DataFrame) -> dict[str, list]:
 def encode_entry(entry: dict[str, Any]) -> bytes:
     """An archive entry as gzip'd JSON, byte for byte the same for the same entry (no time stamp in the gzip
     header)."""
-    text = json.dumps(entry, sort_keys=True, separators=(",", ":")).encode()
+    text = json.dumps(entry, separators=(",", ":")).encode()  # in insertion order: a table's columns stay in theirs
     buffer = io.BytesIO()
     with gzip.GzipFile(fileobj=buffer, mode="wb", mtime=0, compresslevel=9) as f:
         f.write(text)
