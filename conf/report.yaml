@@ -28,7 +28,8 @@ hydra:
   help:
     app_name: srl report
     header: |
-      srl report: results over seeds (IQM, 95% bootstrap intervals, P(improvement)) from sweep folders, the
-      thesis's values beside them. Usage: srl report sweeps=[outputs/multirun/a,outputs/multirun/b] [name=..]
+      srl report: results over seeds (IQM, 95% bootstrap intervals, P(improvement)) from sweep folders or the
+      archive, the thesis's values beside them. Usage: srl report sweeps=[outputs/multirun/a,outputs/multirun/b]
+      [archive=[results/ground_truth]] [name=..]
   job:
     name: report

@@ -41,13 +41,15 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     console = stderr_console()
     into = Path(c.root) / c.name
     entries: list[tuple[Path, bytes]] = []
+    left_out = 0
     for folder in c.sweeps:
         records = read_job_records(Path(folder))
         if not records:
             raise ArtefactError(f"no job records in {folder}; give the folder of an `srl sweep -m` run")
         invocations = read_invocations(Path(folder))
         for r in records:
-            if r.get("status") != "ok":
+            if r.get("status") != "ok":  # a failed job made no run to keep; its sweep folder keeps its reason
+                left_out += 1
                 continue
             data = encode_entry(archive_entry(r, _invocation(r, invocations)))
             if len(data) > ARCHIVE_RUN_LIMIT_BYTES:
@@ -75,6 +77,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             tmp.write_bytes(data)
         written.append(path)
     console.print(f"archived into [bold]{into}[/]: {len(written)} runs written, {len(kept)} already there "
-                  f"({sum(len(d) for _, d in entries) / 1e3:.0f} kB for {len(entries)} runs)")
+                  f"({sum(len(d) for _, d in entries) / 1e3:.0f} kB for {len(entries)} runs)"
+                  + (f"; {left_out} failed jobs left out" if left_out else ""))
     return {"written": written, "kept": kept}
 

@@ -280,7 +280,7 @@ def test_conf_and_urdf_ship_inside_the_wheel(srl, tmp_path: Path):
         assert (site / package / "__init__.py").exists(), f"{package} is missing from the wheel"
     # The unpacked wheel, not the checkout, answers: its conf/ composes a config.
     env = {**os.environ, "PYTHONPATH": str(site)}
-    code = ("import srlcli.cli, srlcli.train_srl; from srlcli.runs import conf_dir; printconf_dir;"
+    code = ("import srlcli.cli, srlcli.train_srl; from srlcli.paths import conf_dir; print(conf_dir());"
             "from srlcli.config import load_room; print(load_room('large_square').action.v_max_mps)")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True,
                          timeout=120)

@@ -158,10 +158,11 @@ def test_a_two_job_sweep_runs_the_pipeline_and_writes_the_summary(srl, two_job_s
     assert "summary" in proc.stderr
     assert (tmp_path / "outputs/multirun/sweep/rewards_small_square.png").read_bytes()[:4] == b"\x89PNG"
     # the multirun records its command, commit and wall time, and reports on itself over seeds
-    record = json.loads((tmp_path / "outputs/multirun/sweep/sweep.json").read_text())
+    record = json.loads((tmp_path / "outputs/multirun/sweep/sweep.json").read_text())["invocations"][-1]
     assert record["command"].startswith("srl sweep -m priors=set3,set4") and record["wall_seconds"] > 0
     assert len(record["commit"]) >= 40 and record["ended"]
-    assert json.loads((tmp_path / "outputs/multirun/sweep/0/job.json").read_text())["commit"] == record["commit"]
+    job = json.loads((tmp_path / "outputs/multirun/sweep/0/job.json").read_text())
+    assert job["provenance"]["commit"] == record["commit"] and job["provenance"]["numerics_version"] >= 1
     report = pd.read_csv(tmp_path / "outputs/multirun/sweep/report/report.csv")
     assert report["state"].tolist() == ["set3", "set4"] and report["seeds"].tolist() == [1, 1]
     assert report["verdict"].tolist() == ["too few seeds"] * 2  # one seed is no claim

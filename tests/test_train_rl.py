@@ -171,10 +171,10 @@ def test_a_standardized_state_is_the_learned_state_on_its_training_scale(srl, wo
     z = actor["encoder"]["standardize"]  # the encoder's training states' mean and std, per dimension
     assert np.allclose(z["mean"], states.mean(axis=0), atol=1e-6) and np.allclose(z["std"], states.std(axis=0))
     assert actor["config"]["state"]["standardize"] is True
-    # the plain run keeps its name and identity; the standardized one is another run beside it
+    # the plain run keeps its name and its identity says so; the standardized one is another run beside it
     assert not (workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0/actor.pt").exists() or \
-        "standardize" not in load(workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0/actor.pt")[
-            "config"]["state"]
+        load(workspace / "outputs/small_square/rl/set3-early_fusion-target0-seed0/actor.pt")[
+            "config"]["state"]["standardize"] is False
     # (s - mean) / std of any source, and the policy replays the states the run saw
     gt = GroundTruthState()
     info = {"pose": np.array([1.0, -0.5, 0.3]), "target": np.array([0.8, 0.8])}
@@ -248,10 +248,10 @@ def test_a_second_encoder_state_beside_the_first(srl, workspace, monkeypatch):
     obs = {"camera": np.full((24, 32, 3), 90, np.uint8), "lidar": np.linspace(0.2, 3.5, 40).astype(np.float32)}
     alone = EncoderState(encoder)(obs, {})
     np.testing.assert_allclose(policy.state(obs, {}), np.concatenate([alone, alone]), rtol=1e-5, atol=1e-6)
-    # the plain state=srl run's identity has no beside key at all
+    # the plain state=srl run's identity names no second encoder
     from srlcli.config import compose_config
     from srlcli.runs import config_identity
-    assert "beside" not in config_identity(compose_config("train_rl", ["state=srl"]), ())["state"]
+    assert config_identity(compose_config("train_rl", ["state=srl"]), ())["state"]["beside"] == ""
 
 
 def test_the_sincos_heading_is_continuous_where_the_angle_jumps():

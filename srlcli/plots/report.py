@@ -20,7 +20,9 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         raise ValueError("nothing to plot: no finished runs")
     sizes = [int(((rows["env"] == env) & (rows["target"] == target)).sum()) for env, target in rooms]
     fig = Figure(figsize=(8.0, 1.0 + sum(0.42 * n + 0.7 for n in sizes)))
-    axes = fig.subplots(len(rooms), 1, squeeze=False, sharex=True, gridspec_kw={"height_ratios": sizes})[:, 0]
+    space = 0.25 + 0.35 / min(sizes)  # room for each panel's title above it, more where a panel is one row high
+    axes = fig.subplots(len(rooms), 1, squeeze=False, sharex=True,
+                        gridspec_kw={"height_ratios": sizes, "hspace": space})[:, 0]
     for ax, (env, target) in zip(axes, rooms, strict=True):
         g = rows[(rows["env"] == env) & (rows["target"] == target)].reset_index(drop=True)
         y = np.arange(len(g))[::-1]  # the first row on top
@@ -34,7 +36,7 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         known = g["thesis_hits"].notna().to_numpy()
         if known.any():
             ax.scatter(g.loc[known, "thesis_hits"], y[known], marker="*", s=150, color="C3", zorder=4, label="thesis")
-        ax.axvline(solved_hits, ls="--", color="0.5", lw=1)
+        ax.axvline(solved_hits, ls="--", color="0.5", lw=1, label=f"{solved_hits} hits: solved")
         ax.set_yticks(y, [f"{src} ({n} seeds)" for src, n in zip(g["source"], g["seeds"], strict=True)], fontsize=8)
         ax.set_ylim(-0.7, len(g) - 0.4)
         ax.set_title(f"{env}, target {target}", fontsize=10, loc="left")

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import torch
 import yaml
 from omegaconf import OmegaConf
@@ -70,11 +71,19 @@ def rl_run_files(c: EvaluateConfig) -> dict[str, Path]:
         _check_finite_run(files, run_dir)
         return files
     if files["checkpoint"].exists():
-        done = len(read_episodes(files["episodes"])) if files["episodes"].exists() else 0
+        done = _rows(files["episodes"]) if files["episodes"].exists() else 0
         raise ArtefactError(f"the RL run at {run_dir} is incomplete (checkpointed after {done} episodes); "
                             "continue it with its `srl train-rl ... resume=true`")
     raise ArtefactError(f"no RL run at {run_dir}; run `srl train-rl env={c.env.name} state={c.state.source.value} "
                         f"seed={c.seed}` (with the same priors/encoder/target) first")
+
+
+def _rows(path: Path) -> int | str:
+    """The rows of an unfinished run's episodes.csv so far ("?" where it cannot be read)."""
+    try:
+        return len(pd.read_csv(path))
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError):
+        return "?"
 
 
 def crash_baseline(c: EvaluateConfig, files: dict[str, Path]) -> float | None:
