@@ -18,24 +18,26 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, training_statistics, wrapped_state
+from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, wrapped_state
 from srlcli.runs import (
     RL_FILES,
     SRL_FILES,
     Decision,
     Found,
     atomic_write,
-    beside_run_name,
     config_identity,
     decide,
     ensure_writable_dir,
     file_lock,
-    file_sha256,
     git_commit,
     rl_run_dir,
     run_config,
-    srl_run_dir,
-    srl_run_name,
+)
+from srlcli.runs.finished import (
+    beside_encoder,
+    checked_encoder,
+    encoder_checkpoint,
+    encoder_training_statistics,
 )
 from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import (
@@ -47,7 +49,7 @@ from srlcli.schema import (
     validate_train_rl,
 )
 from srlcli.sim.registration import open_env
-from srlcli.srl.checkpoint import load_encoder, save_encoder
+from srlcli.srl.checkpoint import save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import training_length
 from srlcli.torchio import load_payload, save_payload
@@ -56,74 +58,6 @@ from srlcli.tracking import Tracker, tracking
 FORMAT_VERSION = 1
 # Keys that say where or how to run, or where it is reported, not what is learned.
 _NOT_IDENTITY = ("overwrite", "resume", "out_root", "device", "checkpoint_every", "threads", "logger")
-
-
-def _encoder_file(c: TrainRlConfig) -> Path:
-    """The encoder.pt that state=srl reads; raises ArtefactError saying which train-srl to run if missing."""
-    if c.state.encoder_path:
-        path = Path(c.state.encoder_path)
-        if not path.exists():
-            raise ArtefactError(f"no encoder checkpoint at {path}; check state.encoder_path")
-        return path
-    path = srl_run_dir(c.out_root, c.env.name, c.state.encoder_run) / SRL_FILES["encoder"]
-    if not path.exists():
-        default = srl_run_name(c.priors.name, c.encoder.name, c.seed)
-        run = "" if c.state.encoder_run == default else f" run={c.state.encoder_run}"
-        raise ArtefactError(f"no encoder for state=srl at {path}; run `srl train-srl env={c.env.name} "
-                            f"priors={c.priors.name} encoder={c.encoder.name} seed={c.seed}{run}` first")
-    return path
-
-
-def _checked_encoder(path: Path, device, c: TrainRlConfig, **kind) -> tuple[Any, dict[str, Any], dict[str, Any]]:
-    """The encoder at ``path`` (``kind``: load_encoder's checks of what the config names), its checkpoint
-    metadata and what the RL run records of it; refused as _check_encoder says."""
-    encoder, meta = load_encoder(path, device, **kind)
-    _check_encoder(path, meta, c)
-    return encoder, meta, {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
-
-
-def _beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, Any]]:
-    """The second encoder of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room), as a state
-    source computing in the rollout precision, and what its RL run records of it; raises ArtefactError saying
-    which train-srl to run if it is missing or unfinished."""
-    run = beside_run_name(c.state.beside, c.seed)
-    path = srl_run_dir(c.out_root, c.env.name, run) / SRL_FILES["encoder"]
-    if not path.exists():
-        raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
-                            f"`srl train-srl env={c.env.name} seed={c.seed} ...` that names its run {run}")
-    encoder, _, info = _checked_encoder(path, device, c)
-    if encoder.recurrent:  # carried through the episode as its own train-srl run trained it to be read
-        info["context"] = encoder.context
-    return EncoderState(encoder, device), info
-
-
-def _training_statistics(encoder_file: Path) -> tuple[np.ndarray, np.ndarray]:
-    """The mean and std of the encoder's states on its training data (states.npz beside encoder.pt)."""
-    states_file = encoder_file.parent / SRL_FILES["states"]
-    if not states_file.exists():
-        raise ArtefactError(f"state.standardize needs the encoder's training states, but {states_file} is missing; "
-                            "name an encoder of a finished train-srl run")
-    with np.load(states_file) as npz:
-        return training_statistics(npz["states"])
-
-
-def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
-    """Refuses an encoder whose training did not finish, or trained in another room or for other sensor
-    shapes."""
-    epoch, epochs = meta.get("epoch"), meta.get("config", {}).get("priors", {}).get("epochs")
-    if epoch is not None and epochs is not None and epoch < epochs:
-        raise ArtefactError(f"the encoder at {path} is from an unfinished train-srl run (epoch {epoch} of {epochs}); "
-                            "finish it with its `srl train-srl ... resume=true`, then train-rl")
-    if meta.get("env") != c.env.name:
-        raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{c.env.name}'; "
-                            f"train one with `srl train-srl env={c.env.name}`")
-    spec = meta["observation_spec"]
-    want, beams = observed_shapes(c.env, c.robot)
-    got = list(spec["camera_shape"]) if spec["camera_shape"] is not None else None
-    if got is not None and got != want or spec["lidar_beams"] not in (None, beams):
-        raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
-                            f"this robot gives camera {want} and {beams} beams; train it again "
-                            f"with this robot")
 
 
 def _existing_run(c: TrainRlConfig, files: dict[str, Path], identity: dict[str, Any], run_dir: Path) -> str | dict:
@@ -189,8 +123,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     encoder, encoder_info, encoder_config = None, {}, {}
     recurrent, length = ARCHITECTURES[c.encoder.arch].recurrent, 0
     if srl and not (online_cfg.enabled and online_cfg.init == "random"):
-        path = _encoder_file(c)
-        encoder, meta, encoder_info = _checked_encoder(path, device, c, recurrent=recurrent,
+        path = encoder_checkpoint(c)
+        encoder, meta, encoder_info = checked_encoder(path, device, c, recurrent=recurrent,
                                                        encoder_name=c.encoder.name)
         encoder_config = meta["encoder_config"]
         length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
@@ -211,7 +145,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
 
     beside, beside_info = None, {}
     if c.state.beside:
-        beside, beside_info = _beside_encoder(c, device)
+        beside, beside_info = beside_encoder(c, device)
         identity["beside_sha256"] = beside_info["sha256"]  # as the first encoder's: retrained, another run
 
     found = _existing_run(c, files, identity, run_dir)
@@ -236,7 +170,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     keep = tuple(c.state.ground_truth) if c.state.ground_truth is not None else None
     statistics = None
     if c.state.standardize:
-        statistics = mean, std = _training_statistics(_encoder_file(c))
+        statistics = mean, std = encoder_training_statistics(encoder_checkpoint(c))
         encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
     source = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
     state = wrapped_state(source if beside is None else JoinedState([source, beside]), statistics,

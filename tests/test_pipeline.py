@@ -98,6 +98,24 @@ def test_evaluate_refuses_a_run_with_non_finite_values(srl, workspace):
 
 @WORKSPACE
 @pytest.mark.slow
+@pytest.mark.parametrize("content", [b"", b"PK\x03\x04cut"], ids=["empty", "truncated"])
+def test_evaluate_and_plot_refuse_bad_states_of_an_srl_run_naming_the_file(srl, workspace, content):
+    import shutil
+
+    damaged = workspace / "outputs/small_square/srl/damaged"
+    shutil.rmtree(damaged, ignore_errors=True)
+    shutil.copytree(workspace / SRL_RUN, damaged)
+    (damaged / "metrics.json").unlink(missing_ok=True)
+    (damaged / "states.npz").write_bytes(content)
+    for command in ("evaluate", "plot"):
+        line = refused(srl(command, "what=srl", "srl_run=damaged", cwd=workspace),
+                       "outputs/small_square/srl/damaged/states.npz is not a readable .npz file")
+        assert "overwrite=true" in line, command
+    assert not (damaged / "metrics.json").exists() and not (damaged / "figures").exists()
+
+
+@WORKSPACE
+@pytest.mark.slow
 def test_plot_writes_the_thesis_figures_and_then_has_nothing_to_do(srl, workspace):
     ok(srl("plot", "tsne_samples=100", cwd=workspace))
     srl_figs = {p.name for p in (workspace / SRL_RUN / "figures").glob("*.png")}
