@@ -1,12 +1,14 @@
-"""Env-steps/s of Stable-Baselines3's SAC on our learned state against the train-rl loop's DDPG on the same state.
+"""Env-steps/s of Stable-Baselines3's SAC on our learned state against the train-rl loop's SAC (rl=sac) and DDPG on
+the same state.
 
 Both train on the small square with the state of one early-fusion encoder, saved as a train-srl encoder.pt
 and read back through the one artefact loader: ours as train-rl computes it (``EncoderState``), SB3's through
 ``srlcli.rl.wrappers.LearnedState`` with its actions rescaled to [-1, 1] (``srlcli.sim.wrappers.for_sb3``).
-Same sizes on both sides: networks 2 x 256, batch 64, replay 5000, updates starting once the replay holds a
-batch, one gradient step per env step taken at the end of each episode. SAC does more per update than DDPG
-(two critics and an entropy coefficient), so the ratio is of the two algorithms as shipped, not of the loops
-alone (bench/bench_rl.py compares the loops on DDPG). Beside the wall-clock rate, the CPU time this process
+Same sizes on both SACs: rl=sac's networks 2 x 256, learning rates 3e-4, tau 0.005, automatic entropy tuning,
+with batch 64 and replay 5000 on both, updates starting once the replay holds a batch, one gradient step per env
+step taken at the end of each episode. The DDPG row is the thesis's learner at its own sizes (batch 64): SAC does
+more per update (two critics and an entropy coefficient), so that ratio is of the algorithms, not the loops
+(bench/bench_rl.py compares the loops on DDPG). Beside the wall-clock rate, the CPU time this process
 spent per env step: on a machine shared with other jobs it moves far less than the rate does.
 
 Run: ``.venv/bin/python bench/bench_sb3.py [--steps 1500] [--repeats 2]`` (about a minute on a quiet machine).
@@ -37,11 +39,13 @@ from srlcli.sim.wrappers import for_sb3
 from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
-OURS, SB3 = "srl train-rl DDPG", "SB3 SAC"
+OURS, OURS_SAC, SB3 = "srl train-rl DDPG", "srl train-rl SAC", "SB3 SAC"
+SAC_SIZES = ("rl=sac", "rl.batch_size=64", "rl.replay_size=5000")  # the sizes both SACs run at here
 
 
-def config() -> TrainRlConfig:
-    return to_object(compose_config("train_rl", ["state=srl"]), TrainRlConfig)
+def config(*overrides: str) -> TrainRlConfig:
+    return to_object(compose_config("train_rl", ["state=srl", "rl.evaluation.episodes=0", *overrides]),
+                     TrainRlConfig)
 
 
 def saved_encoder(c: TrainRlConfig, folder: Path) -> Path:
@@ -81,7 +85,8 @@ def stable_baselines3(c: TrainRlConfig, encoder_path: Path, steps: int, seed: in
     rl = c.rl
     env = for_sb3(LearnedState(NavigationEnv(c.env, c.robot, camera=True), encoder_path))
     try:
-        model = SAC("MlpPolicy", env, learning_rate=rl.lr_critic, buffer_size=rl.replay_size,
+        model = SAC("MlpPolicy", env, learning_rate=rl.lr_critic, ent_coef=f"auto_{rl.alpha_init:g}",
+                    buffer_size=rl.replay_size,
                     learning_starts=rl.batch_size, batch_size=rl.batch_size, tau=1 - rl.rho, gamma=rl.gamma,
                     train_freq=(1, "episode"), gradient_steps=-1, policy_kwargs={"net_arch": list(rl.hidden)},
                     seed=seed, device="cpu", verbose=0)
@@ -102,13 +107,13 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads for both (train-rl's default: 1)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    c = config()
-    best = {OURS: (0.0, float("inf")), SB3: (0.0, float("inf"))}  # (steps/s, CPU ms/step)
+    c, sac = config(), config(*SAC_SIZES)
+    best = {OURS: (0.0, float("inf")), OURS_SAC: (0.0, float("inf")), SB3: (0.0, float("inf"))}  # steps/s, CPU ms
     with tempfile.TemporaryDirectory() as folder:
         encoder_path = saved_encoder(c, Path(folder))
         for r in range(args.repeats):  # interleaved, best of each
-            for name, run in ((OURS, ours), (SB3, stable_baselines3)):
-                rate, ms = run(c, encoder_path, args.steps, r)
+            for name, run, cfg in ((OURS, ours, c), (OURS_SAC, ours, sac), (SB3, stable_baselines3, sac)):
+                rate, ms = run(cfg, encoder_path, args.steps, r)
                 best[name] = (max(best[name][0], rate), min(best[name][1], ms))
     table = Table(title=f"{c.env.name}, {c.encoder.name} state, {args.steps} env steps, best of {args.repeats}, "
                         f"{torch.get_num_threads()} torch thread(s)")

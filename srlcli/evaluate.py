@@ -78,6 +78,12 @@ def evaluate_rl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
     """Writes and returns the RL run's metrics from its episodes.csv (its checked ``rl_run_files``)."""
     metrics = {"run": str(files["actor"].parent), **rl_metrics(pd.read_csv(files["episodes"]), c.last_episodes,
                                                                crash_baseline_steps=crash_baseline(c, files))}
+    if files["evaluation"].exists():  # the deterministic policy's evaluation episodes, the last one its result
+        evaluations = pd.read_csv(files["evaluation"])
+        final = evaluations.iloc[-1]
+        metrics["evaluation"] = {"after": int(final["after"]), "episodes": int(final["episodes"]),
+                                 "success": float(final["success"]), "mean_steps": float(final["mean_steps"]),
+                                 "every": evaluations[["after", "success"]].to_dict("records")}
     _json(files["actor"].parent / METRICS_FILE, metrics)
     return metrics
 

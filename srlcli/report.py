@@ -286,15 +286,21 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
               "is ours. Solved after: the episode after which the 10-episode hit rate stays at or above 0.9 (median "
               "over the seeds that got there). GTC and KNN-MSE: mean ± sd over seeds, on the training data. "
               "†: the seed's policy learned to crash (at least 80% of its last 50 episodes collisions, at most half "
-              "as long as its first 50).", "",
-              "| room | target | state | seeds | hits per seed | mean | IQM [95% CI] | solved after (seeds) | "
-              "GTC mean (x / y / theta) | KNN-MSE | thesis | ours | agrees |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "as long as its first 50).", ""]
+    evaluated = "eval_success" in rows and rows["eval_success"].notna().any()
+    if evaluated:  # runs that played evaluation episodes: their success beside the thesis's headline
+        lines += ["Evaluation: the share of the evaluation episodes after the last training episode (the "
+                        "deterministic policy, no noise, from the room's start unless `rl.evaluation.starts` says "
+                        "otherwise) that reached the target, per seed, and its mean.", ""]
+    lines += ["| room | target | state | seeds | hits per seed | mean | IQM [95% CI] | solved after (seeds) | "
+              "GTC mean (x / y / theta) | KNN-MSE | thesis | ours | agrees |"
+              + (" evaluation (mean) |" if evaluated else ""),
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if evaluated else "")]
     for _, r in rows.iterrows():
         failed = f"; failed: seed {r['failed_seeds']}" if r["failed_seeds"] else ""
         if not r["seeds"]:
             lines.append(f"| {r['env']} | {r['target']} | {r['source']} | 0{failed} | - | - | - | - | - | - | "
-                         f"{_thesis(r)} | - | - |")
+                         f"{_thesis(r)} | - | - |" + (" - |" if evaluated else ""))
             continue
         gtc = "-" if np.isnan(r["gtc_mean"]) else (f"{r['gtc_mean']:.2f} ± {r['gtc_mean_sd']:.2f} "
                                                    f"({r['gtc_x']:.2f} / {r['gtc_y']:.2f} / {r['gtc_theta']:.2f})")
@@ -305,8 +311,14 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
         lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {r['seeds']}{failed} | {hits} | "
                      f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
-                     f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |")
+                     f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |" + (_evaluation_cell(r) if evaluated else ""))
     return lines + _reference_lines(rows, "room", " m^2")
+
+
+def _evaluation_cell(r: pd.Series) -> str:
+    if not isinstance(r.get("eval_success"), str):
+        return " - |"
+    return f" {r['eval_success']} ({r['eval_success_mean']:.2f}) |"
 
 
 def _probe_lines(probes: pd.DataFrame) -> list[str]:

@@ -90,6 +90,8 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["name"] = resolved["dataset"]
     if stage == "train_srl":
         values["dataset"] = resolved["dataset"]
+    if stage in ("evaluate", "plot"):  # the RL run they read is named after the job's learner
+        values["learner"] = resolved["rl"]["name"]
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
         values["what"] = "rl"
     elif stage in ("evaluate", "plot") and "train_rl" not in resolved["stages"]:  # a representation alone
@@ -145,8 +147,8 @@ def job_variant(c: SweepConfig) -> str:
     encoder trained on another reading of Delta r), "standardized", "+target+previous_action",
     "beside=set3-early_fusion" (a second encoder's state beside the first),
     "collision=timeout", "shaping=1", "distance=path", "start_curriculum=150", "curriculum_gate=0.8",
-    "episodes=500" (other than conf/rl/ddpg.yaml's 250), TD3's keys ("critics=2 policy_delay=2 target_noise=0.2"
-    for rl=td3), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
+    "episodes=500" (other than conf/rl/ddpg.yaml's 250), "sac" (rl=sac), TD3's keys ("critics=2 policy_delay=2
+    target_noise=0.2" for rl=td3), "heading=sincos", "gt=cos_theta,sin_theta" (a task's
     ground truth in part), "velocity" ([s, s - s_prev]; "velocity*20" with its difference scaled), several of
     them joined by spaces, or ""; "srl_epochs=5" where the encoder trained for other epochs than its prior
     set's file says; "channels_last" for an encoder trained with encoder.channels_last."""
@@ -163,7 +165,8 @@ def job_variant(c: SweepConfig) -> str:
         (bool(c.rl.start_curriculum), f"start_curriculum={c.rl.start_curriculum}"),
         (bool(c.rl.curriculum_gate), f"curriculum_gate={c.rl.curriculum_gate:g}"),
         (c.rl.episodes != DdpgConfig.episodes, f"episodes={c.rl.episodes}"),
-        (c.rl.critics != DdpgConfig.critics, f"critics={c.rl.critics}"),
+        (c.rl.algorithm != DdpgConfig.algorithm, c.rl.algorithm),
+        (c.rl.algorithm == "ddpg" and c.rl.critics != DdpgConfig.critics, f"critics={c.rl.critics}"),
         (c.rl.policy_delay != DdpgConfig.policy_delay, f"policy_delay={c.rl.policy_delay}"),
         (c.rl.target_noise != DdpgConfig.target_noise, f"target_noise={c.rl.target_noise:g}"),
         (c.state.heading != "angle", f"heading={c.state.heading}"),
@@ -293,6 +296,8 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
         out.update(hits_last100=rl["hits_last"], mean_reward_last100=rl["mean_reward_last"],
                    mean_reward_last10=rl.get("mean_reward_last10"),
                    solved_after=rl["solved_after_episode"], crash_optimum=rl["crash_optimum"]["detected"])
+        if "evaluation" in rl:  # the deterministic policy after the last training episode
+            out.update(eval_success=rl["evaluation"]["success"], eval_steps=rl["evaluation"]["mean_steps"])
     if "srl" in metrics:
         train = metrics["srl"]["train"]
         out.update({f"gtc_{k}": v for k, v in train["gtc"].items()},

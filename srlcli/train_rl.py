@@ -86,7 +86,7 @@ def _network_payload(net, kind: str, loop: RlLoop, identity: dict[str, Any], ext
     return {"format_version": FORMAT_VERSION, "kind": kind, "state_dict": net.state_dict(),
             "state_dim": loop.replay.s.shape[1], "hidden": list(loop.rl.hidden),
             "action_low": loop.agent.low.tolist(), "action_high": loop.agent.high.tolist(),
-            "heads": "box" if loop.env.room.gym is not None else "navigation",
+            "heads": "gaussian" if loop.samples else "box" if loop.env.room.gym is not None else "navigation",
             "config": identity, "episodes": loop.episode, **extra}
 
 
@@ -201,6 +201,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     episodes = pd.DataFrame([log.row() for log in loop.logs])
     with atomic_write(files["episodes"]) as tmp:
         episodes.to_csv(tmp, index=False, float_format="%.6g")
+    if loop.evaluations:
+        _write_csv(files["evaluation"], [e.row() for e in loop.evaluations])
     where = c.env.name
     if c.env.gym is None and c.env.target_draw == "episode":
         where += f", a target drawn per episode from {len(c.env.targets)}"
@@ -226,7 +228,10 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
                   f"{len(last)}: "
                   f"{hits}; mean reward of the last {min(10, len(loop.logs))}: "
                   f"{np.mean([log.reward for log in loop.logs[-10:]]):.1f}; outcomes: "
-                  + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())))
+                  + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))
+                  + (f"; evaluation after episode {loop.evaluations[-1].after}: success "
+                     f"{loop.evaluations[-1].success:.0%} of {loop.evaluations[-1].episodes} deterministic episodes"
+                     if loop.evaluations else ""))
     baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m,
                                     None if loop.curriculum is None else loop.curriculum.path)
     warning = crash_warning(crash_optimum(episodes, baseline_steps=baseline))
@@ -266,4 +271,6 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
                 save_payload(files["checkpoint"], {"format_version": FORMAT_VERSION, "config": identity,
                                                    "loop": loop.state_dict()})
                 _write_csv(files["episodes"], [x.row() for x in loop.logs])
+                if loop.evaluations:
+                    _write_csv(files["evaluation"], [e.row() for e in loop.evaluations])
     return time.perf_counter() - start

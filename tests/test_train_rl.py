@@ -26,11 +26,11 @@ def load(path: Path) -> dict:
     return torch.load(path, map_location="cpu", weights_only=True)
 
 
-def kill_after_first_checkpoint(srl, args: tuple[str, ...], cwd: Path) -> Path:
+def kill_after_first_checkpoint(srl, args: tuple[str, ...], cwd: Path, run: str = RUN) -> Path:
     """Starts `srl train-rl` and SIGKILLs it as soon as its checkpoint appears; returns the checkpoint path."""
     proc = srl.start("train-rl", *args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                      start_new_session=True)
-    checkpoint = cwd / RUN / "checkpoint.pt"
+    checkpoint = cwd / run / "checkpoint.pt"
     deadline = time.monotonic() + 120
     while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.01)
@@ -93,25 +93,32 @@ def test_the_same_seed_gives_the_same_episodes(srl, tmp_path):
 
 
 @pytest.mark.slow
-def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(srl, tmp_path):
-    args = ("rl.episodes=12", "env.max_steps=30", "rl.batch_size=16", "checkpoint_every=3")
+@pytest.mark.parametrize("learner", ["ddpg", "sac"])
+def test_a_killed_run_resumes_to_the_same_results_as_an_uninterrupted_one(srl, tmp_path, learner):
+    # evaluation episodes every 4 episodes: their streams are checkpointed with the rest
+    args = ("rl.episodes=12", "env.max_steps=30", "rl.batch_size=16", "checkpoint_every=3",
+            "rl.evaluation.every=4", "rl.evaluation.episodes=2", *(["rl=sac"] if learner == "sac" else []))
+    run = RUN if learner == "ddpg" else "outputs/small_square/rl/gt-sac-target0-seed0"
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     whole.mkdir(), killed.mkdir()
     ok(srl("train-rl", *args, cwd=whole))
 
-    checkpoint = kill_after_first_checkpoint(srl, args, killed)
-    assert checkpoint.exists() and not (killed / RUN / "actor.pt").exists(), "the kill came too late"
+    checkpoint = kill_after_first_checkpoint(srl, args, killed, run)
+    assert checkpoint.exists() and not (killed / run / "actor.pt").exists(), "the kill came too late"
     refused = srl("train-rl", *args, cwd=killed)
     assert refused.returncode == 2 and "pass resume=true to continue it" in refused.stderr
 
     resumed = ok(srl("train-rl", *args, "resume=true", cwd=killed))
     assert "resuming" in resumed.stderr and not checkpoint.exists()
-    ew, ek = (pd.read_csv(c / RUN / "episodes.csv").drop(columns="seconds") for c in (whole, killed))
+    ew, ek = (pd.read_csv(c / run / "episodes.csv").drop(columns="seconds") for c in (whole, killed))
     pd.testing.assert_frame_equal(ew, ek)
-    tw, tk = (np.load(c / RUN / "trajectories.npz") for c in (whole, killed))
+    vw, vk = (pd.read_csv(c / run / "evaluation.csv") for c in (whole, killed))
+    pd.testing.assert_frame_equal(vw, vk)
+    assert vw["after"].tolist() == [4, 8, 12]
+    tw, tk = (np.load(c / run / "trajectories.npz") for c in (whole, killed))
     for key in tw.files:
         assert np.array_equal(tw[key], tk[key]), key
-    aw, ak = (load(c / RUN / "actor.pt")["state_dict"] for c in (whole, killed))
+    aw, ak = (load(c / run / "actor.pt")["state_dict"] for c in (whole, killed))
     assert all(torch.equal(aw[k], ak[k]) for k in aw)
 
 

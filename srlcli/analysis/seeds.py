@@ -133,6 +133,10 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
                        solved_after_median=float(np.median(done)) if done else float("nan"))
             for name in ("gtc_mean", "gtc_x", "gtc_y", "gtc_theta", "knn_mse", "knn_mse_reference"):
                 row[name], row[f"{name}_sd"] = _spread([r["metrics"].get(name) for r in runs])
+            evaluated = [r["metrics"].get("eval_success") for r in runs]
+            if any(e is not None for e in evaluated):  # the deterministic policy's success after training
+                row["eval_success"] = " ".join("-" if e is None else f"{e:.1f}" for e in evaluated)
+                row["eval_success_mean"] = _spread(evaluated)[0]
             enough = len(runs) >= min_seeds
             ours = verdict(est.low, est.high, solved_hits) if enough else "too few seeds"
             row.update(verdict=ours, agrees=agreement(thesis.solved, thesis.hits, est.low, est.high, ours)

@@ -1,7 +1,11 @@
-"""The train-rl episode loop (algorithm 5 with DDPG): act with OU noise, store, update at episode end.
+"""The train-rl episode loop (algorithm 5 with DDPG): act with OU noise, store, update at episode end; with
+``rl.algorithm=sac`` the same loop acts by sampling SAC's policy instead.
 
-Everything the loop changes lives on ``RlLoop`` and goes into ``state_dict``, so a run restored from a
-checkpoint continues exactly as the uninterrupted run would have.
+Every ``rl.evaluation.every`` episodes and after the last, evaluation episodes play the deterministic policy
+without noise on random streams of their own (the env's, for its sensor noise and target draws, and one for
+random starts), so that the training episodes are the same with or without them. Everything the loop changes
+lives on ``RlLoop`` and goes into ``state_dict``, so a run restored from a checkpoint continues exactly as the
+uninterrupted run would have.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from srlcli.rl.curriculum import StartCurriculum
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
 from srlcli.rl.reward import RewardForLearning, robot_paths
+from srlcli.rl.sac import SAC
 from srlcli.rl.state import StateProvider
 from srlcli.schema import OUTCOMES, DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
@@ -45,9 +50,10 @@ class EpisodeLog:
     actor_loss: float
     seconds: float
     srl_retrained: bool  # online SRL retrained the encoder after this episode
+    alpha: float | None = None  # SAC's temperature after the episode's updates (None for DDPG: no column)
 
     def row(self) -> dict[str, Any]:
-        return asdict(self)
+        return {k: v for k, v in asdict(self).items() if not (k == "alpha" and v is None)}
 
     def metrics(self) -> dict[str, float]:
         """Returns the episode as numbers, for a tracker: row()'s columns but the episode (the step), the outcome
@@ -55,6 +61,21 @@ class EpisodeLog:
         (1 at the target, else 0)."""
         numbers = {k: float(v) for k, v in self.row().items() if k not in ("episode", "outcome")}
         return numbers | {"outcome": float(OUTCOMES.index(self.outcome)), "target_hit": float(self.outcome == "target")}
+
+
+@dataclass
+class EvaluationLog:
+    """One evaluation: its episodes played by the deterministic policy after training episode ``after``."""
+
+    after: int  # the training episodes done before it
+    episodes: int
+    success: float  # the share of its episodes that reached the target
+    mean_steps: float
+    mean_reward: float
+    outcomes: str  # each episode's outcome, in order, space-separated
+
+    def row(self) -> dict[str, Any]:
+        return asdict(self)
 
 
 @dataclass
@@ -77,9 +98,15 @@ class RlLoop:
         self.env, self.state, self.rl, self.seed, self.device, self.online = env, state, rl, seed, device, online
         low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
         task = env.room.gym is not None
-        self.agent = DDPG(state_dim, rl.hidden, low, high, rl.gamma, rl.rho, rl.lr_critic, rl.lr_actor, device,
-                          heads="box" if task else "navigation", critics=rl.critics, policy_delay=rl.policy_delay,
-                          target_noise=rl.target_noise, target_noise_clip=rl.target_noise_clip)
+        if rl.algorithm == "sac":
+            self.agent: DDPG | SAC = SAC(state_dim, rl.hidden, low, high, rl.gamma, rl.rho, rl.lr_critic, rl.lr_actor,
+                                         rl.lr_alpha, rl.alpha_init, rl.target_entropy, device)
+        else:
+            self.agent = DDPG(state_dim, rl.hidden, low, high, rl.gamma, rl.rho, rl.lr_critic, rl.lr_actor, device,
+                              heads="box" if task else "navigation", critics=rl.critics,
+                              policy_delay=rl.policy_delay, target_noise=rl.target_noise,
+                              target_noise_clip=rl.target_noise_clip)
+        self.samples = isinstance(self.agent, SAC)  # exploration by the policy's own sampling, not OU noise
         self.replay = ReplayMemory(rl.replay_size, state_dim, len(low))
         self.learning_reward = self.curriculum = None  # a gym task's DDPG learns from the task's own reward
         if not task:
@@ -100,6 +127,11 @@ class RlLoop:
         self.logs: list[EpisodeLog] = []
         self.trajectories: dict[str, list[np.ndarray]] = {k: [] for k in TRAJECTORY_FIELDS}
         env.reset(seed=seed)
+        # the evaluation episodes' own streams: the env's draws while they play, and their random starts
+        self.evaluations: list[EvaluationLog] = []
+        self.eval_env_rng = np.random.default_rng([seed, 1]).bit_generator.state
+        self.eval_rng = np.random.default_rng([seed, 2])
+        self.free_starts = None  # the reachable cells for rl.evaluation.starts=random, made when first needed
 
     def sigma(self) -> float:
         n = self.rl.noise
@@ -119,7 +151,7 @@ class RlLoop:
         s = self.state(obs, info)
         poses, targets, qs, actions, rewards = [], [], [], [], []
         while True:
-            action, q = agent.act(s, self.noise() * self.noise_scale)
+            action, q = agent.act(s) if self.samples else agent.act(s, self.noise() * self.noise_scale)
             if not np.isfinite(action).all():  # a diverged actor (or state): stop before the env drives on it
                 raise RlDivergedError(f"the action turned {action.tolist()} at episode {self.episode + 1}, step "
                                       f"{len(rewards) + 1} (state {np.asarray(s).tolist()})")
@@ -163,10 +195,55 @@ class RlLoop:
         self.trajectories["action"].append(np.asarray(actions, np.float32))
         self.trajectories["reward"].append(np.asarray(rewards, np.float32))
         mean = lambda xs: float(np.mean(xs)) if xs else float("nan")  # noqa: E731
-        log = EpisodeLog(ep, steps, float(np.sum(rewards)), float(rewards[-1]), info["outcome"], sigma,
-                         mean(critic_losses), mean(actor_losses), time.perf_counter() - start, retrained)
+        log = EpisodeLog(ep, steps, float(np.sum(rewards)), float(rewards[-1]), info["outcome"],
+                         float("nan") if self.samples else sigma, mean(critic_losses), mean(actor_losses),
+                         time.perf_counter() - start, retrained, agent.alpha if self.samples else None)
         self.logs.append(log)
+        ev = rl.evaluation
+        if ev.episodes and (ep == rl.episodes or (ev.every and ep % ev.every == 0)):
+            self.evaluate()
         return log
+
+    def evaluate(self) -> EvaluationLog:
+        """Plays ``rl.evaluation.episodes`` episodes with the deterministic policy, no noise and no learning, from
+        the room's start or random free starts, on the evaluation streams; the training streams are put back."""
+        env, ev = self.env, self.rl.evaluation
+        training = env.np_random.bit_generator.state
+        env.np_random.bit_generator.state = self.eval_env_rng
+        outcomes, steps, rewards = [], [], []
+        try:
+            for _ in range(ev.episodes):
+                start = self._free_start() if ev.starts == "random" and env.room.gym is None else None
+                obs, info = env.reset(options={"start": start} if start is not None else None)
+                self.state.reset()
+                s, total, n = self.state(obs, info), 0.0, 0
+                while True:
+                    action = self.agent.act(s, explore=False)[0] if self.samples else self.agent.act(s)[0]
+                    obs, reward, terminated, truncated, info = env.step(action)
+                    s, total, n = self.state(obs, info), total + reward, n + 1
+                    if terminated or truncated:
+                        break
+                outcomes.append(info["outcome"])
+                steps.append(n)
+                rewards.append(total)
+        finally:
+            self.eval_env_rng = env.np_random.bit_generator.state
+            env.np_random.bit_generator.state = training
+        log = EvaluationLog(self.episode, len(outcomes), float(np.mean([o == "target" for o in outcomes])),
+                            float(np.mean(steps)), float(np.mean(rewards)), " ".join(outcomes))
+        self.evaluations.append(log)
+        return log
+
+    def _free_start(self) -> tuple[float, float, float]:
+        """A pose drawn on the evaluation stream: a reachable free cell of the room and a uniform heading."""
+        if self.free_starts is None:
+            target = self.env.room.targets[self.env.room.target]
+            paths = robot_paths(self.env.room, self.env.robot_cfg.collision_distance_m)
+            cells = paths.cell_positions(paths.reachable(target))
+            far = np.hypot(*(cells - np.asarray(target)).T) > self.env.room.target_radius_m  # not already there
+            self.free_starts = cells[far]
+        x, y = self.free_starts[self.eval_rng.integers(len(self.free_starts))]
+        return float(x), float(y), float(self.eval_rng.uniform(-math.pi, math.pi))
 
     def _maybe_retrain(self) -> bool:
         """Algorithm 5: every ``every`` episodes (not after the last), retrain the encoder from the SRL
@@ -196,6 +273,8 @@ class RlLoop:
             "noise_x": torch.from_numpy(self.noise.x.copy()),
             "rng": self.rng.bit_generator.state, "env_rng": self.env.np_random.bit_generator.state,
             "torch_rng": torch.get_rng_state(), "logs": [log.row() for log in self.logs],
+            "evaluations": [e.row() for e in self.evaluations], "eval_env_rng": self.eval_env_rng,
+            "eval_rng": self.eval_rng.bit_generator.state,
             "trajectories": {k: torch.from_numpy(v) for k, v in self.trajectory_arrays().items()},
         }
         if self.online is not None:
@@ -212,6 +291,10 @@ class RlLoop:
         self.env.np_random.bit_generator.state = d["env_rng"]
         torch.set_rng_state(d["torch_rng"])
         self.logs = [EpisodeLog(**row) for row in d["logs"]]
+        self.evaluations = [EvaluationLog(**row) for row in d.get("evaluations", [])]
+        if "eval_env_rng" in d:
+            self.eval_env_rng = d["eval_env_rng"]
+            self.eval_rng.bit_generator.state = d["eval_rng"]
         traj = {k: v.numpy() for k, v in d["trajectories"].items()}
         if "target" not in traj:  # a checkpoint written before targets were logged: unknown, NaN, one per step
             traj["target"] = np.full((len(traj["pose"]), 2), np.nan, np.float32)

@@ -11,6 +11,7 @@ import torch
 from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import linear_sigma, make_actor
+from srlcli.rl.sac import GaussianActor
 from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, wrapped_state
 from srlcli.runtime import stream_dtype
 from srlcli.srl.checkpoint import load_encoder
@@ -40,7 +41,9 @@ class ActorPolicy:
             raise ArtefactError(f"the actor at {path} was trained in room '{config['env']['name']}', "
                                 f"not '{env_name}'")
         low, high = payload["action_low"], payload["action_high"]
-        self.actor = make_actor(payload["state_dim"], payload["hidden"], low, high, payload.get("heads", "navigation"))
+        heads = payload.get("heads", "navigation")
+        self.actor = (GaussianActor(payload["state_dim"], payload["hidden"], low, high) if heads == "gaussian"
+                      else make_actor(payload["state_dim"], payload["hidden"], low, high, heads))
         self.actor.load_state_dict(payload["state_dict"])
         self.actor.eval()
         self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)

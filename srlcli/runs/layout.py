@@ -18,9 +18,10 @@ def srl_run_name(priors: str, encoder: str, seed: int) -> str:
     return f"{priors}-{encoder}-seed{seed}"
 
 
-def rl_run_name(tag: str, target: int, seed: int) -> str:
-    """An RL run's default name: <state tag>-target<t>-seed<n> (``gt-target0-seed0``)."""
-    return f"{tag}-target{target}-seed{seed}"
+def rl_run_name(tag: str, target: int, seed: int, learner: str = "ddpg") -> str:
+    """An RL run's default name: <state tag>-target<t>-seed<n> (``gt-target0-seed0``) under the thesis's DDPG,
+    <state tag>-<learner>-target<t>-seed<n> under another (``gt-sac-target0-seed0``, ``rl=sac``)."""
+    return f"{tag}-target{target}-seed{seed}" if learner == "ddpg" else f"{tag}-{learner}-target{target}-seed{seed}"
 
 
 def beside_run_name(beside: str, seed: int) -> str:
@@ -41,10 +42,10 @@ def compare_run_name(sweep: str, target: int, seed: int) -> str:
 
 
 def register_resolvers() -> None:
-    """Registers ``${srl_run:priors,encoder,seed}``, ``${rl_run:tag,target,seed}`` and
+    """Registers ``${srl_run:priors,encoder,seed}``, ``${rl_run:tag,target,seed,learner}`` and
     ``${job_num:num,offset}`` (a multirun's job folder after the folders an earlier multirun left there)."""
     for name, fn in (("srl_run", lambda p, e, s: srl_run_name(p, e, int(s))),
-                     ("rl_run", lambda t, g, s: rl_run_name(t, int(g), int(s))),
+                     ("rl_run", lambda t, g, s, learner="ddpg": rl_run_name(t, int(g), int(s), learner)),
                      ("job_num", lambda n, k: str(int(n) + int(k)))):
         if not OmegaConf.has_resolver(name):
             OmegaConf.register_new_resolver(name, fn)
@@ -89,7 +90,7 @@ def rl_run_dir(out_root: str | Path, env_name: str, run: str) -> Path:
 
 RL_FILES = {"episodes": "episodes.csv", "trajectories": "trajectories.npz", "actor": "actor.pt",
             "critic": "critic.pt", "config": "config.yaml", "checkpoint": "checkpoint.pt",
-            "episodes_plot": "episodes.png"}
+            "episodes_plot": "episodes.png", "evaluation": "evaluation.csv"}
 
 
 def tracked_run_name(out_root: str | Path, run_dir: Path) -> str:

@@ -74,7 +74,8 @@ def run_artefacts(rl_run_dir: Path | None, srl_run_dir: Path | None) -> dict[str
     metrics.json, the SRL run's losses.csv and metrics.json, where they exist."""
     candidates = {}
     if rl_run_dir is not None:
-        candidates.update(rl_episodes=rl_run_dir / RL_FILES["episodes"], rl_metrics=rl_run_dir / METRICS_FILE)
+        candidates.update(rl_episodes=rl_run_dir / RL_FILES["episodes"], rl_metrics=rl_run_dir / METRICS_FILE,
+                          rl_evaluation=rl_run_dir / RL_FILES["evaluation"])
     if srl_run_dir is not None:
         candidates.update(srl_losses=srl_run_dir / SRL_FILES["losses"], srl_metrics=srl_run_dir / METRICS_FILE)
     return {k: {"path": str(p), "sha256": file_sha256(p)} for k, p in candidates.items() if p.exists()}
@@ -230,6 +231,9 @@ def archive_entry(record: dict[str, Any], invocation: dict[str, Any] | None) -> 
     if episodes is not None:
         frame = read_episodes(episodes, record["config"].get("rl", {}).get("episodes"))
         entry["episodes"] = _columns(frame)
+    evaluation = checked_artefact(record, "rl_evaluation")
+    if evaluation is not None:
+        entry["evaluation"] = _columns(pd.read_csv(evaluation))
     losses = checked_artefact(record, "srl_losses")
     if losses is not None:
         entry["srl_losses"] = _columns(pd.read_csv(losses))

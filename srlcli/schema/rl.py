@@ -13,6 +13,8 @@ from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder, validate_encoder_fits
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
+ALGORITHMS = ("ddpg", "sac")  # rl.algorithm: the thesis's DDPG (with TD3's options) or Soft Actor-Critic
+EVALUATION_STARTS = ("room", "random")  # rl.evaluation.starts
 # The names a config may give; srlcli/rl/ uses them (state.APPENDABLE is keyed on them: tests/test_layout.py).
 COLLISION_OPTIONS = ("thesis", "timeout")  # rl.reward.collision
 HEADING_OPTIONS = ("angle", "sincos")  # state.heading (state=gt)
@@ -50,10 +52,21 @@ class RlRewardConfig:
 
 
 @dataclass
+class EvaluationConfig:
+    """Evaluation episodes: the deterministic policy, no noise, on a random stream of their own (training is
+    unchanged), every ``every`` training episodes and after the last."""
+
+    every: int = 0  # k > 0: also after every k-th training episode; 0: after the last one only
+    episodes: int = 10  # per evaluation; 0: none
+    starts: str = "room"  # room: from the room's start; random: from free poses drawn on the evaluation stream
+
+
+@dataclass
 class DdpgConfig:
-    """conf/rl/: DDPG's networks and hyperparameters (4.2.1)."""
+    """conf/rl/: DDPG's networks and hyperparameters (4.2.1), or another learner's (``algorithm``)."""
 
     name: str = "ddpg"
+    algorithm: str = "ddpg"  # ddpg (TD3 through its options below) | sac (rl/sac.py; conf/rl/sac.yaml)
     episodes: int = 250
     hidden: list[int] = field(default_factory=lambda: [256, 256])
     gamma: float = 0.99
@@ -76,7 +89,12 @@ class DdpgConfig:
     policy_delay: int = 1
     target_noise: float = 0.0
     target_noise_clip: float = 0.5
+    # SAC's temperature (algorithm=sac): its learning rate, its initial value, the target entropy (None: -dim(A))
+    lr_alpha: float = 3e-4
+    alpha_init: float = 1.0
+    target_entropy: float | None = None
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     reward: RlRewardConfig = field(default_factory=RlRewardConfig)
 
 
@@ -155,6 +173,19 @@ def validate_ddpg(rl: DdpgConfig) -> None:
     check(0 <= rl.rho < 1, "rl.rho", rl.rho, "must be in [0, 1)")
     check(rl.lr_critic > 0, "rl.lr_critic", rl.lr_critic, "must be > 0")
     check(rl.lr_actor > 0, "rl.lr_actor", rl.lr_actor, "must be > 0")
+    check(rl.algorithm in ALGORITHMS, "rl.algorithm", rl.algorithm, f"must be one of {', '.join(ALGORITHMS)}")
+    if rl.algorithm == "sac":
+        check(math.isfinite(rl.lr_alpha) and rl.lr_alpha > 0, "rl.lr_alpha", rl.lr_alpha, "must be > 0")
+        check(math.isfinite(rl.alpha_init) and rl.alpha_init > 0, "rl.alpha_init", rl.alpha_init, "must be > 0")
+        check(rl.target_entropy is None or math.isfinite(rl.target_entropy), "rl.target_entropy",
+              rl.target_entropy, "must be a finite number, or null for -dim(A)")
+        check(rl.critics == 2 and rl.policy_delay == 1 and rl.target_noise == 0, "rl.critics", rl.critics,
+              "SAC has two critics, no policy delay and no target noise: leave TD3's keys to rl=td3")
+    ev = rl.evaluation
+    check(ev.every >= 0, "rl.evaluation.every", ev.every, "must be >= 0 (0: after the last episode only)")
+    check(ev.episodes >= 0, "rl.evaluation.episodes", ev.episodes, "must be >= 0 (0: no evaluation)")
+    check(ev.starts in EVALUATION_STARTS, "rl.evaluation.starts", ev.starts,
+          f"must be one of {', '.join(EVALUATION_STARTS)}")
     check(rl.critics in (1, 2), "rl.critics", rl.critics, "must be 1 (DDPG) or 2 (TD3's clipped double Q)")
     check(rl.policy_delay >= 1, "rl.policy_delay", rl.policy_delay, "must be >= 1 (1: the actor steps every update)")
     check(math.isfinite(rl.target_noise) and rl.target_noise >= 0, "rl.target_noise", rl.target_noise,

@@ -1,0 +1,158 @@
+"""Soft Actor-Critic with automatic entropy tuning (Haarnoja et al. 2018, "Soft Actor-Critic Algorithms and
+Applications", algorithm 1), in one file beside DDPG: not the thesis's learner (``rl=sac``).
+
+Read top to bottom: the actor is a Gaussian over pre-squash actions, squashed by tanh onto the action Box
+(appendix C: the log-likelihood of the squashed action corrects for tanh); two critics Q1, Q2 and their Polyak
+targets; the soft Bellman target eq. 3 with the smaller target value (clipped double Q, section 4) minus
+alpha * log pi; the policy loss eq. 7 (the reparameterised action, alpha * log pi - min Q); the temperature
+loss eq. 18 with the target entropy -dim(A). The caller takes its updates at the end of each episode, as for
+DDPG, and acts with ``act(s, explore=True)``: a sample of the policy (its noise from torch's generator, which
+checkpoints keep); ``explore=False`` is the deterministic policy tanh(mean) used by evaluation episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from srlcli.rl.ddpg import Critic, UpdateLog, mlp, run_mlp
+
+LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0  # the clamp of the policy's log standard deviation
+
+
+class GaussianActor(nn.Module):
+    """pi(.|s): a = centre + tanh(u) * half_range with u ~ N(mu(s), sigma(s)); one MLP gives mu and log sigma."""
+
+    def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float]):
+        super().__init__()
+        low_t, high_t = torch.tensor(low, dtype=torch.float32), torch.tensor(high, dtype=torch.float32)
+        self.action_dim = len(low_t)
+        self.net = mlp([state_dim, *hidden, 2 * self.action_dim])
+        self.register_buffer("centre", (high_t + low_t) / 2)
+        self.register_buffer("half_range", (high_t - low_t) / 2)
+
+    def forward(self, s: Tensor) -> Tensor:
+        """The deterministic action: centre + tanh(mu(s)) * half_range [B, A]."""
+        mu, _ = run_mlp(self.net, s).chunk(2, dim=1)
+        return self.centre + torch.tanh(mu) * self.half_range
+
+    def sample(self, s: Tensor) -> tuple[Tensor, Tensor]:
+        """A reparameterised sample of the policy and its log-likelihood: (a [B, A], log pi(a|s) [B]), with
+        appendix C's correction for the squash (and for the scale onto the Box)."""
+        mu, log_std = run_mlp(self.net, s).chunk(2, dim=1)
+        std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX).exp()
+        eps = torch.randn(mu.shape).to(mu.device)  # torch's CPU generator: checkpoints keep its state
+        u = mu + std * eps
+        squashed = torch.tanh(u)
+        # log N(u; mu, std) - sum log(d a / d u), with d a / d u = half_range * (1 - tanh(u)^2)
+        log_prob = (-0.5 * eps.pow(2) - std.log() - 0.5 * math.log(2 * math.pi)).sum(dim=1)
+        log_prob = log_prob - (2 * (math.log(2.0) - u - F.softplus(-2 * u))).sum(dim=1)
+        log_prob = log_prob - self.half_range.log().sum()
+        return self.centre + squashed * self.half_range, log_prob
+
+
+class SAC:
+    """The actor, two critics and their targets, the temperature alpha and their optimisers; ``update`` is one
+    minibatch step of all four (eq. 5 for the critics, eq. 7 for the actor, eq. 18 for alpha, then the
+    targets)."""
+
+    explores_itself = True  # the loop adds no OU noise: exploration is the policy's own sampling
+
+    def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
+                 gamma: float, rho: float, lr_critic: float, lr_actor: float, lr_alpha: float, alpha_init: float,
+                 target_entropy: float | None = None, device: torch.device | str = "cpu"):
+        """``rho``: Polyak (tau = 1 - rho; the paper's tau 0.005 is rho 0.995). ``target_entropy``: None for the
+        paper's -dim(A)."""
+        if alpha_init <= 0 or lr_alpha <= 0:
+            raise ValueError(f"alpha_init and lr_alpha must be > 0, got {alpha_init}, {lr_alpha}")
+        self.gamma, self.rho, self.device = gamma, rho, torch.device(device)
+        k = len(low)
+        self.target_entropy = float(-k if target_entropy is None else target_entropy)
+        self.actor = GaussianActor(state_dim, hidden, low, high).to(self.device)
+        self.critic = Critic(state_dim, hidden, k).to(self.device)
+        self.critic2 = Critic(state_dim, hidden, k).to(self.device)
+        self.critic_target = Critic(state_dim, hidden, k).to(self.device)
+        self.critic2_target = Critic(state_dim, hidden, k).to(self.device)
+        for net, target in ((self.critic, self.critic_target), (self.critic2, self.critic2_target)):
+            target.load_state_dict(net.state_dict())
+            for p in target.parameters():
+                p.requires_grad_(False)
+        self.log_alpha = torch.tensor(math.log(alpha_init), dtype=torch.float32, device=self.device,
+                                      requires_grad=True)
+        self._critic_params = [*self.critic.parameters(), *self.critic2.parameters()]
+        self.critic_opt = torch.optim.Adam(self._critic_params, lr=lr_critic)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr_alpha)
+        self._targets = [*self.critic_target.parameters(), *self.critic2_target.parameters()]
+        self._sources = [*self.critic.parameters(), *self.critic2.parameters()]
+        self.low = np.asarray(low, np.float32)
+        self.high = np.asarray(high, np.float32)
+
+    @property
+    def alpha(self) -> float:
+        return float(self.log_alpha.exp())
+
+    @torch.inference_mode()
+    def act(self, s: np.ndarray, noise: np.ndarray | None = None, explore: bool = True) -> tuple[np.ndarray, float]:
+        """Returns (a, min(Q1, Q2)(s, a)) for one state: a sample of the policy, or with ``explore=False`` its
+        deterministic action. ``noise`` is DDPG's argument and is refused here (SAC explores by sampling)."""
+        if noise is not None:
+            raise ValueError("SAC explores by sampling its policy: it takes no action noise")
+        st = torch.as_tensor(s, dtype=torch.float32, device=self.device).unsqueeze(0)
+        a = self.actor.sample(st)[0] if explore else self.actor(st)
+        q = torch.minimum(self.critic(st, a), self.critic2(st, a))
+        return np.clip(a[0].cpu().numpy(), self.low, self.high), float(q[0])
+
+    def update(self, batch: tuple[np.ndarray, ...]) -> UpdateLog:
+        """One minibatch step: both critics on the soft Bellman residual, the actor on alpha * log pi - min Q,
+        alpha on eq. 18, then the targets."""
+        s, a, r, s2, terminal = (torch.as_tensor(x, device=self.device) for x in batch)
+        alpha = self.log_alpha.detach().exp()
+        with torch.no_grad():
+            a2, log_p2 = self.actor.sample(s2)
+            q2 = torch.minimum(self.critic_target(s2, a2), self.critic2_target(s2, a2)) - alpha * log_p2
+            y = r + self.gamma * (1.0 - terminal) * q2
+        critic_loss = F.mse_loss(self.critic(s, a), y) + F.mse_loss(self.critic2(s, a), y)
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+
+        a_new, log_p = self.actor.sample(s)
+        q_new = torch.minimum(self.critic(s, a_new), self.critic2(s, a_new))
+        actor_loss = (alpha * log_p - q_new).mean()
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward()  # the critics' gradients from here are cleared before their next step
+        self.actor_opt.step()
+
+        alpha_loss = -(self.log_alpha * (log_p.detach() + self.target_entropy)).mean()
+        self.alpha_opt.zero_grad(set_to_none=True)
+        alpha_loss.backward()
+        self.alpha_opt.step()
+
+        self.soft_update()
+        return UpdateLog(critic_loss.item(), actor_loss.item())
+
+    @torch.no_grad()
+    def soft_update(self) -> None:
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target critics."""
+        for target, source in zip(self._targets, self._sources, strict=True):
+            target.lerp_(source, 1.0 - self.rho)
+
+    def state_dict(self) -> dict[str, Any]:
+        names = ("actor", "critic", "critic2", "critic_target", "critic2_target", "critic_opt", "actor_opt",
+                 "alpha_opt")
+        return {**{name: getattr(self, name).state_dict() for name in names}, "log_alpha": self.log_alpha.detach()}
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        for name, value in d.items():
+            if name == "log_alpha":
+                with torch.no_grad():
+                    self.log_alpha.copy_(value)
+            else:
+                getattr(self, name).load_state_dict(value)
