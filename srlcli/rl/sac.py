@@ -86,8 +86,9 @@ class SAC:
         self.log_alpha = torch.tensor(math.log(alpha_init), dtype=torch.float32, device=self.device,
                                       requires_grad=True)
         self._critic_params = [*self.critic.parameters(), *self.critic2.parameters()]
-        self.critic_opt = torch.optim.Adam(self._critic_params, lr=lr_critic)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr_actor)
+        self._actor_params = list(self.actor.parameters())
+        self.critic_opt = torch.optim.Adam(self._critic_params, lr=lr_critic, fused=True)
+        self.actor_opt = torch.optim.Adam(self._actor_params, lr=lr_actor, fused=True)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr_alpha)
         self._targets = [*self.critic_target.parameters(), *self.critic2_target.parameters()]
         self._sources = [*self.critic.parameters(), *self.critic2.parameters()]
@@ -96,7 +97,7 @@ class SAC:
 
     @property
     def alpha(self) -> float:
-        return float(self.log_alpha.exp())
+        return float(self.log_alpha.detach().exp())
 
     @torch.inference_mode()
     def act(self, s: np.ndarray, noise: np.ndarray | None = None, explore: bool = True) -> tuple[np.ndarray, float]:
@@ -119,21 +120,16 @@ class SAC:
             q2 = torch.minimum(self.critic_target(s2, a2), self.critic2_target(s2, a2)) - alpha * log_p2
             y = r + self.gamma * (1.0 - terminal) * q2
         critic_loss = F.mse_loss(self.critic(s, a), y) + F.mse_loss(self.critic2(s, a), y)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
+        _step(critic_loss, self.critic_opt, self._critic_params)
 
         a_new, log_p = self.actor.sample(s)
         q_new = torch.minimum(self.critic(s, a_new), self.critic2(s, a_new))
         actor_loss = (alpha * log_p - q_new).mean()
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward()  # the critics' gradients from here are cleared before their next step
-        self.actor_opt.step()
+        _step(actor_loss, self.actor_opt, self._actor_params)  # the critics' weights get no gradient
 
-        alpha_loss = -(self.log_alpha * (log_p.detach() + self.target_entropy)).mean()
-        self.alpha_opt.zero_grad(set_to_none=True)
-        alpha_loss.backward()
-        self.alpha_opt.step()
+        # eq. 18, J(alpha) = E[-alpha (log pi + H)], with log alpha as the variable (alpha stays positive)
+        alpha_loss = -self.log_alpha * (log_p.detach().mean() + self.target_entropy)
+        _step(alpha_loss, self.alpha_opt, [self.log_alpha])
 
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
@@ -156,3 +152,12 @@ class SAC:
                     self.log_alpha.copy_(value)
             else:
                 getattr(self, name).load_state_dict(value)
+
+
+def _step(loss: Tensor, opt: torch.optim.Optimizer, params: list[Tensor]) -> None:
+    """One optimiser step on the gradients of ``loss`` for ``params`` alone (no other tensor gets one)."""
+    for p, g in zip(params, torch.autograd.grad(loss, params), strict=True):
+        p.grad = g
+    opt.step()
+    for p in params:
+        p.grad = None
