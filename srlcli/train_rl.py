@@ -265,7 +265,9 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
             recent = loop.logs[-10:]
             hits = sum(x.outcome == "target" for x in recent)
             bar.update(0, completed=loop.episode,
-                       status=f"hits {hits}/{len(recent)} sigma {log.sigma:.3f} reward {log.reward:.1f} "
+                       status=f"hits {hits}/{len(recent)} "
+                              + (f"alpha {log.alpha:.3g}" if log.alpha is not None else f"sigma {log.sigma:.3f}")
+                              + f" reward {log.reward:.1f} "
                               f"({log.outcome}, {log.steps} steps)")
             if loop.episode % c.checkpoint_every == 0 and loop.episode < c.rl.episodes:
                 save_payload(files["checkpoint"], {"format_version": FORMAT_VERSION, "config": identity,
