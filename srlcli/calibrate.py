@@ -71,7 +71,9 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
         run_dir = Path(train_rl.main(train_rl_config(cfg, seed, runs_root)))
         episodes[seed] = pd.read_csv(run_dir / RL_FILES["episodes"])
-        results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits, baseline)}
+        evaluation = run_dir / RL_FILES["evaluation"]
+        results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits, baseline,
+                                                             pd.read_csv(evaluation) if evaluation.exists() else None)}
         with np.load(run_dir / RL_FILES["trajectories"]) as traj:
             visited_positions(traj["pose"], traj["episode"], c.env, f"{c.env.name}, seed {seed}: visited positions",
                               out / f"visited_seed{seed}.png")
@@ -94,14 +96,16 @@ def main(cfg: DictConfig) -> dict[str, Any]:
              f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
              f"{', '.join(map(str, c.seeds))}. Overall: **{overall}**." + (f" Suggestion: {suggestion}." if suggestion
                                                                         else ""), "",
-             "| seed | verdict | hits in the last 100 | collisions / time-outs / targets | mean steps, first 50 / "
-             "last 50 | time-outs in the last 50 | hits, last 50 minus the 50 before |",
-             "|---|---|---|---|---|---|---|"]
+             "| seed | verdict | hits in the last 100 | evaluation success | collisions / time-outs / targets | "
+             "mean steps, first 50 / last 50 | time-outs in the last 50 | hits, last 50 minus the 50 before |",
+             "|---|---|---|---|---|---|---|---|"]
     for seed, r in results.items():
         first = (f"{r['crash_baseline_steps']:.0f} (shortest drive)" if r["crash_baseline"] == "shortest path"
                  else f"{r['mean_steps_first50']:.0f}") if r["mean_steps_first50"] is not None else None
         steps = f"{first} / {r['mean_steps_last50']:.0f}" if first is not None else "-"
-        lines.append(f"| {seed} | {r['verdict']} | {r['hits_last100']} | {r['collisions']} / {r['timeouts']} / "
+        evaluated = "-" if r["eval_success"] is None else f"{r['eval_success']:.0%}"
+        lines.append(f"| {seed} | {r['verdict']} | {r['hits_last100']} | {evaluated} | {r['collisions']} / "
+                     f"{r['timeouts']} / "
                      f"{r['targets']} | {steps} | {r['timeout_share_last50']:.0%} | {r['hit_trend_last50']:+d} |")
     lines += ["", f"![episode lengths]({CALIBRATE_FILES['lengths']})"]
     lines += [f"![seed {seed}](visited_seed{seed}.png)" for seed in c.seeds]

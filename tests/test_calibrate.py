@@ -37,6 +37,20 @@ def test_each_way_of_failing_gets_its_verdict():
     assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
 
 
+def test_the_evaluation_episodes_decide_a_verdict_the_training_episodes_misread():
+    # 88 of the last 100 training episodes hit (noise, or a curriculum's last starts), yet the deterministic policy
+    # reaches the target from the room's start in 10 of 10: solved
+    held = ["collision"] * 150 + (["target"] * 22 + ["collision"] * 3) * 4
+    evaluation = pd.DataFrame({"after": [125, 250], "success": [0.4, 1.0]})
+    solved = seed_verdict(episodes(held, [60] * 250), evaluation=evaluation)
+    assert solved["verdict"] == "solved" and solved["eval_success"] == 1.0
+    assert seed_verdict(episodes(held, [60] * 250))["verdict"] == "unreliable"  # without them, as before
+    # an evaluation that rose by 0.3 since the one before: still improving, whatever the training episodes say
+    rising = seed_verdict(episodes(["collision"] * 250, [60] * 250),
+                          evaluation=pd.DataFrame({"after": [200, 250], "success": [0.2, 0.5]}))
+    assert rising["verdict"] == "still improving" and rising["eval_success"] == 0.5
+
+
 def test_under_a_start_curriculum_the_crash_verdict_compares_with_the_shortest_drive():
     # the curriculum's first episodes end at the target after 5 steps; from the room's start every episode then
     # crashes after 7, where the shortest drive to the target takes 27.5 steps

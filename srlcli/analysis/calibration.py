@@ -3,11 +3,14 @@
 A room is data, and a room nobody calibrated can defeat DDPG with the thesis's reward (eq. 4.3) in ways that
 say nothing about state representations. Each seed's run gets one verdict from its episodes:
 
-- ``solved``: at least ``solved_hits`` target hits in the last 100 episodes;
+- ``solved``: at least ``solved_hits`` target hits in the last 100 episodes, or, where the run played
+  evaluation episodes, the deterministic policy's success after the last training episode at least
+  ``solved_hits`` / 100 (a start curriculum's training episodes begin near the target: the evaluation does not);
 - ``learning to crash``: the crash optimum (``crash_optimum``: the last 50 episodes mostly collisions, and
   at most half as long as the first 50, or under a start curriculum as the shortest drive from the start);
 - ``timing out``: at least half of the last 50 episodes end in a time-out (the target is seldom found);
-- ``still improving``: the last 50 episodes hit the target at least 10 times more than the 50 before them;
+- ``still improving``: the last 50 episodes hit the target at least 10 times more than the 50 before them, or,
+  with evaluations along the run, the last evaluation's success is at least 0.2 above the one before it;
 - ``unreliable``: the way is learned (at least half the last 100 episodes hit) but not held;
 - ``not learned``: none of these.
 """
@@ -38,29 +41,33 @@ SUGGESTIONS = {
 }
 
 
-def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90,
-                 crash_baseline_steps: float | None = None) -> dict[str, Any]:
+def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90, crash_baseline_steps: float | None = None,
+                 evaluation: pd.DataFrame | None = None) -> dict[str, Any]:
     """The verdict of one run and the numbers behind it; ``crash_baseline_steps``: the crash check's baseline
-    under a start curriculum (``crash_optimum``'s ``baseline_steps``)."""
+    under a start curriculum (``crash_optimum``'s ``baseline_steps``); ``evaluation``: the run's evaluation.csv,
+    if it played evaluation episodes."""
     last100, last50, before = episodes.tail(100), episodes.tail(50), episodes.iloc[-100:-50]
     hits = int((last100["outcome"] == "target").sum())
     crash = crash_optimum(episodes, baseline_steps=crash_baseline_steps)
     timeouts = float((last50["outcome"] == "timeout").mean()) if len(last50) else 0.0
     trend = int((last50["outcome"] == "target").sum()) - int((before["outcome"] == "target").sum())
-    if hits >= solved_hits:
+    success = float(evaluation["success"].iloc[-1]) if evaluation is not None and len(evaluation) else None
+    rising = (evaluation is not None and len(evaluation) >= 2
+              and float(evaluation["success"].iloc[-1] - evaluation["success"].iloc[-2]) >= 0.2)
+    if hits >= solved_hits or (success is not None and success >= solved_hits / 100):
         verdict = "solved"
     elif crash["detected"]:
         verdict = "learning to crash"
     elif timeouts >= 0.5:
         verdict = "timing out"
-    elif trend >= 10:
+    elif trend >= 10 or rising:
         verdict = "still improving"
     elif hits >= 50:
         verdict = "unreliable"
     else:
         verdict = "not learned"
     counts = episodes["outcome"].value_counts()
-    return {"verdict": verdict, "hits_last100": hits, "episodes": int(len(episodes)),
+    return {"verdict": verdict, "hits_last100": hits, "eval_success": success, "episodes": int(len(episodes)),
             "collisions": int(counts.get("collision", 0)), "timeouts": int(counts.get("timeout", 0)),
             "targets": int(counts.get("target", 0)), "timeout_share_last50": timeouts, "hit_trend_last50": trend,
             "mean_steps_first50": crash["mean_steps_first"], "mean_steps_last50": crash["mean_steps_last"],
