@@ -276,7 +276,9 @@ def _report(record: dict[str, Any], console) -> None:
              "solved_after": "solved after episode (10-episode hit rate >= 0.9 to the end)",
              "gtc_x": "GTC x", "gtc_y": "GTC y", "gtc_theta": "GTC theta", "gtc_mean": "GTC mean",
              "knn_mse": "KNN-MSE (x, y) [m^2]", "knn_mse_reference": "KNN-MSE of the ground truth itself",
-             "target_probe": "target probe accuracy"}
+             "target_probe": "target probe accuracy", "crash_optimum": "learned to crash",
+             "eval_success": "evaluation success (deterministic policy, after the last episode)",
+             "eval_steps": "evaluation episodes' mean steps"}
     for key, value in _flat_metrics(record).items():
         table.add_row(names.get(key, key), str(value))
     console.print(table)
