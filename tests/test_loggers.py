@@ -252,7 +252,7 @@ def test_a_run_made_with_logger_csv_writes_nothing_else_and_is_reused_with_any_t
     assert made == {f"{SRL_RUN}/{name}" for name in ("encoder.pt", "losses.csv", "losses.png", "states.npz",
                                                      "config.yaml")} | \
         {f"{RL_RUN}/{name}" for name in ("episodes.csv", "episodes.png", "trajectories.npz", "actor.pt", "critic.pt",
-                                         "config.yaml")}  # the runs' own files, nothing else
+                                         "config.yaml", "evaluation.csv")}  # the runs' own files, nothing else
     assert "logger" not in config_yaml(root / SRL_RUN) and "logger" not in config_yaml(root / RL_RUN)
     trained = {f: (root / f).stat().st_mtime_ns for f in made}
     for tracker in ("tensorboard", "mlflow"):

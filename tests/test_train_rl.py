@@ -54,7 +54,9 @@ def test_a_ground_truth_run_writes_every_artefact(srl, tmp_path):
     run = tmp_path / RUN
     # the checkpoint goes once the run is done
     assert {p.name for p in run.iterdir()} == {"episodes.csv", "episodes.png", "trajectories.npz", "actor.pt",
-                                               "critic.pt", "config.yaml"}
+                                               "critic.pt", "config.yaml", "evaluation.csv"}
+    evaluation = pd.read_csv(run / "evaluation.csv")  # after the last episode, the deterministic policy
+    assert evaluation["after"].tolist() == [6] and evaluation["episodes"].tolist() == [10]
     episodes = pd.read_csv(run / "episodes.csv")
     assert list(episodes.columns) == COLUMNS and episodes["episode"].tolist() == list(range(1, 7))
     assert set(episodes["outcome"]) <= {"collision", "target", "timeout"}
