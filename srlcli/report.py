@@ -111,12 +111,9 @@ def _load_sweep(folder: str, into: Loaded) -> None:
     for r in found:
         by_invocation.setdefault(_invocation_of(r["job"], invocations), []).append(r)
     done = {r["job"] for r in found}
-    for i, inv in enumerate(invocations):
-        last = inv.get("last_job")
+    for i, inv in enumerate(invocations):  # a job folder without its record: still running, or killed
         own = [int(j.name) for j in jobs if _invocation_of(int(j.name), invocations) == i]
-        into.sweeps.append(_sweep_line(folder, inv, by_invocation.get(i, []),
-                                       sum(j not in done for j in own) if last is not None or i == len(invocations) - 1
-                                       else 0))
+        into.sweeps.append(_sweep_line(folder, inv, by_invocation.get(i, []), sum(j not in done for j in own)))
     for r in found:
         r["run_key"] = run_key(r)
         if r.get("status") != "ok" or not r.get("rl_run_dir"):
