@@ -22,16 +22,12 @@ from srlcli.runs.records import (
     archive_name,
     decode_entry,
     encode_entry,
+    invocation_of,
     read_archive_entry,
     read_invocations,
     read_job_records,
 )
 from srlcli.schema import ArchiveConfig, to_object, validate_archive
-
-
-def _invocation(record: dict[str, Any], invocations: list[dict[str, Any]]) -> dict[str, Any] | None:
-    started = [inv for inv in invocations if inv.get("first_job", 0) <= record["job"]]
-    return started[-1] if started else None
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
@@ -51,7 +47,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
             if r.get("status") != "ok":  # a failed job made no run to keep; its sweep folder keeps its reason
                 left_out += 1
                 continue
-            data = encode_entry(archive_entry(r, _invocation(r, invocations)))
+            i = invocation_of(r["job"], invocations)
+            data = encode_entry(archive_entry(r, None if i is None else invocations[i]))
             if len(data) > ARCHIVE_RUN_LIMIT_BYTES:
                 raise ArtefactError(f"job {r['job']} of {folder} archives to {len(data):,} bytes, over the "
                                     f"{ARCHIVE_RUN_LIMIT_BYTES:,} a run may take; nothing was written")

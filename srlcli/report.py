@@ -51,6 +51,7 @@ from srlcli.runs import (
 from srlcli.runs.records import (
     archive_files,
     checked_artefact,
+    invocation_of,
     read_archive_entry,
     read_episodes,
     read_invocations,
@@ -93,12 +94,6 @@ def _sweep_line(folder: str, invocation: dict[str, Any], found: list[dict[str, A
             "unfinished": unfinished}
 
 
-def _invocation_of(job: int, invocations: list[dict[str, Any]]) -> int | None:
-    """The index of the multirun that wrote job number ``job`` (the last one that started at or before it)."""
-    starts = [i for i, inv in enumerate(invocations) if inv.get("first_job", 0) <= job]
-    return starts[-1] if starts else None
-
-
 def _load_sweep(folder: str, into: Loaded) -> None:
     path = Path(folder)
     jobs = sweep_job_dirs(path)
@@ -109,10 +104,10 @@ def _load_sweep(folder: str, into: Loaded) -> None:
     invocations = read_invocations(path) or [{}]
     by_invocation: dict[int | None, list[dict[str, Any]]] = {}
     for r in found:
-        by_invocation.setdefault(_invocation_of(r["job"], invocations), []).append(r)
+        by_invocation.setdefault(invocation_of(r["job"], invocations), []).append(r)
     done = {r["job"] for r in found}
     for i, inv in enumerate(invocations):  # a job folder without its record: still running, or killed
-        own = [int(j.name) for j in jobs if _invocation_of(int(j.name), invocations) == i]
+        own = [int(j.name) for j in jobs if invocation_of(int(j.name), invocations) == i]
         into.sweeps.append(_sweep_line(folder, inv, by_invocation.get(i, []), sum(j not in done for j in own)))
     for r in found:
         r["run_key"] = run_key(r)

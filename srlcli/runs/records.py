@@ -173,6 +173,12 @@ def read_invocations(sweep_dir: Path) -> list[dict[str, Any]]:
     return runs
 
 
+def invocation_of(job: int, invocations: list[dict[str, Any]]) -> int | None:
+    """The index of the multirun that wrote job number ``job``: the last one that started at or before it."""
+    started = [i for i, inv in enumerate(invocations) if inv.get("first_job", 0) <= job]
+    return started[-1] if started else None
+
+
 def write_invocations(sweep_dir: Path, invocations: list[dict[str, Any]]) -> None:
     Path(sweep_dir).mkdir(parents=True, exist_ok=True)
     with atomic_write(Path(sweep_dir) / SWEEP_FILES["sweep"]) as tmp:
