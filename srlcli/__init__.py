@@ -5,4 +5,6 @@ __version__ = "0.1.0"
 # The version of the numbers: bumped in the commit of any change that alters a run's numbers (a loss, a default,
 # the order random numbers are drawn in, a kernel that rounds otherwise). Records carry it; `srl report` pools
 # runs of different commits only where it is the same, and the bit-pinning tests hold their numbers per version.
-NUMERICS_VERSION = 1
+# 1: the first records. 2: SAC's log-likelihood (and so its entropy and temperature) on actions normalised to
+# [-1, 1], as the paper's target entropy -dim(A) means it; the DDPG and TD3 loops and the partner search are as at 1.
+NUMERICS_VERSION = 2

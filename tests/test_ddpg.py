@@ -277,6 +277,7 @@ def _pinned_run(state_source: str, episodes: int) -> dict:
 # here), so the record is kept per kernel set torch dispatches to (torch.backends.cpu.get_cpu_capability()):
 # AVX512 recorded at 189bc36 on an AVX512 machine, AVX2 recorded from b373e50 (the code before the gym tasks)
 # on an AVX2-only machine. A machine of another kernel set needs its record made from the code before a change.
+# Version 2 changed SAC's likelihood alone: this loop's numbers are version 1's (PINNED[2] is PINNED[1]).
 PINNED = {1: {
     "AVX512": {
         "gt": {"episodes": [(37, "collision", -49.02327489348816, -20.0, 0.15, 12.279339999564597, 1.5461390485634674),
@@ -317,6 +318,7 @@ PINNED = {1: {
                 "learnt": "3a753ffe6ab107a01838cdfb70b2b5c68efe8c909700908054fb58f37755f21e"},
     },
 }}
+PINNED[2] = PINNED[1]
 
 
 @pytest.mark.parametrize("state_source, episodes", [("gt", 4), ("srl", 3)])

@@ -374,7 +374,7 @@ def test_partner_search_reproduces_recorded_partners():
     assert rng.integers(1 << 30) == recorded["next_draw"], changed
 
 
-# The partners per numerics version (srlcli.NUMERICS_VERSION).
+# The partners per numerics version (srlcli.NUMERICS_VERSION); version 2 changed SAC alone.
 RECORDED = {1: {
     "find_partners": {
         "none": ([4357, 5661, 5285, 3069, 5645, 5857, 5823, 486, 2720, 3648, 1697, 2255], [True] * 12),
@@ -387,6 +387,7 @@ RECORDED = {1: {
                     [True] * 6 + [False] + [True] * 5),
     "next_draw": 868625467,
 }}
+RECORDED[2] = RECORDED[1]
 
 
 def test_lone_matches_and_the_wrapping_last_split_match_the_reference():

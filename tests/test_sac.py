@@ -19,8 +19,9 @@ LOW, HIGH = [0.0, -1.0], [0.2, 1.0]  # the rooms' (v, w) limits: v in [0, v_max]
 
 
 def test_the_squashed_gaussians_likelihood_is_appendix_cs():
-    # appendix C: log pi(a|s) = log mu(u|s) - sum log(1 - tanh(u)^2), here also through the affine map onto the Box;
-    # torch's own transformed distribution computes the same density
+    # appendix C: log pi(a|s) = log mu(u|s) - sum log(1 - tanh(u)^2), the density of the normalised action tanh(u)
+    # in [-1, 1]^A (the paper's action space, where its target entropy -dim(A) is meant); torch's own transformed
+    # distribution computes the same density
     torch.manual_seed(0)
     actor = GaussianActor(5, [16], LOW, HIGH)
     s = torch.randn(64, 5)
@@ -28,8 +29,9 @@ def test_the_squashed_gaussians_likelihood_is_appendix_cs():
     a, log_p = actor.sample(s)
     mu, log_std = actor.net(s).chunk(2, dim=1)
     dist = D.TransformedDistribution(D.Independent(D.Normal(mu, log_std.clamp(-20, 2).exp()), 1),
-                                     [D.TanhTransform(), D.AffineTransform(actor.centre, actor.half_range)])
-    expected = dist.log_prob(a.clamp(torch.tensor(LOW) + 1e-6, torch.tensor(HIGH) - 1e-6))
+                                     [D.TanhTransform()])
+    normalised = (a - actor.centre) / actor.half_range
+    expected = dist.log_prob(normalised.clamp(-1 + 1e-6, 1 - 1e-6))
     ok_rows = ((a > torch.tensor(LOW) + 1e-4) & (a < torch.tensor(HIGH) - 1e-4)).all(dim=1)  # tanh's atanh is exact
     torch.testing.assert_close(log_p[ok_rows], expected[ok_rows], rtol=1e-3, atol=1e-3)
     assert ((a >= torch.tensor(LOW)) & (a <= torch.tensor(HIGH))).all()

@@ -1,8 +1,8 @@
 # Soft Actor-Critic with automatic entropy tuning (Haarnoja et al. 2018, "Soft Actor-Critic Algorithms and
 # Applications"): the paper's defaults (table 1): two hidden layers of 256, Adam at 3e-4 for the actor, the
 # critics and the temperature, batch 256, replay 1e6, tau 0.005 (rho 0.995), gamma 0.99, target entropy
-# -dim(A), alpha from 1. One update per environment step, taken at the end of each episode as the thesis's DDPG
-# takes them. Not the thesis's method: `rl=sac`.
+# -dim(A) on actions normalised to [-1, 1] (the paper's action space), alpha from 1. One update per environment
+# step, taken at the end of each episode as the thesis's DDPG takes them. Not the thesis's method: `rl=sac`.
 defaults:
   - ddpg
   - _self_

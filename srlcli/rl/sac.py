@@ -44,16 +44,19 @@ class GaussianActor(nn.Module):
 
     def sample(self, s: Tensor) -> tuple[Tensor, Tensor]:
         """A reparameterised sample of the policy and its log-likelihood: (a [B, A], log pi(a|s) [B]), with
-        appendix C's correction for the squash (and for the scale onto the Box)."""
+        appendix C's correction for the squash. The likelihood is that of the normalised action tanh(u) in
+        [-1, 1]^A, the action space of the paper's benchmarks (and of Stable-Baselines3's SAC), where its target
+        entropy -dim(A) was chosen: in the rooms' own units (v in [0, 0.2], w in [-0.2, 0.2]) every entropy is
+        log(0.1) + log(0.2) = -3.9 lower, the largest a squashed Gaussian can have is about 2 log 2 - 3.9 = -2.5,
+        and a target of -2 could never be met: the temperature would grow without bound."""
         mu, log_std = run_mlp(self.net, s).chunk(2, dim=1)
         std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX).exp()
         eps = torch.randn(mu.shape).to(mu.device)  # torch's CPU generator: checkpoints keep its state
         u = mu + std * eps
         squashed = torch.tanh(u)
-        # log N(u; mu, std) - sum log(d a / d u), with d a / d u = half_range * (1 - tanh(u)^2)
+        # log N(u; mu, std) - sum log(d tanh(u) / d u), with d tanh(u) / d u = 1 - tanh(u)^2
         log_prob = (-0.5 * eps.pow(2) - std.log() - 0.5 * math.log(2 * math.pi)).sum(dim=1)
         log_prob = log_prob - (2 * (math.log(2.0) - u - F.softplus(-2 * u))).sum(dim=1)
-        log_prob = log_prob - self.half_range.log().sum()
         return self.centre + squashed * self.half_range, log_prob
 
 
