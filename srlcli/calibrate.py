@@ -18,7 +18,7 @@ import pandas as pd
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_verdict
+from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_score, seed_verdict
 from srlcli.config import compose_stage
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
@@ -27,6 +27,8 @@ from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
+
+RECOMMENDED = "recommended"  # conf/rl/recommended.yaml: the learner setting that solved every room it was tried in
 
 
 def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
@@ -45,17 +47,32 @@ def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
     return math.dist(start, target), paths(*start, target)
 
 
-def _command() -> str:
-    """This calibration's command line: the job's own overrides inside a multirun."""
+def _overrides() -> list[str] | None:
+    """This calibration's overrides (the job's own inside a multirun); None outside a Hydra app (tests, Python)."""
     try:
-        overrides = list(HydraConfig.get().overrides.task)
-    except ValueError:  # called outside a Hydra app (tests, Python)
-        return "srl calibrate (from Python)"
-    return " ".join(["srl calibrate", *overrides])
+        return list(HydraConfig.get().overrides.task)
+    except ValueError:
+        return None
+
+
+def _command() -> str:
+    """This calibration's command line."""
+    overrides = _overrides()
+    return "srl calibrate (from Python)" if overrides is None else " ".join(["srl calibrate", *overrides])
+
+
+def recommended_command(overrides: list[str] | None, room: str) -> str:
+    """The command that calibrates the same room, seeds and robot with the recommended learner setting
+    (``rl=recommended``, conf/rl/recommended.yaml): this command's overrides less its learner settings (``rl``,
+    ``rl.*``) and name, plus ``rl=recommended name=recommended``."""
+    kept = [o for o in (overrides if overrides is not None else [f"env={room}"])
+            if not o.lstrip("+~").startswith(("rl=", "rl.", "name="))]
+    return " ".join(["srl calibrate", *kept, f"rl={RECOMMENDED}", f"name={RECOMMENDED}"])
 
 
 def main(cfg: DictConfig) -> dict[str, Any]:
-    """Calibrates one room; returns {"overall": verdict, "seeds": {seed: verdict numbers}, "out": folder}."""
+    """Calibrates one room; returns {"overall": verdict, "iqm": Estimate, "seeds": {seed: verdict numbers}, "out":
+    folder}."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
     console = stderr_console()
@@ -77,7 +94,8 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         with np.load(run_dir / RL_FILES["trajectories"]) as traj:
             visited_positions(traj["pose"], traj["episode"], c.env, f"{c.env.name}, seed {seed}: visited positions",
                               out / f"visited_seed{seed}.png")
-    overall = overall_verdict([r["verdict"] for r in results.values()])
+    overall, estimate = overall_verdict([r["verdict"] for r in results.values()],
+                                        [seed_score(r) for r in results.values()], c.solved_hits)
     verdicts = {seed: r["verdict"] for seed, r in results.items()}
     episode_lengths(episodes, verdicts, f"{c.env.name} on ground truth: {overall}", out / CALIBRATE_FILES["lengths"])
     rows = pd.DataFrame([{"seed": seed, **r} for seed, r in results.items()])
@@ -90,12 +108,21 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     if path > 1.2 * straight and overall != "solved":
         suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
                        "straight), so eq. 4.3's step reward pulls toward the wall's near side")
+    if overall != "solved" and c.rl.name != RECOMMENDED:
+        suggestion = (f"the recommended setting, `{recommended_command(_overrides(), c.env.name)}`"
+                      + (f"; otherwise {suggestion}" if suggestion else ""))
+    n = len(results)
+    judged = (f"IQM of the seeds' scores {estimate.point:.1f}, 95% bootstrap interval [{estimate.low:.1f}, "
+              f"{estimate.high:.1f}], n = {n} seeds; a seed's score is its hits in the last 100 episodes or its "
+              "evaluation success in percent, whichever is higher; solved at an IQM of "
+              f"{c.solved_hits} or more" + ("; with 3 seeds or fewer the percentile interval is their min-max"
+                                             if n <= 3 else ""))
     lines = [f"# Calibration of {c.env.name} on ground truth", "",
              f"Made by `{_command()}` at commit `{git_commit()}`.", "",
              geometry, "",
              f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
-             f"{', '.join(map(str, c.seeds))}. Overall: **{overall}**." + (f" Suggestion: {suggestion}." if suggestion
-                                                                        else ""), "",
+             f"{', '.join(map(str, c.seeds))}. Overall: **{overall}** ({judged})."
+             + (f" Suggestion: {suggestion}." if suggestion else ""), "",
              "| seed | verdict | hits in the last 100 | evaluation success | collisions / time-outs / targets | "
              "mean steps, first 50 / last 50 | time-outs in the last 50 | hits, last 50 minus the 50 before |",
              "|---|---|---|---|---|---|---|---|"]
@@ -114,6 +141,7 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     for seed, r in results.items():
         console.print(f"calibrate {c.env.name}: seed {seed}: {r['verdict']} ({r['hits_last100']} hits in the last "
                       f"100)")
-    console.print(f"calibrate {c.env.name}: [bold]{overall}[/]" + (f"; {suggestion}" if suggestion else "")
+    console.print(f"calibrate {c.env.name}: [bold]{overall}[/] (IQM {estimate.point:.1f} [{estimate.low:.1f}, "
+                  f"{estimate.high:.1f}], n = {n})" + (f"; {suggestion}" if suggestion else "")
                   + f"; wrote [bold]{out}[/]")
-    return {"overall": overall, "seeds": results, "out": out}
+    return {"overall": overall, "iqm": estimate, "seeds": results, "out": out}

@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from srlcli.analysis.calibration import overall_verdict, seed_verdict
+from srlcli.analysis.calibration import overall_verdict, seed_score, seed_verdict
+from srlcli.calibrate import recommended_command
 
 TINY = ("rl.episodes=6", "env.max_steps=20", "rl.batch_size=16")
 
@@ -32,9 +33,33 @@ def test_each_way_of_failing_gets_its_verdict():
     # 88 of the last 100, no better than the 50 before: the way is known but not held
     held = ["collision"] * 150 + (["target"] * 22 + ["collision"] * 3) * 4
     assert seed_verdict(episodes(held, [60] * 250))["verdict"] == "unreliable"
-    assert overall_verdict(["solved", "solved"]) == "solved"
-    assert overall_verdict(["solved", "learning to crash", "learning to crash", "timing out"]) == "learning to crash"
-    assert overall_verdict(["timing out", "learning to crash"]) == "learning to crash"  # a tie: the worse first
+    assert overall_verdict(["solved", "solved"], [100, 95])[0] == "solved"
+    failing = ["solved", "learning to crash", "learning to crash", "timing out"]
+    assert overall_verdict(failing, [100, 0, 3, 0])[0] == "learning to crash"
+    assert overall_verdict(["timing out", "learning to crash"], [0, 0])[0] == "learning to crash"  # a tie: the worse
+
+
+def test_a_room_is_judged_by_the_iqm_over_seeds_not_by_every_seed():
+    # five seeds, one of them lost: the IQM (the mean of the middle three) is 100, so the room is solved
+    verdict, estimate = overall_verdict(["solved"] * 4 + ["learning to crash"], [100, 100, 95, 100, 0])
+    assert verdict == "solved" and estimate.point == pytest.approx((100 + 100 + 95) / 3) and estimate.low < 95
+    # two of five lost: the middle three are 0, 95, 100, an IQM of 65: not solved, and the failure is named
+    verdict, estimate = overall_verdict(["solved"] * 3 + ["timing out"] * 2, [100, 100, 95, 0, 0])
+    assert verdict == "timing out" and estimate.point == pytest.approx(65.0)
+    # a seed's score: its hits, or its evaluation success in percent where that is higher
+    assert seed_score({"hits_last100": 88, "eval_success": 1.0}) == 100.0
+    assert seed_score({"hits_last100": 88, "eval_success": None}) == 88.0
+    assert seed_score({"hits_last100": 97, "eval_success": 0.0}) == 97.0
+    with pytest.raises(ValueError, match="a verdict and a score per seed"):
+        overall_verdict(["solved"], [])
+
+
+def test_the_suggested_command_keeps_the_room_and_swaps_in_the_recommended_learner():
+    overrides = ["env=my_room", "hydra.searchpath=[file:///rooms]", "rl.episodes=100", "name=first", "seeds=[0,1,2,3,4]",
+                 "rl=td3"]
+    assert recommended_command(overrides, "my_room") == ("srl calibrate env=my_room hydra.searchpath=[file:///rooms] "
+                                                         "seeds=[0,1,2,3,4] rl=recommended name=recommended")
+    assert recommended_command(None, "u_shape") == "srl calibrate env=u_shape rl=recommended name=recommended"
 
 
 def test_the_evaluation_episodes_decide_a_verdict_the_training_episodes_misread():
@@ -74,6 +99,9 @@ def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, 
         assert r["collisions"] + r["timeouts"] + r["targets"] == 6
     md = (out / "calibration.md").read_text()
     assert md.startswith("# Calibration of small_square on ground truth") and "| 0 | " in md and "| 1 | " in md
+    assert "n = 2 seeds" in md and "with 3 seeds or fewer the percentile interval is their min-max" in md
+    # 6 episodes solve nothing: the suggestion is the recommended setting, as a command for this room and seeds
+    assert "`srl calibrate seeds=[0,1] env.max_steps=20 rl=recommended name=recommended`" in md
     for figure in ("episode_lengths.png", "visited_seed0.png", "visited_seed1.png"):
         assert (out / figure).read_bytes()[:4] == b"\x89PNG"
     assert "calibrate small_square: seed 1:" in proc.stderr

@@ -13,6 +13,10 @@ say nothing about state representations. Each seed's run gets one verdict from i
   with evaluations along the run, the last evaluation's success is at least 0.2 above the one before it;
 - ``unreliable``: the way is learned (at least half the last 100 episodes hit) but not held;
 - ``not learned``: none of these.
+
+The room's verdict is judged over seeds as a method is: solved when the interquartile mean of the seeds' scores
+(hits in the last 100, or the last evaluation's success in percent, whichever is higher) is at least
+``solved_hits``; otherwise the failure most seeds show.
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from srlcli.analysis.metrics import crash_optimum
+from srlcli.analysis.statistics import Estimate, iqm_interval
 
 VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "unreliable", "not learned")
 # What fixed comparable rooms (the room YAMLs record each case), per failing verdict.
@@ -74,9 +80,22 @@ def seed_verdict(episodes: pd.DataFrame, solved_hits: int = 90, crash_baseline_s
             "crash_baseline": crash["baseline"], "crash_baseline_steps": crash["baseline_steps"]}
 
 
-def overall_verdict(verdicts: list[str]) -> str:
-    """solved when every seed is; otherwise the most common failure (ties: the order of VERDICTS)."""
-    if verdicts and all(v == "solved" for v in verdicts):
-        return "solved"
+def seed_score(result: dict[str, Any]) -> float:
+    """A seed's score out of 100 for the room's verdict: its hits in the last 100 training episodes or its last
+    evaluation's success in percent, whichever is higher (either one is how ``seed_verdict`` calls it solved)."""
+    success = result.get("eval_success")
+    return float(max(result["hits_last100"], 100 * success if success is not None else 0))
+
+
+def overall_verdict(verdicts: list[str], scores: list[float], solved_hits: int = 90) -> tuple[str, Estimate]:
+    """The room's verdict over seeds and the IQM of their scores (``seed_score``) with its 95% bootstrap interval:
+    solved when that IQM is at least ``solved_hits``, as the statistics over seeds judge a method, not when every
+    seed is; otherwise the most common failure among the seeds not solved (ties: the order of VERDICTS)."""
+    if not verdicts or len(verdicts) != len(scores):
+        raise ValueError(f"need a verdict and a score per seed, got {len(verdicts)} and {len(scores)}")
+    estimate = iqm_interval(np.asarray(scores, dtype=np.float64))
+    if estimate.point >= solved_hits:
+        return "solved", estimate
     failures = Counter(v for v in verdicts if v != "solved")
-    return max(failures, key=lambda v: (failures[v], -VERDICTS.index(v))) if failures else "not learned"
+    overall = max(failures, key=lambda v: (failures[v], -VERDICTS.index(v))) if failures else "unreliable"
+    return overall, estimate
