@@ -16,7 +16,8 @@ what: all                     # srl | rl | all
 seed: 0
 srl_run: ${srl_run:${priors.name},${encoder.name},${seed}}
 learner: ddpg                # the RL run's learner (rl.name of its train-rl: ddpg, td3, sac): part of its name
-rl_run: ${rl_run:${state.tag},${env.target},${seed},${learner}}
+rl_seed: null                # the RL run's learner seed (rl.seed of its train-rl; null: seed): part of its name
+rl_run: ${rl_run:${state.tag},${env.target},${seed},${learner},${rl_seed}}
 test_dataset: ""              # e.g. test: outputs/<env>/data/test.npz, gathered with `srl collect policy=actor`
 near_wall_m: 0.5              # near-wall subset: closest lidar reading below this (thesis 5.20)
 last_episodes: 100

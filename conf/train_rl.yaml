@@ -17,7 +17,7 @@ defaults:
 seed: 0
 device: auto                  # CUDA when present, else CPU
 precision: auto               # the encoder: fp32 at rollout on a CPU (one observation at a time), bf16 in online retraining where it pays; fp32 | bf16
-run: ${rl_run:${state.tag},${env.target},${seed},${rl.name}}
+run: ${rl_run:${state.tag},${env.target},${seed},${rl.name},${rl.seed}}
 overwrite: false
 resume: false                 # continue an interrupted run from its checkpoint.pt
 checkpoint_every: 10          # episodes between checkpoints

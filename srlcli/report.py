@@ -272,11 +272,17 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
     lines = ["", "## Target hits in the last 100 episodes", "",
               f"Per room, target and state source over its seeds: the hits of each seed, their mean, the "
               f"interquartile mean (IQM) with a {c.confidence:.0%} percentile bootstrap interval over seeds "
-              f"({c.resamples} resamples, `scipy.stats.bootstrap`). Our verdict: solved when the whole interval "
-              f"is at least {c.solved_hits}, not solved when it is all below, undecided otherwise; rows with fewer "
-              f"than {c.min_seeds} seeds get none. Agrees: the thesis's number lies in our interval, or its verdict "
-              "is ours. Solved after: the episode after which the 10-episode hit rate stays at or above 0.9 (median "
-              "over the seeds that got there). GTC and KNN-MSE: mean ± sd over seeds, on the training data. "
+              f"({c.resamples} resamples, `scipy.stats.bootstrap`). Seeds: the runs n; where a learned state's "
+              "encoders each carry several learner runs (`rl.seed`), encoders × learner runs per encoder, the hits "
+              "grouped by encoder (seed:rl<k> is encoder seed and learner seed), the IQM over all runs and the "
+              "interval a two-level bootstrap (encoders drawn with replacement, then the learner runs within "
+              "each). With 3 runs a percentile interval is their min-max. Our verdict: solved when the whole "
+              f"interval is at least {c.solved_hits}, not solved when it is all below, undecided otherwise; rows "
+              f"with fewer than {c.min_seeds} seeds (encoders) get none. Agrees: the thesis's number lies in our "
+              "interval, or its verdict is ours; undecided, the IQM differs: our interval is undecided and our IQM "
+              "is on the other side of the bar from the thesis's verdict. Solved after: the episode after which "
+              "the 10-episode hit rate stays at or above 0.9 (median over the seeds that got there). GTC and "
+              "KNN-MSE: mean ± sd over seeds, on the training data. "
               "†: the seed's policy learned to crash (at least 80% of its last 50 episodes collisions, at most half "
               "as long as its first 50).", ""]
     evaluated = "eval_success" in rows and rows["eval_success"].notna().any()
@@ -297,10 +303,18 @@ def _hits_lines(c: ReportConfig, rows: pd.DataFrame) -> list[str]:
         gtc = "-" if np.isnan(r["gtc_mean"]) else (f"{r['gtc_mean']:.2f} ± {r['gtc_mean_sd']:.2f} "
                                                    f"({r['gtc_x']:.2f} / {r['gtc_y']:.2f} / {r['gtc_theta']:.2f})")
         knn = "-" if np.isnan(r["knn_mse"]) else f"{r['knn_mse']:.4f} ± {r['knn_mse_sd']:.4f}"
-        crashed = {int(x) for x in str(r["crash_seeds"]).split()} if r["crash_seeds"] else set()
-        hits = " ".join(f"{h}†" if seed in crashed else h
-                        for seed, h in zip(map(int, str(r["seed_list"]).split()), str(r["hits"]).split(), strict=True))
-        lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {r['seeds']}{failed} | {hits} | "
+        crashed = set(str(r["crash_seeds"]).split()) if r["crash_seeds"] else set()
+        labels = str(r["seed_list"]).split()
+        marked = [f"{h}†" if label in crashed else h for label, h in zip(labels, str(r["hits"]).split(), strict=True)]
+        nested = str(r["learner_runs"]) != "1"
+        if nested:  # one group of learner runs per encoder
+            encoders = [label.split(":")[0] for label in labels]
+            hits = " / ".join(" ".join(h for h, e in zip(marked, encoders, strict=True) if e == enc)
+                              for enc in dict.fromkeys(encoders))
+        else:
+            hits = " ".join(marked)
+        n = f"{r['encoders']} × {r['learner_runs']}" if nested else f"{r['seeds']}"
+        lines.append(f"| {r['env']} | {r['target']} | {r['source']} | {n}{failed} | {hits} | "
                      f"{r['hits_mean']:.1f} | {r['hits_iqm']:.1f} [{r['ci_low']:.1f}, {r['ci_high']:.1f}] | "
                      f"{_fmt(r['solved_after_median'])} ({r['solved_seeds']}/{r['seeds']}) | {gtc} | {knn} | "
                      f"{_thesis(r)} | {r['verdict']} | {r['agrees']} |" + (_evaluation_cell(r) if evaluated else ""))

@@ -41,6 +41,7 @@ from srlcli.runs import (
     dataset_path,
     file_lock,
     git_commit,
+    learner_seed,
     machine,
     provenance,
     rl_run_dir,
@@ -90,8 +91,8 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["name"] = resolved["dataset"]
     if stage == "train_srl":
         values["dataset"] = resolved["dataset"]
-    if stage in ("evaluate", "plot"):  # the RL run they read is named after the job's learner
-        values["learner"] = resolved["rl"]["name"]
+    if stage in ("evaluate", "plot"):  # the RL run they read is named after the job's learner and its seed
+        values["learner"], values["rl_seed"] = resolved["rl"]["name"], resolved["rl"]["seed"]
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
         values["what"] = "rl"
     elif stage in ("evaluate", "plot") and "train_rl" not in resolved["stages"]:  # a representation alone
@@ -139,7 +140,8 @@ def _describe(c: SweepConfig) -> dict[str, Any]:
     state = "gt" if c.state.source == StateSource.gt else c.priors.name
     return {"env": c.env.name, "target": c.env.target, "state": state,
             "encoder": c.encoder.name if state != "gt" else "", "online": bool(c.state.online.enabled),
-            "variant": job_variant(c), "seed": c.seed, "task": c.env.gym is not None}
+            "variant": job_variant(c), "seed": c.seed, "rl_seed": learner_seed(c.seed, c.rl.seed),
+            "task": c.env.gym is not None}
 
 
 def job_variant(c: SweepConfig) -> str:
@@ -287,7 +289,9 @@ def _report(record: dict[str, Any], console) -> None:
 
 
 def _label(record: dict[str, Any]) -> str:
-    return f"{record['env']}/{record['state']}/target{record['target']}/seed{record['seed']}"
+    rl_seed = record.get("rl_seed", record["seed"])
+    return (f"{record['env']}/{record['state']}/target{record['target']}/seed{record['seed']}"
+            + (f"/rl{rl_seed}" if rl_seed != record["seed"] else ""))
 
 
 def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
@@ -330,6 +334,7 @@ def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     rows = []
     for r in records:
         row = {k: r.get(k) for k in ("env", "target", "state", "encoder", "online", "seed", "status")}
+        row["rl_seed"] = r.get("rl_seed", r.get("seed"))
         row.update(r.get("metrics", {}))
         row["thesis_solved"] = thesis_result(r["env"], r["target"], r["state"], r.get("encoder", "")).solved
         row["seconds"] = r.get("seconds")

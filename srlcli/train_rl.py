@@ -30,6 +30,7 @@ from srlcli.runs import (
     ensure_writable_dir,
     file_lock,
     git_commit,
+    learner_seed,
     rl_run_dir,
     run_config,
 )
@@ -104,6 +105,9 @@ def main(cfg: DictConfig) -> Path:
 def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tracker) -> Path:
     files = {k: run_dir / v for k, v in RL_FILES.items()}
     identity = config_identity(cfg, _NOT_IDENTITY)
+    seed = learner_seed(c.seed, c.rl.seed)
+    if seed == c.seed:  # the learner on the run's own seed: the run as it was before rl.seed existed
+        identity["rl"].pop("seed", None)
     srl = c.state.source == StateSource.srl
     online_cfg = c.state.online
     if not srl:  # the prior set and encoder groups play no part in a ground-truth run
@@ -119,7 +123,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         if online_cfg.enabled:
             identity["precision"] = f"rollout {rollout.name}, retraining {retraining.name}"
     set_threads(c.threads)
-    seed_everything(c.seed)
+    seed_everything(seed)  # the learner's: the encoder (state=srl) was chosen by the run's seed and is read whole
     encoder, encoder_info, encoder_config = None, {}, {}
     recurrent, length = ARCHITECTURES[c.encoder.arch].recurrent, 0
     if srl and not (online_cfg.enabled and online_cfg.init == "random"):
@@ -181,7 +185,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         online = OnlineSrl(online_cfg, encoder, memory, c.priors, length, retraining.dtype)
     env = open_env(c.env, c.robot, camera=state.needs_camera)
     try:
-        loop = RlLoop(env, state, state.dim, c.rl, c.seed, device, online)
+        loop = RlLoop(env, state, state.dim, c.rl, seed, device, online)
         if isinstance(found, dict):
             loop.load_state_dict(found["loop"])
         with atomic_write(files["config"]) as tmp:
@@ -209,7 +213,8 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     elif c.env.gym is None:
         target = c.env.targets[c.env.target]
         where += f", target {c.env.target} ({target[0]:g}, {target[1]:g})"
-    episode_rewards(episodes, f"{where}: state {c.state.tag}, seed {c.seed}", files["episodes_plot"])
+    seeds = f"seed {c.seed}" + (f", learner seed {c.rl.seed}" if learner_seed(c.seed, c.rl.seed) != c.seed else "")
+    episode_rewards(episodes, f"{where}: state {c.state.tag}, {seeds}", files["episodes_plot"])
     tracker.log_figure(files["episodes_plot"])
     save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
     if online is not None:

@@ -226,6 +226,30 @@ def test_one_dataset_and_one_encoder_of_the_room_serve_both_targets_of_a_sweep(s
 
 
 @pytest.mark.slow
+def test_learner_seeds_reuse_the_encoder_of_their_seed_and_are_runs_of_one_identity(srl, tmp_path):
+    # seed picks the dataset's encoder, rl.seed the learner: one encoder, two learner runs on it
+    ok(srl("sweep", "-m", "seed=0", "rl.seed=0,1", *SWEEP_TINY, "hydra/launcher=joblib", cwd=tmp_path))
+    room = tmp_path / "outputs/small_square"
+    runs = lambda stage: sorted(p.name for p in (room / stage).iterdir() if p.is_dir())  # noqa: E731  (no locks)
+    assert runs("srl") == ["set3-early_fusion-seed0"]
+    assert runs("rl") == ["set3-early_fusion-target0-seed0", "set3-early_fusion-target0-seed0-rl1"]
+    records = [json.loads((tmp_path / f"outputs/multirun/sweep/{n}/job.json").read_text()) for n in (0, 1)]
+    assert sorted(r["rl_seed"] for r in records) == [0, 1] and {r["seed"] for r in records} == {0}
+    assert records[0]["identity"] == records[1]["identity"]  # the same config: one row, two runs
+    first, second = (pd.read_csv(room / "rl" / name / "episodes.csv") for name in runs("rl"))
+    assert not first["reward"].equals(second["reward"])  # another learner seed, other episodes
+    report = pd.read_csv(tmp_path / "outputs/multirun/sweep/report/report.csv").iloc[0]
+    assert (report["seeds"], report["encoders"], str(report["learner_runs"])) == (2, 1, "2")
+    # the learner seed of rl.seed=0 with seed 0 is the run's own: the same run as without rl.seed
+    again = ok(srl("train-rl", "state=srl", "seed=0", "rl.seed=0", *SRL_TINY, *RL_TINY, cwd=tmp_path))
+    assert "already exists with this config" in again.stdout + again.stderr
+    # a ground-truth run has no encoder: a learner seed of its own is refused before anything is written
+    gt = srl("train-rl", "state=gt", "seed=0", "rl.seed=1", *RL_TINY, cwd=tmp_path)
+    assert gt.returncode == 2 and "rl.seed" in gt.stderr and "sweep seed=" in gt.stderr
+    assert "\n" not in gt.stderr.strip() and not (room / "rl/gt-target0-seed0-rl1").exists()
+
+
+@pytest.mark.slow
 def test_a_failing_job_is_reported_and_the_others_finish(srl, tmp_path):
     proc = srl("sweep", "-m", "env.target=0,3", *SWEEP_TINY, cwd=tmp_path)
     assert proc.returncode == 2

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from srlcli import NUMERICS_VERSION
-from srlcli.analysis.statistics import improvement_interval, iqm, iqm_interval, mean_band
+from srlcli.analysis.statistics import improvement_interval, iqm, iqm_interval, mean_band, nested_iqm_interval
 from srlcli.analysis.thesis import thesis_result
 
 COMMIT = "0123456789abcdef0123456789abcdef01234567"
@@ -114,6 +114,61 @@ def test_the_mean_band_holds_the_mean():
     mean, low, high = mean_band(curves)
     assert np.allclose(mean, [2, 3, 4]) and (low <= mean).all() and (high >= mean).all()
     assert (low >= curves.min(axis=0)).all() and (high <= curves.max(axis=0)).all()
+
+
+def test_the_two_level_bootstrap_moves_an_encoders_learner_runs_together():
+    # five encoders, three learner runs each, nearly equal within an encoder: the encoders decide the spread
+    groups = [np.array([e - 1, e, e + 1.0]) for e in (10, 20, 80, 90, 95)]
+    nested = nested_iqm_interval(groups)
+    flat = iqm_interval(np.concatenate(groups))
+    assert nested.point == pytest.approx(iqm(np.concatenate(groups)))  # the IQM of all 15 runs
+    assert nested.low < flat.low - 10 and nested.high > flat.high  # 15 runs are not 15 encoders
+    # a resample draws whole encoders: with two encoders of 0 and 100 every run, both of one happen a quarter
+    # of the time, so the 95% interval reaches both ends
+    both = nested_iqm_interval([np.zeros(3), np.full(3, 100.0)])
+    assert (both.point, both.low, both.high) == (50.0, 0.0, 100.0)
+    uneven = nested_iqm_interval([np.array([100.0, 98.0]), np.array([43.0, 0.0, 100.0]), np.array([100.0])])
+    assert uneven.point == pytest.approx(iqm([100, 98, 43, 0, 100, 100])) and uneven.low <= uneven.point
+    with pytest.raises(ValueError, match="non-empty"):
+        nested_iqm_interval([np.array([1.0]), np.array([])])
+
+
+def test_learner_runs_on_each_encoder_are_counted_as_encoders_times_runs(srl, tmp_path):
+    folder = tmp_path / "sweep"
+    hits = {0: [100, 96, 98], 1: [40, 100, 0], 2: [100, 100, 100], 3: [92, 95, 90], 4: [0, 10, 5]}
+    n = 0
+    for seed, runs in hits.items():
+        for k, h in enumerate(runs):
+            record = {**job_record("large_square", "set3", seed), "rl_seed": k, "metrics": {"hits_last100": h}}
+            (folder / str(n)).mkdir(parents=True)
+            (folder / str(n) / "job.json").write_text(json.dumps(record))
+            n += 1
+    (folder / "sweep.json").write_text(json.dumps({"invocations": [
+        {"command": "srl sweep -m priors=set3 seed=0,1,2,3,4 rl.seed=0,1,2", "commit": COMMIT, "machine": "test",
+         "started": "2026-12-15T10:00:00+00:00", "ended": None, "wall_seconds": 600.0, "first_job": 0,
+         "last_job": n - 1}]}))
+    proc = srl("report", f"sweeps=[{folder}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    row = pd.read_csv(tmp_path / "outputs/report/report/report.csv").iloc[0]
+    expected = nested_iqm_interval([np.array(v, dtype=float) for v in hits.values()], resamples=10000, seed=0)
+    assert (row["seeds"], row["encoders"], str(row["learner_runs"])) == (15, 5, "3")
+    assert row["hits_iqm"] == pytest.approx(expected.point) and row["ci_low"] == pytest.approx(expected.low)
+    assert row["ci_high"] == pytest.approx(expected.high)
+    md = (tmp_path / "outputs/report/report/report.md").read_text()
+    assert "| large_square | 0 | set3 (early_fusion) | 5 × 3 | 100 96 98 / 40 100 0 / 100 100 100 / 92 95 90 / 0 10 5 |" \
+        in md and "two-level bootstrap" in md
+    # the thesis: set 3 solves the large square (98); here the interval is undecided and holds 98
+    assert row["verdict"] == "undecided" and row["agrees"] == "yes"
+
+
+def test_an_undecided_row_whose_iqm_is_across_the_bar_from_the_thesis_says_so(srl, tmp_path):
+    # large square, set 1: the thesis says not solved; an IQM of 98.3 with one seed at 0 is undecided, on the
+    # other side of the bar
+    sweep = make_sweep(tmp_path / "sweep", [("large_square", "set1", [100, 100, 95, 100, 0])])
+    proc = srl("report", f"sweeps=[{sweep}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    row = pd.read_csv(tmp_path / "outputs/report/report/report.csv").iloc[0]
+    assert row["verdict"] == "undecided" and row["agrees"] == "undecided, the IQM differs"
 
 
 def test_the_thesis_values_are_the_thesis_text():

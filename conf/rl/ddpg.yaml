@@ -2,6 +2,7 @@
 # taken (all at the end of the episode), OU noise theta 0.35 with sigma 0.15 -> 0.02 over 250 episodes.
 name: ddpg
 algorithm: ddpg       # ddpg (TD3 through the keys below) | sac (conf/rl/sac.yaml)
+seed: null            # the learner's seed; null: the run's seed (which also picks the dataset and encoder)
 episodes: 250
 hidden: [256, 256]
 gamma: 0.99

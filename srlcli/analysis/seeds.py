@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from srlcli.analysis.statistics import improvement_interval, iqm_interval
+from srlcli.analysis.statistics import improvement_interval, iqm_interval, nested_iqm_interval
 from srlcli.analysis.thesis import RQ1_ROOMS, task_finding, thesis_result
 from srlcli.runs.identity import flatten
 
@@ -79,16 +79,31 @@ def verdict(low: float, high: float, solved_hits: int) -> str:
     return "solved" if low >= solved_hits else "not solved" if high < solved_hits else "undecided"
 
 
-def agreement(thesis_solved: bool | None, thesis_hits: int | None, low: float, high: float, ours: str) -> str:
+def agreement(thesis_solved: bool | None, thesis_hits: int | None, low: float, high: float, ours: str,
+              point: float | None = None, solved_hits: int = 90) -> str:
     """Whether our interval agrees with the thesis: with a thesis number, whether the interval holds it; with a
-    verdict alone, whether ours is the same (undecided where our interval straddles the bar)."""
+    verdict alone, whether ours is the same (undecided where our interval straddles the bar, and then "undecided,
+    the IQM differs" where our point estimate, ``point`` against ``solved_hits``, says otherwise than the
+    thesis)."""
     if thesis_hits is not None:
         return "yes" if low <= thesis_hits <= high else "no"
     if thesis_solved is None:
         return "-"
     if ours == "undecided":
-        return "undecided"
+        return "undecided" if point is None or (point >= solved_hits) == thesis_solved else \
+            "undecided, the IQM differs"
     return "yes" if (ours == "solved") == thesis_solved else "no"
+
+
+def learner_seed_of(record: dict[str, Any]) -> int:
+    """The learner seed of a record (``rl_seed``; the run's seed in records made before it had its own)."""
+    return int(record.get("rl_seed", record["seed"]))
+
+
+def run_label(record: dict[str, Any]) -> str:
+    """A run as the tables name it: its seed, and ":rl<k>" where its learner seed k differs."""
+    k = learner_seed_of(record)
+    return str(record["seed"]) + (f":rl{k}" if k != record["seed"] else "")
 
 
 def _spread(values: list[float]) -> tuple[float, float]:
@@ -112,22 +127,32 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             failed.setdefault(group_key(r), []).append(r["seed"])
     rows = []
     for key in sorted(set(groups) | set(failed), key=_order):
-        runs = sorted(groups.get(key, []), key=lambda r: r["seed"])
+        runs = sorted(groups.get(key, []), key=lambda r: (r["seed"], learner_seed_of(r)))
         env, target, state, encoder, online, variant, _ = key
         row: dict[str, Any] = {"env": env, "target": target, "source": source_label(runs[0] if runs else
                                                                                      dict(zip(KEY, key, strict=True))),
                                "state": state, "encoder": encoder, "online": online, "variant": variant,
                                "seeds": len(runs),
-                               "seed_list": " ".join(str(r["seed"]) for r in runs),
+                               "seed_list": " ".join(run_label(r) for r in runs),
                                "failed_seeds": " ".join(str(s) for s in sorted(failed.get(key, [])))}
         thesis = thesis_result(env, target, state, encoder)
         row.update(thesis_hits=thesis.hits, thesis_solved=thesis.solved, thesis_source=thesis.source)
         if runs:
             hits = np.array([r["metrics"]["hits_last100"] for r in runs], dtype=np.float64)
-            est = iqm_interval(hits, confidence, resamples, seed)
+            per_encoder: dict[int, list[float]] = {}
+            for r, h in zip(runs, hits, strict=True):
+                per_encoder.setdefault(r["seed"], []).append(h)
+            nested = state != "gt" and any(len(v) > 1 for v in per_encoder.values())
+            # several learner runs on an encoder: the two-level bootstrap (encoders, then their learner runs)
+            est = (nested_iqm_interval([np.array(v) for v in per_encoder.values()], confidence, resamples, seed)
+                   if nested else iqm_interval(hits, confidence, resamples, seed))
+            counts = sorted({len(v) for v in per_encoder.values()})
+            row.update(encoders=len(per_encoder) if nested else len(runs),
+                       learner_runs="-".join(map(str, (counts[0], counts[-1]) if len(counts) > 1 else counts))
+                       if nested else "1")
             solved = [r["metrics"].get("solved_after") for r in runs]
             done = [s for s in solved if s is not None]
-            row["crash_seeds"] = " ".join(str(r["seed"]) for r in runs if r["metrics"].get("crash_optimum"))
+            row["crash_seeds"] = " ".join(run_label(r) for r in runs if r["metrics"].get("crash_optimum"))
             row.update(hits=" ".join(str(int(h)) for h in hits), hits_mean=float(hits.mean()), hits_iqm=est.point,
                        ci_low=est.low, ci_high=est.high, solved_seeds=len(done),
                        solved_after_median=float(np.median(done)) if done else float("nan"))
@@ -137,10 +162,10 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             if any(e is not None for e in evaluated):  # the deterministic policy's success after training
                 row["eval_success"] = " ".join("-" if e is None else f"{e:.1f}" for e in evaluated)
                 row["eval_success_mean"] = _spread(evaluated)[0]
-            enough = len(runs) >= min_seeds
+            enough = row["encoders"] >= min_seeds  # a learned state: its encoders, however many learner runs each
             ours = verdict(est.low, est.high, solved_hits) if enough else "too few seeds"
-            row.update(verdict=ours, agrees=agreement(thesis.solved, thesis.hits, est.low, est.high, ours)
-                       if enough else "-")
+            row.update(verdict=ours, agrees=agreement(thesis.solved, thesis.hits, est.low, est.high, ours, est.point,
+                                                      solved_hits) if enough else "-")
         rows.append(row)
     return pd.DataFrame(rows)
 

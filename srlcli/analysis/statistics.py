@@ -55,6 +55,45 @@ def iqm_interval(values: np.ndarray, confidence: float = 0.95, resamples: int = 
     return _interval(point, _bootstrap((x,), lambda a, axis=-1: iqm(a, axis=axis), confidence, resamples, seed))
 
 
+def nested_iqm_interval(groups: list[np.ndarray], confidence: float = 0.95, resamples: int = 10000,
+                        seed: int = 0) -> Estimate:
+    """The IQM of every run of ``groups`` (one array of learner runs per encoder) with a two-level percentile
+    bootstrap interval: each resample draws the encoders with replacement, then, within each encoder drawn, as
+    many of its learner runs with replacement as it has, and takes the IQM of all the runs drawn. So an
+    encoder's runs move together, and the interval holds both the encoders' and the learners' variance."""
+    runs = [np.asarray(g, dtype=np.float64) for g in groups]
+    if not runs or any(g.ndim != 1 or len(g) == 0 for g in runs):
+        raise ValueError("need one non-empty 1-D array of learner-run scores per encoder")
+    pooled = np.concatenate(runs)
+    point = float(iqm(pooled))
+    if len(pooled) == 1 or np.all(pooled == pooled[0]):
+        return Estimate(point, point, point)
+    rng = np.random.default_rng(seed)
+    sizes = np.array([len(g) for g in runs])
+    table = np.full((len(runs), sizes.max()), np.inf)  # padded: a shorter encoder's empty places sort last
+    for e, g in enumerate(runs):
+        table[e, :len(g)] = g
+    encoders = rng.integers(0, len(runs), (resamples, len(runs)))
+    n_within = sizes[encoders]  # [B, E]: each drawn encoder's own number of learner runs
+    within = (rng.random((resamples, len(runs), table.shape[1])) * n_within[..., None]).astype(np.int64)
+    draws = np.sort(table[encoders[..., None], within].reshape(resamples, -1), axis=1)
+    drawn = np.where(np.arange(table.shape[1]) < n_within[..., None], 1, 0).reshape(resamples, -1).sum(axis=1)
+    values = _trimmed_means(draws, drawn)
+    tail = (1 - confidence) / 2 * 100
+    low, high = np.percentile(values, [tail, 100 - tail])
+    return Estimate(point, float(low), float(high))
+
+
+def _trimmed_means(ordered: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Per row of ``ordered`` (sorted, its first ``counts`` entries the values): the IQM as ``iqm`` cuts it,
+    int(0.25 n) from each end."""
+    cut = (IQM_CUT * counts).astype(np.int64)
+    finite = np.where(np.arange(ordered.shape[1]) < counts[:, None], ordered, 0.0)
+    sums = np.concatenate([np.zeros((len(ordered), 1)), np.cumsum(finite, axis=1)], axis=1)
+    rows = np.arange(len(ordered))
+    return (sums[rows, counts - cut] - sums[rows, cut]) / (counts - 2 * cut)
+
+
 def improvement(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray | float:
     """P(X > Y): the share of run pairs (one of x, one of y) in which x scores more, ties counting a half."""
     a = np.moveaxis(np.asarray(x, dtype=np.float64), axis, -1)[..., :, None]

@@ -30,6 +30,7 @@ from srlcli.runs.layout import (
     dataset_path,
     dataset_preview_path,
     env_dir,
+    learner_seed,
     register_resolvers,
     report_dir,
     rl_run_dir,
@@ -46,6 +47,6 @@ __all__ = [
     "atomic_write", "beside_run_name", "calibrate_dir", "compare_dir", "compare_run_name", "config_diff",
     "config_identity", "dataset_config_path", "dataset_path", "dataset_preview_path", "decide",
     "ensure_writable_dir", "env_dir", "file_lock", "file_sha256", "flatten", "git_commit", "identity_digest",
-    "machine", "provenance", "register_resolvers", "report_dir", "rl_run_dir", "rl_run_name", "rl_run_on",
-    "run_config", "srl_run_dir", "srl_run_name", "sweep_job_dirs", "tracked_run_name",
+    "learner_seed", "machine", "provenance", "register_resolvers", "report_dir", "rl_run_dir", "rl_run_name",
+    "rl_run_on", "run_config", "srl_run_dir", "srl_run_name", "sweep_job_dirs", "tracked_run_name",
 ]

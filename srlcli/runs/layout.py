@@ -18,10 +18,18 @@ def srl_run_name(priors: str, encoder: str, seed: int) -> str:
     return f"{priors}-{encoder}-seed{seed}"
 
 
-def rl_run_name(tag: str, target: int, seed: int, learner: str = "ddpg") -> str:
+def rl_run_name(tag: str, target: int, seed: int, learner: str = "ddpg", learner_seed: int | None = None) -> str:
     """An RL run's default name: <state tag>-target<t>-seed<n> (``gt-target0-seed0``) under the thesis's DDPG,
-    <state tag>-<learner>-target<t>-seed<n> under another (``gt-sac-target0-seed0``, ``rl=sac``)."""
-    return f"{tag}-target{target}-seed{seed}" if learner == "ddpg" else f"{tag}-{learner}-target{target}-seed{seed}"
+    <state tag>-<learner>-target<t>-seed<n> under another (``gt-sac-target0-seed0``, ``rl=sac``); a learner
+    seed other than the run's seed adds -rl<k> (``set3-early_fusion-target0-seed2-rl1``: encoder seed 2,
+    learner seed 1)."""
+    name = f"{tag}-target{target}-seed{seed}" if learner == "ddpg" else f"{tag}-{learner}-target{target}-seed{seed}"
+    return name if learner_seed is None or int(learner_seed) == seed else f"{name}-rl{int(learner_seed)}"
+
+
+def learner_seed(seed: int, rl_seed: int | None) -> int:
+    """The seed the learner runs with: ``rl.seed``, or the run's seed where it is null."""
+    return seed if rl_seed is None else int(rl_seed)
 
 
 def beside_run_name(beside: str, seed: int) -> str:
@@ -42,10 +50,10 @@ def compare_run_name(sweep: str, target: int, seed: int) -> str:
 
 
 def register_resolvers() -> None:
-    """Registers ``${srl_run:priors,encoder,seed}``, ``${rl_run:tag,target,seed,learner}`` and
+    """Registers ``${srl_run:priors,encoder,seed}``, ``${rl_run:tag,target,seed,learner,learner_seed}`` and
     ``${job_num:num,offset}`` (a multirun's job folder after the folders an earlier multirun left there)."""
     for name, fn in (("srl_run", lambda p, e, s: srl_run_name(p, e, int(s))),
-                     ("rl_run", lambda t, g, s, learner="ddpg": rl_run_name(t, int(g), int(s), learner)),
+                     ("rl_run", lambda t, g, s, learner="ddpg", k=None: rl_run_name(t, int(g), int(s), learner, k)),
                      ("job_num", lambda n, k: str(int(n) + int(k)))):
         if not OmegaConf.has_resolver(name):
             OmegaConf.register_new_resolver(name, fn)

@@ -54,6 +54,8 @@ def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tupl
     with open_dict(unseeded):  # values the seed names (run folders: ...-seed<n>) are no part of the identity
         unseeded.seed = 0
     identity = config_identity(unseeded, NOT_IDENTITY)
+    if isinstance(identity.get("rl"), dict):  # the learner's seed, like the run's, is recorded beside (rl_seed)
+        identity["rl"].pop("seed", None)
     identity["stages"] = [s for s in stages if s != "plot"]  # figures change no number
     for node, key in NOT_IDENTITY_STAGE_KEYS:
         if isinstance(identity.get(node), dict):
@@ -64,9 +66,21 @@ def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tupl
     return identity, identity_digest(identity)
 
 
+def record_learner_seed(record: dict[str, Any]) -> int:
+    """The learner seed a job ran with (``rl.seed``): recorded as ``rl_seed``, the run's seed in records made
+    before it had one of its own."""
+    return int(record.get("rl_seed", record["seed"]))
+
+
+def seeds_suffix(record: dict[str, Any]) -> str:
+    """seed<n>, with -rl<k> where the learner seed k differs from the run's seed n."""
+    k = record_learner_seed(record)
+    return f"seed{record['seed']}" + (f"-rl{k}" if k != record["seed"] else "")
+
+
 def run_key(record: dict[str, Any]) -> str:
-    """A run as a report counts it, once: <identity>-v<numerics version>-seed<n>."""
-    return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-seed{record['seed']}"
+    """A run as a report counts it, once: <identity>-v<numerics version>-seed<n>[-rl<k>]."""
+    return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-{seeds_suffix(record)}"
 
 
 def run_artefacts(rl_run_dir: Path | None, srl_run_dir: Path | None) -> dict[str, dict[str, str]]:
@@ -217,8 +231,8 @@ def sweep_lock(sweep_dir: Path) -> Iterator[None]:
 # ---- the archive ----
 
 def archive_name(record: dict[str, Any]) -> str:
-    """An archived run's file name: <env>-<identity digest>-seed<n>.json.gz (one file per run)."""
-    return f"{record['env']}-{record['identity']}-seed{record['seed']}{ARCHIVE_SUFFIX}"
+    """An archived run's file name: <env>-<identity digest>-seed<n>[-rl<k>].json.gz (one file per run)."""
+    return f"{record['env']}-{record['identity']}-{seeds_suffix(record)}{ARCHIVE_SUFFIX}"
 
 
 def archive_entry(record: dict[str, Any], invocation: dict[str, Any] | None) -> dict[str, Any]:

@@ -30,6 +30,7 @@ class EvaluateConfig:
     seed: int = 0
     srl_run: str = MISSING  # outputs/<env>/srl/<srl_run>/
     learner: str = "ddpg"  # the RL run's rl.name (ddpg, td3, sac), which its default name carries
+    rl_seed: int | None = None  # the RL run's rl.seed (None: seed), which its default name carries where it differs
     rl_run: str = MISSING  # outputs/<env>/rl/<rl_run>/
     test_dataset: str = ""  # outputs/<env>/data/<name>.npz to test the encoder on (generalisation, E.1)
     near_wall_m: float = 0.5  # near-wall subset: closest lidar reading below this (5.20)

@@ -10,7 +10,7 @@ from omegaconf import MISSING
 
 from srlcli.schema.checks import check, check_precision, check_run_name
 from srlcli.schema.logger import LoggerConfig, validate_logger
-from srlcli.schema.rl import DdpgConfig, StateConfig
+from srlcli.schema.rl import DdpgConfig, StateConfig, check_learner_seed
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
 from srlcli.schema.world import EnvConfig, RobotConfig
 
@@ -66,6 +66,7 @@ def validate_sweep(cfg: SweepConfig) -> None:
     check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
     check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    check_learner_seed(cfg.state.source, cfg.seed, cfg.rl.seed)
     check_precision(cfg.precision)
     validate_logger(cfg.logger)
     if cfg.objective is not None:

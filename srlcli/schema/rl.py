@@ -67,6 +67,9 @@ class DdpgConfig:
 
     name: str = "ddpg"
     algorithm: str = "ddpg"  # ddpg (TD3 through its options below) | sac (rl/sac.py; conf/rl/sac.yaml)
+    # the learner's seed (its networks, exploration, replay draws, the env's episodes); None: the run's ``seed``,
+    # which also picks the dataset and the encoder a learned state reads
+    seed: int | None = None
     episodes: int = 250
     hidden: list[int] = field(default_factory=lambda: [256, 256])
     gamma: float = 0.99
@@ -174,6 +177,7 @@ def validate_ddpg(rl: DdpgConfig) -> None:
     check(rl.lr_critic > 0, "rl.lr_critic", rl.lr_critic, "must be > 0")
     check(rl.lr_actor > 0, "rl.lr_actor", rl.lr_actor, "must be > 0")
     check(rl.algorithm in ALGORITHMS, "rl.algorithm", rl.algorithm, f"must be one of {', '.join(ALGORITHMS)}")
+    check(rl.seed is None or rl.seed >= 0, "rl.seed", rl.seed, "must be >= 0, or null for the run's seed")
     if rl.algorithm == "sac":
         check(math.isfinite(rl.lr_alpha) and rl.lr_alpha > 0, "rl.lr_alpha", rl.lr_alpha, "must be > 0")
         check(math.isfinite(rl.alpha_init) and rl.alpha_init > 0, "rl.alpha_init", rl.alpha_init, "must be > 0")
@@ -282,6 +286,13 @@ def _check_ground_truth(chosen: list[str], names: list[str], whose: str, note: s
           chosen, f"distinct names among {whose} {', '.join(names)}{note}, at least one")
 
 
+def check_learner_seed(source: StateSource, seed: int, rl_seed: int | None) -> None:
+    """A learner seed of its own is for a learned state (several learner runs on one encoder): a ground-truth
+    run has no encoder, its seed is the learner's."""
+    check(source != StateSource.gt or rl_seed is None or rl_seed == seed, "rl.seed", rl_seed,
+          "a ground-truth run has no encoder, so its seed is the learner's: sweep seed=... instead (rl.seed=null)")
+
+
 def validate_train_rl(cfg: TrainRlConfig) -> None:
     """Raises ConfigError naming the first train-rl key outside its range."""
     validate_robot(cfg.robot)
@@ -301,6 +312,7 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     if cfg.state.source == StateSource.srl:
         validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
+    check_learner_seed(cfg.state.source, cfg.seed, cfg.rl.seed)
     check(cfg.checkpoint_every >= 1, "checkpoint_every", cfg.checkpoint_every, "must be >= 1")
     check(cfg.threads >= 0, "threads", cfg.threads, "must be >= 0 (0: torch's default)")
     check_run_name(cfg.run)
