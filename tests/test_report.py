@@ -286,6 +286,14 @@ def test_runs_of_one_identity_pool_across_commits_and_one_run_recorded_twice_cou
     sources = pd.read_csv(tmp_path / "outputs/report/versions/report.csv")["source"].tolist()
     assert sources == [f"set1 (early_fusion, numerics v{NUMERICS_VERSION})",
                        f"set1 (early_fusion, numerics v{NUMERICS_VERSION + 1})"]
+    # a third config beside them: the key that differs names it, and the two of one config keep their versions
+    tuned = make_sweep(tmp_path / "tuned", [("small_square", "set1", [80, 81, 82])], overrides=("rl.gamma=0.9",))
+    proc = srl("report", f"sweeps=[{a},{newer},{tuned}]", "name=three", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    sources = pd.read_csv(tmp_path / "outputs/report/three/report.csv")["source"].tolist()
+    assert sorted(sources) == sorted([f"set1 (early_fusion, rl.gamma=0.99 numerics v{NUMERICS_VERSION})",
+                                      f"set1 (early_fusion, rl.gamma=0.99 numerics v{NUMERICS_VERSION + 1})",
+                                      f"set1 (early_fusion, rl.gamma=0.9 numerics v{NUMERICS_VERSION})"])
 
 
 @pytest.mark.slow

@@ -39,7 +39,7 @@ def group_key(record: dict[str, Any]) -> tuple:
 
 def distinguish(records: list[dict[str, Any]]) -> None:
     """Adds to each record's ``variant`` the keys in which its config differs from the other configs of its room,
-    target and state source ("rl.lr_critic=0.001"; "numerics v2" where only the numerics version differs), so
+    target and state source ("rl.lr_critic=0.001"; "numerics v2" where the numerics versions differ), so
     that runs of different identities never share a row's label. Changes the records in place."""
     groups: dict[tuple, dict[str, dict[str, Any]]] = {}
     for r in records:
@@ -50,9 +50,12 @@ def distinguish(records: list[dict[str, Any]]) -> None:
             continue
         flat = {run: flatten(r["config"]) for run, r in runs.items()}
         keys = sorted({k for f in flat.values() for k in f if len({repr(g.get(k)) for g in flat.values()}) > 1})
+        versions = {run: r["provenance"].get("numerics_version") for run, r in runs.items()}
         for run, f in flat.items():
             words = [f"{k}={_value(f.get(k))}" for k in keys]
-            extra[run] = " ".join(words) or f"numerics v{runs[run]['provenance'].get('numerics_version')}"
+            if len(set(versions.values())) > 1:  # the same keys at two versions are two rows: say which is which
+                words.append(f"numerics v{versions[run]}")
+            extra[run] = " ".join(words)
     for r in records:
         words = extra.get(group_key(r)[-1])
         if words:
