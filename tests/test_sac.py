@@ -13,7 +13,7 @@ from torch import distributions as D
 
 from srlcli.config import compose_config
 from srlcli.rl.sac import SAC, GaussianActor
-from srlcli.schema import TrainRlConfig, to_object
+from srlcli.schema import TrainRlConfig, to_object, validate_train_rl
 
 LOW, HIGH = [0.0, -1.0], [0.2, 1.0]  # the rooms' (v, w) limits: v in [0, v_max], w in [-w_max, w_max]
 
@@ -96,6 +96,21 @@ def test_rl_sac_is_the_papers_defaults_beside_the_thesiss_ddpg():
     assert (ddpg.algorithm, ddpg.batch_size, ddpg.lr_actor) == ("ddpg", 64, 1e-4)  # the thesis's, unchanged
     assert compose_config("train_rl", ["state=gt", "rl=sac"]).run == "gt-sac-target0-seed0"
     assert compose_config("train_rl", ["state=gt"]).run == "gt-target0-seed0"
+
+
+@pytest.mark.parametrize("room, curriculum", [("small_square", 300), ("u_shape", 300), ("detour", 300),
+                                              ("t_maze", 0)])
+def test_rl_recommended_is_one_setting_for_every_room(room, curriculum):
+    # SAC at the paper's defaults on the path distance, collisions charged as time-outs, a gated reverse
+    # curriculum where the room has one target to walk back from (t_maze draws its target per episode)
+    cfg = to_object(compose_config("train_rl", ["state=gt", "rl=recommended", f"env={room}"]), TrainRlConfig)
+    validate_train_rl(cfg)
+    rl = cfg.rl
+    assert (rl.algorithm, rl.lr_actor, rl.batch_size, rl.episodes) == ("sac", 3e-4, 256, 500)
+    assert (rl.reward.distance, rl.reward.collision, rl.evaluation.every) == ("path", "timeout", 50)
+    assert (rl.start_curriculum, rl.curriculum_gate) == (curriculum, 0.8 if curriculum else 0.0)
+    assert compose_config("train_rl", ["state=gt", "rl=recommended", f"env={room}"]).run == \
+        "gt-recommended-target0-seed0"
 
 
 @pytest.mark.slow
