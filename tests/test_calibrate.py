@@ -55,8 +55,8 @@ def test_a_room_is_judged_by_the_iqm_over_seeds_not_by_every_seed():
 
 
 def test_the_suggested_command_keeps_the_room_and_swaps_in_the_recommended_learner():
-    overrides = ["env=my_room", "hydra.searchpath=[file:///rooms]", "rl.episodes=100", "name=first", "seeds=[0,1,2,3,4]",
-                 "rl=td3"]
+    overrides = ["env=my_room", "hydra.searchpath=[file:///rooms]", "rl.episodes=100", "name=first",
+                 "seeds=[0,1,2,3,4]", "rl=td3"]
     assert recommended_command(overrides, "my_room") == ("srl calibrate env=my_room hydra.searchpath=[file:///rooms] "
                                                          "seeds=[0,1,2,3,4] rl=recommended name=recommended")
     assert recommended_command(None, "u_shape") == "srl calibrate env=u_shape rl=recommended name=recommended"

@@ -155,8 +155,8 @@ def test_learner_runs_on_each_encoder_are_counted_as_encoders_times_runs(srl, tm
     assert row["hits_iqm"] == pytest.approx(expected.point) and row["ci_low"] == pytest.approx(expected.low)
     assert row["ci_high"] == pytest.approx(expected.high)
     md = (tmp_path / "outputs/report/report/report.md").read_text()
-    assert "| large_square | 0 | set3 (early_fusion) | 5 × 3 | 100 96 98 / 40 100 0 / 100 100 100 / 92 95 90 / 0 10 5 |" \
-        in md and "two-level bootstrap" in md
+    grouped = "| 5 × 3 | 100 96 98 / 40 100 0 / 100 100 100 / 92 95 90 / 0 10 5 |"
+    assert f"| large_square | 0 | set3 (early_fusion) {grouped}" in md and "two-level bootstrap" in md
     # the thesis: set 3 solves the large square (98); here the interval is undecided and holds 98
     assert row["verdict"] == "undecided" and row["agrees"] == "yes"
 

@@ -122,7 +122,8 @@ def digest(*values: Any) -> str:
 
 def one_target_only(target_draw: str | None, value: Any) -> Any:
     """``value`` in a room with one target, 0 in a room that draws its target per episode: a start curriculum
-    walks back along the path to one target (``${one_target_only:${env.target_draw},300}``, conf/rl/recommended.yaml)."""
+    walks back along the path to one target (``${one_target_only:${env.target_draw},300}``,
+    conf/rl/recommended.yaml)."""
     return 0 if target_draw == "episode" else value
 
 
