@@ -5,8 +5,11 @@ pages:
   - page: docs/results/ground_truth.md
     report: ["archive=[results/ground_truth]", "out=docs/results/ground_truth", "markdown=docs/results/ground_truth.md"]
   - page: docs/results/learners.md
-    report: ["archive=[results/ground_truth,results/ground_truth_sac,results/sac_alpha005]", "out=docs/results/learners",
-             "markdown=docs/results/learners.md"]
+    report: ["archive=[results/ground_truth,results/ground_truth_sac,results/sac_alpha005,results/sac]",
+             "out=docs/results/learners", "markdown=docs/results/learners.md"]
+  - page: docs/results/recommended.md
+    report: ["archive=[results/recommended]", "out=docs/results/recommended",
+             "markdown=docs/results/recommended.md"]
 # Pages whose runs were made before the archive existed, on machines whose outputs/ are gone: kept as they were
 # measured, each saying so at its top; no number on them can be re-derived.
 lost:
