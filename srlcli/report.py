@@ -256,7 +256,8 @@ def markdown(c: ReportConfig, rows: pd.DataFrame, improvement: pd.DataFrame, swe
              "|---|---|---|---|---|---|---|"]
     for s in sweeps:
         wall = (f"{s['wall_seconds'] / 60:.0f} min" if s["wall_seconds"] else
-                f"{s['job_seconds'] / 60:.0f} min of jobs (no sweep.json)")
+                f"{s['job_seconds'] / 60:.0f} min of jobs (" + ("running when its runs were recorded)"
+                                                              if s["started"] else "no sweep.json)"))
         lines.append(f"| {s['folder']} | `{s['command'] or '-'}` | {s['commit'][:12]} | {s['machine'] or '-'} | "
                      f"{s['started'] or '-'} | {wall} | {s['ok']} / {s['failed']} / {s['unfinished']} |")
     if tasks is not None and len(tasks):

@@ -161,6 +161,17 @@ def test_learner_runs_on_each_encoder_are_counted_as_encoders_times_runs(srl, tm
     assert row["verdict"] == "undecided" and row["agrees"] == "yes"
 
 
+def test_a_sweep_still_running_when_its_runs_were_recorded_says_so(srl, tmp_path):
+    sweep = make_sweep(tmp_path / "sweep", [("small_square", "set1", SMALL_SET1)])
+    invocations = json.loads((sweep / "sweep.json").read_text())
+    invocations["invocations"][0].update(ended=None, wall_seconds=None, last_job=None)  # as a running sweep has it
+    (sweep / "sweep.json").write_text(json.dumps(invocations))
+    proc = srl("report", f"sweeps=[{sweep}]", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    md = (tmp_path / "outputs/report/report/report.md").read_text()
+    assert "| 3 min of jobs (running when its runs were recorded) | 3 / 0 /" in md
+
+
 def test_an_undecided_row_whose_iqm_is_across_the_bar_from_the_thesis_says_so(srl, tmp_path):
     # large square, set 1: the thesis says not solved; an IQM of 98.3 with one seed at 0 is undecided, on the
     # other side of the bar
@@ -169,6 +180,54 @@ def test_an_undecided_row_whose_iqm_is_across_the_bar_from_the_thesis_says_so(sr
     assert proc.returncode == 0, proc.stderr
     row = pd.read_csv(tmp_path / "outputs/report/report/report.csv").iloc[0]
     assert row["verdict"] == "undecided" and row["agrees"] == "undecided, the IQM differs"
+
+
+def _thesis_text() -> str:
+    """The thesis itself (the project's seed document): $SRL_THESIS, else shared/seed/ beside the checkout."""
+    import os
+
+    root = Path(__file__).resolve().parents[1]
+    candidates = [Path(os.environ["SRL_THESIS"])] if os.environ.get("SRL_THESIS") else []
+    for folder in (root.parent / "shared" / "seed", Path("/work/shared/seed")):
+        candidates += sorted(folder.glob("*.txt"))
+    found = next((c for c in candidates if c.is_file()), None)
+    assert found is not None, "the thesis text is not found: set SRL_THESIS to its .txt (shared/seed/ of the project)"
+    return found.read_text()
+
+
+def _section_of(text: str, phrase: str) -> str:
+    """The number of the last numbered heading before ``phrase`` in the thesis ("5.3.1")."""
+    at = text.index(phrase)
+    headings = re.findall(r"^#+ \**(\d+(?:\.\d+)+)", text[:at], flags=re.M)
+    return headings[-1]
+
+
+def test_the_thesis_numbers_and_their_sections_are_read_from_the_thesis_itself():
+    text = _thesis_text()
+    cases = [  # (phrase and the number in it, what thesis_result gives for it)
+        (r"non-recurrent state representation reaches the target (\d+) times", ("large_square", 0, "set3", "")),
+        (r"recurrent state representation allows the policy to reach the target (\d+) times",
+         ("large_square", 0, "set3_recurrent", "recurrent")),
+        (r"reached only (\d+) and \d+ times for the non-recurrent", ("large_square", 1, "set3", "")),
+        (r"reached only \d+ and (\d+) times for the non-recurrent", ("large_square", 1, "set3_recurrent", "recurrent")),
+        (r"environment with visual feature reaches the target (\d+) times", ("large_square_feature", 1, "set3", "")),
+        (r"The recurrent based policy reaches the target location (\d+) out of 100",
+         ("l_shape_one_color", 0, "set3_recurrent", "recurrent_window")),
+        (r"the robot reaches the target (\d+) times, of which", ("l_shape_one_color", 0, "set3", "early_fusion")),
+    ]
+    for pattern, (env, target, state, encoder) in cases:
+        match = re.search(pattern, text)
+        assert match, pattern
+        result = thesis_result(env, target, state, encoder)
+        assert result.hits == int(match.group(1)), (pattern, result)
+        # the sections the page cites include the one the sentence stands in
+        cited = re.findall(r"\d+(?:\.\d+)+", result.source)
+        assert _section_of(text, match.group(0)) in cited, (pattern, result.source)
+    # "only two times" is in words; the ground-truth baseline is section 5.1, its heading in the text
+    assert "reaches the target only two times in these 100 episodes" in text
+    assert thesis_result("l_shape_one_color", 0, "set3", "late_fusion").hits == 2
+    assert re.search(r"^# 5\.1 Ground truth baseline", text, flags=re.M)
+    assert all(thesis_result(room, 0, "gt").source == "5.1" for room in ("small_square", "l_shape", "large_square"))
 
 
 def test_the_thesis_values_are_the_thesis_text():
@@ -242,7 +301,7 @@ def test_a_report_of_a_sweep_with_known_hits(srl, tmp_path):
     assert COMMIT in md and "srl sweep -m seed=0,1,2" in md and "10 min" in md
     assert set3["crash_seeds"] == 2  # seed 2's episodes collapse into collisions (from its episodes.csv)
     assert re.search(r"\| large_square \| 0 \| set3 \(early_fusion\) \| 5 \| 98 100 0† 84 95 \| 75\.4 \| 92\.3 \[", md)
-    assert "98 (5.2; 5.3, fig. 5.22)" in md and "| set3 (early_fusion) | set1 (early_fusion) | 5 / 3 | 0.80 [" in md
+    assert "98 (5.2; 5.3.1, fig. 5.22a)" in md and "| set3 (early_fusion) | set1 (early_fusion) | 5 / 3 | 0.80 [" in md
     assert "large_square/target0/set3 (early_fusion): 5 seeds" in proc.stderr
     # the ground truth's own KNN-MSE per room: the mean over its rows of their seeds' means
     assert small["knn_mse_reference"] == pytest.approx(0.003)

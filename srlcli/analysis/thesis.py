@@ -2,8 +2,9 @@
 
 RQ1 (5.2) gives a verdict per room and state source: ground truth solves all three rooms, set 1 only the
 small square, set 2 the small square and the L-shape, sets 3 and 4 all three. It gives numbers of target
-hits in the last 100 episodes only for the large square (5.3, appendix F): the set-3 encoder reaches target
-1 (our env.target=0) 98 times and target 2 (env.target=1) 56 times.
+hits in the last 100 episodes only for the large square: the set-3 encoder reaches target 1 (our env.target=0)
+98 times (5.3.1, fig. 5.22a) and target 2 (env.target=1) 56 times (5.3.1, fig. 5.22b; 5.4.1). The
+ground-truth baseline, which solves all three rooms, is section 5.1.
 
 RQ2 (5.3, 5.4, 5.5) gives numbers for the recurrent encoder (fig. 4.8) beside the non-recurrent one: 72 and
 50 hits for the large square's two targets; 50 in the one-colour L-shape, where the thesis's late-fusion
@@ -25,7 +26,7 @@ HITS: dict[tuple[str, int, str], int] = {("large_square", 0, "set3"): 98, ("larg
 # RQ2 (5.3-5.5): (room, env.target) -> (solved or None, hits or None, source), for the recurrent encoder, and
 # for the non-recurrent set-3 encoder by its fusion (its RQ1 rooms above)
 RECURRENT: dict[tuple[str, int], tuple[bool | None, int | None, str]] = {
-    ("large_square", 0): (None, 72, "5.3, fig. 5.22a"), ("large_square", 1): (None, 50, "5.3, fig. 5.22b"),
+    ("large_square", 0): (None, 72, "5.3.1, fig. 5.22a"), ("large_square", 1): (None, 50, "5.3.1, fig. 5.22b"),
     ("l_shape_one_color", 0): (None, 50, "5.3.2, fig. 5.24"),
     ("large_square_cones", 0): (False, None, "5.3.3, 6"),
 }
@@ -58,8 +59,11 @@ def thesis_result(env: str, target: int, state: str, encoder: str = "") -> Thesi
         return ThesisResult(None, None, "")
     hits = HITS.get((env, target, state))
     if target != 0:  # RQ1's verdicts are for target 1; target 2 has a number alone (one run in three solved it)
-        return ThesisResult(None, hits, "appendix F, fig. 5.28") if hits is not None else ThesisResult(None, None, "")
-    return ThesisResult(env in SOLVED[state], hits, "5.2; 5.3, fig. 5.22" if hits is not None else "5.2")
+        return ThesisResult(None, hits, "5.3.1, fig. 5.22b; 5.4.1") if hits is not None else \
+            ThesisResult(None, None, "")
+    if state == "gt":  # the ground-truth baseline is section 5.1's
+        return ThesisResult(env in SOLVED[state], None, "5.1")
+    return ThesisResult(env in SOLVED[state], hits, "5.2; 5.3.1, fig. 5.22a" if hits is not None else "5.2")
 
 
 # The gym tasks from pixels (5.4.3): what the thesis says it found, per task and state source (it ran set 3).
