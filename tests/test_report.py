@@ -45,7 +45,7 @@ def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str
     """A sweep folder as `srl sweep -m` leaves it: <n>/job.json per job and sweep.json, with known hits."""
     from srlcli.runs import file_sha256
 
-    n = 0
+    records = []
     for env, state, hits in runs:
         for seed, h in enumerate(hits, start=first_seed):
             record = {**job_record(env, state, seed, commit, overrides, numerics),
@@ -63,13 +63,18 @@ def make_sweep(folder: Path, runs: list[tuple[str, str, list[int]]], commit: str
                 record["rl_run_dir"] = str(rl)
                 record["artefacts"] = {"rl_episodes": {"path": str(rl / "episodes.csv"),
                                                        "sha256": file_sha256(rl / "episodes.csv")}}
-            (folder / str(n)).mkdir(parents=True)
-            (folder / str(n) / "job.json").write_text(json.dumps(record))
-            n += 1
+            records.append(record)
+    return write_sweep(folder, records, "srl sweep -m seed=0,1,2", commit)
+
+
+def write_sweep(folder: Path, records: list[dict], command: str, commit: str = COMMIT) -> Path:
+    """``records`` as the job records <n>/job.json of one finished invocation of ``command``, with its sweep.json."""
+    for n, record in enumerate(records):
+        (folder / str(n)).mkdir(parents=True)
+        (folder / str(n) / "job.json").write_text(json.dumps(record))
     (folder / "sweep.json").write_text(json.dumps({"invocations": [
-        {"command": "srl sweep -m seed=0,1,2", "commit": commit, "machine": "test",
-         "started": "2026-12-15T10:00:00+00:00", "ended": None, "wall_seconds": 600.0, "first_job": 0,
-         "last_job": n - 1}]}))
+        {"command": command, "commit": commit, "machine": "test", "started": "2026-12-15T10:00:00+00:00",
+         "ended": None, "wall_seconds": 600.0, "first_job": 0, "last_job": len(records) - 1}]}))
     return folder
 
 
@@ -134,19 +139,10 @@ def test_the_two_level_bootstrap_moves_an_encoders_learner_runs_together():
 
 
 def test_learner_runs_on_each_encoder_are_counted_as_encoders_times_runs(srl, tmp_path):
-    folder = tmp_path / "sweep"
     hits = {0: [100, 96, 98], 1: [40, 100, 0], 2: [100, 100, 100], 3: [92, 95, 90], 4: [0, 10, 5]}
-    n = 0
-    for seed, runs in hits.items():
-        for k, h in enumerate(runs):
-            record = {**job_record("large_square", "set3", seed), "rl_seed": k, "metrics": {"hits_last100": h}}
-            (folder / str(n)).mkdir(parents=True)
-            (folder / str(n) / "job.json").write_text(json.dumps(record))
-            n += 1
-    (folder / "sweep.json").write_text(json.dumps({"invocations": [
-        {"command": "srl sweep -m priors=set3 seed=0,1,2,3,4 rl.seed=0,1,2", "commit": COMMIT, "machine": "test",
-         "started": "2026-12-15T10:00:00+00:00", "ended": None, "wall_seconds": 600.0, "first_job": 0,
-         "last_job": n - 1}]}))
+    records = [{**job_record("large_square", "set3", seed), "rl_seed": k, "metrics": {"hits_last100": h}}
+               for seed, runs in hits.items() for k, h in enumerate(runs)]
+    folder = write_sweep(tmp_path / "sweep", records, "srl sweep -m priors=set3 seed=0,1,2,3,4 rl.seed=0,1,2")
     proc = srl("report", f"sweeps=[{folder}]", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     row = pd.read_csv(tmp_path / "outputs/report/report/report.csv").iloc[0]
