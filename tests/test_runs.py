@@ -314,9 +314,9 @@ def test_the_guides_archive_examples_run_on_the_committed_archive(tmp_path):
     long = pd.read_csv(tmp_path / "long.csv")
     assert list(long.columns) == ["method", "env", "seed", "episode", "metric", "value"]
     assert len(long) == 2 * sum(r["config"]["rl"]["episodes"] for r in runs)  # reward and steps, every episode
-    # rliable's IQM of each method lies within its interval, inside the hits' range
-    for method in sorted({r["state"] for r in runs}):
-        found = re.search(rf"^{method}: IQM (\S+) \[(\S+), (\S+)\]", out[1], flags=re.M)
+    # rliable's IQM of each collection lies within its interval, inside the hits' range, over its 5 seeds x 4 tasks
+    for method in ("thesis DDPG", "SAC"):
+        found = re.search(rf"^{method}: IQM (\S+) \[(\S+), (\S+)\] over 5 seeds x 4 tasks$", out[1], flags=re.M)
         assert found, out[1]
         iqm, low, high = map(float, found.groups())
         assert 0 <= low <= iqm <= high <= 100
