@@ -3,8 +3,9 @@
 For every seed, `srl train-rl state=gt` with the room's settings (its runs kept under the calibration's
 folder, so a changed room never clashes with the shipped one's runs), then a verdict per seed and the room's
 over its seeds by their IQM (srlcli/analysis/calibration.py); where the room is not solved, the command that
-calibrates it with the recommended learner setting (``rl=recommended``) and what fixed comparable rooms. Writes ``outputs/<env>/calibrate/<name>/``:
-``calibration.md``, ``calibration.csv``, ``episode_lengths.png`` and each run's figures under ``runs/``.
+calibrates it with the recommended learner setting (``rl=recommended``) and what fixed comparable rooms.
+Writes ``outputs/<env>/calibrate/<name>/``: ``calibration.md``, ``calibration.csv``, ``episode_lengths.png``
+and each run's figures under ``runs/``.
 """
 
 from __future__ import annotations

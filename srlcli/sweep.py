@@ -53,6 +53,7 @@ from srlcli.runs.records import (
     next_job_number,
     read_invocations,
     read_job_records,
+    record_learner_seed,
     run_artefacts,
     sweep_lock,
     write_invocations,
@@ -289,7 +290,7 @@ def _report(record: dict[str, Any], console) -> None:
 
 
 def _label(record: dict[str, Any]) -> str:
-    rl_seed = record.get("rl_seed", record["seed"])
+    rl_seed = record_learner_seed(record)
     return (f"{record['env']}/{record['state']}/target{record['target']}/seed{record['seed']}"
             + (f"/rl{rl_seed}" if rl_seed != record["seed"] else ""))
 
@@ -334,7 +335,7 @@ def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
     rows = []
     for r in records:
         row = {k: r.get(k) for k in ("env", "target", "state", "encoder", "online", "seed", "status")}
-        row["rl_seed"] = r.get("rl_seed", r.get("seed"))
+        row["rl_seed"] = record_learner_seed(r)
         row.update(r.get("metrics", {}))
         row["thesis_solved"] = thesis_result(r["env"], r["target"], r["state"], r.get("encoder", "")).solved
         row["seconds"] = r.get("seconds")

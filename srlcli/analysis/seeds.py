@@ -15,6 +15,7 @@ import pandas as pd
 from srlcli.analysis.statistics import improvement_interval, iqm_interval, nested_iqm_interval
 from srlcli.analysis.thesis import RQ1_ROOMS, task_finding, thesis_result
 from srlcli.runs.identity import flatten
+from srlcli.runs.records import record_learner_seed
 
 # variant: how the run departs from the thesis ("standardized", "episodes=500"), with the keys that tell apart
 # runs of other configs (distinguish); run: the identity and numerics version the row pools
@@ -98,14 +99,9 @@ def agreement(thesis_solved: bool | None, thesis_hits: int | None, low: float, h
     return "yes" if (ours == "solved") == thesis_solved else "no"
 
 
-def learner_seed_of(record: dict[str, Any]) -> int:
-    """The learner seed of a record (``rl_seed``; the run's seed in records made before it had its own)."""
-    return int(record.get("rl_seed", record["seed"]))
-
-
 def run_label(record: dict[str, Any]) -> str:
     """A run as the tables name it: its seed, and ":rl<k>" where its learner seed k differs."""
-    k = learner_seed_of(record)
+    k = record_learner_seed(record)
     return str(record["seed"]) + (f":rl{k}" if k != record["seed"] else "")
 
 
@@ -130,7 +126,7 @@ def result_rows(records: list[dict[str, Any]], solved_hits: int = 90, min_seeds:
             failed.setdefault(group_key(r), []).append(r["seed"])
     rows = []
     for key in sorted(set(groups) | set(failed), key=_order):
-        runs = sorted(groups.get(key, []), key=lambda r: (r["seed"], learner_seed_of(r)))
+        runs = sorted(groups.get(key, []), key=lambda r: (r["seed"], record_learner_seed(r)))
         env, target, state, encoder, online, variant, _ = key
         row: dict[str, Any] = {"env": env, "target": target, "source": source_label(runs[0] if runs else
                                                                                      dict(zip(KEY, key, strict=True))),
