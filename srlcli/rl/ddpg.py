@@ -10,6 +10,11 @@ Beside the thesis's DDPG, TD3's three changes (Fujimoto et al. 2018, "Addressing
 in actor-critic methods"), each off by default: two critics whose smaller target value eq. 4.2 bootstraps from
 (``critics=2``), the actor and the targets moved once every ``policy_delay`` critic updates, and clipped
 Gaussian noise on the target action (``target_noise``, per unit of half the action range).
+
+The Adam step and the Polyak update call torch's private kernels straight (``FAST_KERNELS``): for networks this
+small Optimizer.step's Python costs as much as the kernel. ``DDPG(fast=False)`` takes the plain public path
+instead, ``opt.step()`` and one ``lerp_`` per parameter, to the same bits (tests/test_fast_paths.py holds them
+equal); the fast path is the default, and refuses to start where torch no longer has its kernels.
 """
 
 from __future__ import annotations
@@ -170,16 +175,27 @@ class UpdateLog:
     actor_loss: float | None  # None on an update that left the actor alone (policy_delay > 1)
 
 
+# The private torch kernels the fast path calls (torch.optim's own fused Adam and foreach ops use them).
+FAST_KERNELS = ("_foreach_add_", "_fused_adam_", "_foreach_lerp_")
+
+
 class DDPG:
     """Actor, critic, their targets and optimisers; ``update`` is one minibatch step of both."""
 
     def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
                  gamma: float, rho: float, lr_critic: float, lr_actor: float, device: torch.device | str = "cpu",
                  heads: str = "navigation", critics: int = 1, policy_delay: int = 1, target_noise: float = 0.0,
-                 target_noise_clip: float = 0.5):
+                 target_noise_clip: float = 0.5, fast: bool = True):
         """``low``, ``high``: the action limits, (0, -w_max) and (v_max, w_max) for the thesis's (v, w) heads.
         ``critics``, ``policy_delay``, ``target_noise`` and ``target_noise_clip``: TD3's changes (module doc);
-        1, 1 and 0 are the thesis's DDPG."""
+        1, 1 and 0 are the thesis's DDPG. ``fast``: the Adam step and the Polyak update through torch's private
+        kernels (``FAST_KERNELS``); False for the plain public ``opt.step()`` and ``lerp_``, the same bits."""
+        missing = [name for name in FAST_KERNELS if not hasattr(torch, name)] if fast else []
+        if missing:  # no quiet fallback: the two paths are only known equal where the test of both has run
+            raise RuntimeError(f"torch {torch.__version__} has no {', '.join('torch.' + n for n in missing)}: "
+                               "DDPG's fast path cannot run; pass DDPG(fast=False) for the plain optimizer step "
+                               "and check tests/test_fast_paths.py")
+        self.fast = fast
         if critics not in (1, 2) or policy_delay < 1 or target_noise < 0 or target_noise_clip < 0:
             raise ValueError(f"critics must be 1 or 2, policy_delay >= 1, target noise and its clip >= 0; got "
                              f"{critics}, {policy_delay}, {target_noise}, {target_noise_clip}")
@@ -273,6 +289,8 @@ class DDPG:
     def _step(self, loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
         """Gradients of ``loss`` for ``params`` only, then one Adam step on them.
 
+        With ``fast`` False: ``opt.step()`` on the gradients put in ``.grad``, torch's public path.
+
         ``opt.step()`` with fused=True comes down to two calls: add 1 to each parameter's step count, then the
         fused Adam kernel on the optimiser's own state. Making them here skips Optimizer.step's per-call Python
         (hooks, profiler labels, regrouping the tensors, a scalar wrapped per step count), which costs as much
@@ -281,7 +299,7 @@ class DDPG:
         state (its state_dict and checkpoints are unchanged) and makes its first step itself, which creates it.
         """
         grads = torch.autograd.grad(loss, params, self._one)  # d loss / d loss = 1: no new ones tensor
-        if not opt.state:
+        if not self.fast or not opt.state:
             for p, g in zip(params, grads, strict=True):
                 p.grad = g
             opt.step()
@@ -290,16 +308,25 @@ class DDPG:
             return
         group, state = opt.param_groups[0], [opt.state[p] for p in params]
         steps = [s["step"] for s in state]
-        torch._foreach_add_(steps, [self._one] * len(steps))
-        torch._fused_adam_(params, list(grads), [s["exp_avg"] for s in state], [s["exp_avg_sq"] for s in state],
-                           [], steps, amsgrad=group["amsgrad"], lr=group["lr"], beta1=group["betas"][0],
-                           beta2=group["betas"][1], weight_decay=group["weight_decay"], eps=group["eps"],
-                           maximize=group["maximize"], grad_scale=None, found_inf=None)
+        try:
+            torch._foreach_add_(steps, [self._one] * len(steps))
+            torch._fused_adam_(params, list(grads), [s["exp_avg"] for s in state],
+                               [s["exp_avg_sq"] for s in state], [], steps, amsgrad=group["amsgrad"], lr=group["lr"],
+                               beta1=group["betas"][0], beta2=group["betas"][1], weight_decay=group["weight_decay"],
+                               eps=group["eps"], maximize=group["maximize"], grad_scale=None, found_inf=None)
+        except TypeError as e:  # a private kernel whose signature changed in a torch upgrade
+            raise RuntimeError(f"torch {torch.__version__}'s private Adam kernels changed: DDPG's fast path cannot "
+                               "run; pass DDPG(fast=False) for the plain optimizer step") from e
 
     @torch.no_grad()
     def soft_update(self) -> None:
-        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks (one lerp over all)."""
-        torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks (one lerp over all; with ``fast``
+        False one public ``lerp_`` per parameter, the same bits)."""
+        if self.fast:
+            torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
+            return
+        for target, source in zip(self._targets, self._sources, strict=True):
+            target.lerp_(source, 1.0 - self.rho)
 
     def state_dict(self) -> dict[str, Any]:
         names = ["actor", "critic", "actor_target", "critic_target", "critic_opt", "actor_opt"]
