@@ -16,7 +16,10 @@ about one sample in seven matches) is tested on the whole first split instead, a
 against each anchor's interval (``_dense_first_split``). The few anchors with nothing in their first split
 look at the whole memory at once, which tells their first split with a match. The scan's random keys, one
 float32 per sample of every split scanned, are drawn only where a kept sample needs one: numpy's PCG64
-stream is computed at those places and the generator advanced past the rest (``_draw``).
+stream is computed at those places and the generator advanced past the rest (``_draw``). That reads the
+generator's private state; ``fast=False`` draws every key with numpy's own ``Generator.random`` instead, to the
+same bits (tests/test_fast_paths.py holds them equal), and the fast path refuses to run where numpy's PCG64 no
+longer gives the stream it computes.
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from srlcli.data.episodes import steps_in_episode
 from srlcli.schema import REWARD_VARIATIONS  # the two readings of Delta r_t (PairMemory.from_arrays)
-from srlcli.srl.memory import steps_in_episode
 
 # Condition name -> what a partner t2 of anchor t1 must satisfy.
 CONDITIONS = {
@@ -440,11 +443,12 @@ def _dense_pick(kept: np.ndarray, words: np.ndarray) -> tuple[np.ndarray, np.nda
 
 def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: np.random.Generator,
                   eps: float = 0.01, kappa: float = 0.01, mu: float = 0.1,
-                  split_size: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+                  split_size: int = 1000, fast: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Algorithm 4: returns (partners [B], found [B] bool) for ``anchors`` [B] under ``condition``.
 
     Anchors without a partner anywhere in the memory get a random one and found = False; the
-    conditional priors recompute their condition and leave such pairs out of the expectation.
+    conditional priors recompute their condition and leave such pairs out of the expectation. ``fast``: the
+    scan's keys computed from PCG64's private state (``_draw``); False draws them all with numpy, the same bits.
     """
     if condition not in CONDITIONS:
         raise ValueError(f"unknown pair condition '{condition}'; known: {', '.join(CONDITIONS)}")
@@ -465,7 +469,7 @@ def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: 
     # Each round the scan draws a float32 key for every sample of every searching anchor's split, [searching,
     # split], and picks the kept entry with the largest key.
     keys, words = _draw(rng, [(np.float32, int(n) * split) for n in searching], first[who],
-                        row[who] * split + column, first_whole=kept is not None)
+                        row[who] * split + column, first_whole=kept is not None, fast=fast)
     hit, pick = _pick(who, column, keys)
     if kept is not None:
         rows, picks = _dense_pick(kept, words)
@@ -476,13 +480,15 @@ def find_partners(memory: PairMemory, anchors: np.ndarray, condition: str, rng: 
 
 
 def find_action_partners(memory: PairMemory, anchors: np.ndarray, rng: np.random.Generator, eps: float = 0.01,
-                         mu: float = 0.1, split_size: int = 1000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                         mu: float = 0.1, split_size: int = 1000,
+                         fast: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Algorithm 3 for set 1: returns (c1 [B], c2 [B], found [B]) from the first split (scanning from a random
     start per anchor) whose C2 = {||a - a_i|| < eps, |r - r_i| > mu} is not empty.
 
     c2 is uniform over C2 and c1 uniform over C1 = {||a - a_i|| < eps}, as in the thesis. Since C2 lies inside
     C1, c1 is coupled to c2: c1 = c2 with probability |C2| / |C1|, else uniform over C1 minus C2. Each
-    marginal is unchanged, and the encoder sees one observation where the thesis would encode two.
+    marginal is unchanged, and the encoder sees one observation where the thesis would encode two. ``fast`` as
+    for ``find_partners``.
     """
     cands = memory.candidates
     c1 = cands[rng.integers(len(cands), size=len(anchors))]
@@ -508,7 +514,7 @@ def find_action_partners(memory: PairMemory, anchors: np.ndarray, rng: np.random
     row = np.zeros(len(anchors), np.int64)  # each found anchor's place among those of its round
     row[hit[order]] = np.arange(len(hit)) - np.searchsorted(first[hit][order], first[hit][order])
     values, _ = _draw(rng, segments, np.concatenate([segment[first[who]], segment[first[hit]] + 1]),
-                      np.concatenate([row[who] * split + column, row[hit]]))
+                      np.concatenate([row[who] * split + column, row[hit]]), fast=fast)
     keys, share_draw = values[:len(who)], values[len(who):]
     with_c2, pick2 = _pick(who[in_c2], column[in_c2], keys[in_c2])
     with_only, pick_only = _pick(who[~in_c2], column[~in_c2], keys[~in_c2])
@@ -591,28 +597,71 @@ def _pcg64_steps(state: int, inc: int, steps: np.ndarray) -> np.ndarray:
 
 
 def _draw(rng: np.random.Generator, segments: list[tuple[type, int]], segment: np.ndarray, offset: np.ndarray,
-          first_whole: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+          first_whole: bool = False, fast: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
     """The values [R] (as float64) that ``rng.random(n, dtype=dtype)`` for each (dtype, n) of ``segments`` in
     turn would return at the places (``segment`` [R], ``offset`` [R]), and with ``first_whole`` all of the
-    first segment's (float32) as 32-bit words [n] (the float32 is the top 24 bits over 2^24); leaves ``rng``
-    as those draws would.
+    first segment's (float32) as 32-bit words [n] (the float32 is the top 24 bits over 2^24; the low 8 bits are
+    numpy's on the fast path, 0 on the plain one); leaves ``rng`` as those draws would.
 
-    With numpy's PCG64 (any ``default_rng``) only the values asked for are computed, and the generator is
-    advanced past the rest; a segment asked for densely is drawn whole (as raw steps: cheaper there).
+    With numpy's PCG64 (any ``default_rng``) and ``fast``, only the values asked for are computed, and the
+    generator is advanced past the rest (``_draw_pcg64``); otherwise each segment is drawn with numpy.
     """
     segment, offset = np.asarray(segment, np.int64), np.asarray(offset, np.int64)
-    bits = rng.bit_generator
     if not segments:
         return np.zeros(0), None
-    if type(bits) is not np.random.PCG64:
-        values, words = np.empty(len(segment)), None
-        for i, (dtype, n) in enumerate(segments):
-            mine = segment == i
-            drawn = rng.random(n, dtype=dtype)
-            values[mine] = drawn[offset[mine]]
-            if i == 0 and first_whole:
-                words = (drawn * 2.0**24).astype(np.uint32) << np.uint32(8)
-        return values, words
+    if fast and type(rng.bit_generator) is np.random.PCG64:
+        _check_pcg64_stream()
+        return _draw_pcg64(rng, segments, segment, offset, first_whole)
+    return _draw_plain(rng, segments, segment, offset, first_whole)
+
+
+def _draw_plain(rng: np.random.Generator, segments: list[tuple[type, int]], segment: np.ndarray,
+                offset: np.ndarray, first_whole: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """``_draw`` with numpy's own draws: every segment whole, from any bit generator."""
+    values, words = np.empty(len(segment)), None
+    for i, (dtype, n) in enumerate(segments):
+        mine = segment == i
+        drawn = rng.random(n, dtype=dtype)
+        values[mine] = drawn[offset[mine]]
+        if i == 0 and first_whole:
+            words = (drawn * 2.0**24).astype(np.uint32) << np.uint32(8)
+    return values, words
+
+
+@functools.cache
+def _check_pcg64_stream() -> None:
+    """Raises unless numpy's PCG64 is still the stream ``_draw_pcg64`` computes (its state's layout, its steps,
+    the halves a float32 takes): a numpy upgrade that changed it would otherwise change partners quietly.
+    Checked once per process, against numpy's own draws on generators of its own (no fallback: a quiet one
+    would change the numbers as quietly)."""
+    # A half word held on entry and one held across a float64, odd float32 counts, places far past one table of
+    # steps, a segment drawn whole and its words: every branch of _draw_pcg64.
+    segments = [(np.float32, 6), (np.float64, 3), (np.float32, 2 * _FINE + 5)]
+    segment = np.array([0, 0, 0, 0, 1, 2, 2, 2])
+    offset = np.array([0, 1, 4, 5, 2, 0, _FINE + 1, 2 * _FINE + 4])
+    fast, plain = (np.random.Generator(np.random.PCG64(20240601)) for _ in range(2))
+    fast.random(1, dtype=np.float32), plain.random(1, dtype=np.float32)
+    problem = None
+    try:
+        got, got_words = _draw_pcg64(fast, segments, segment, offset, first_whole=True)
+        want, want_words = _draw_plain(plain, segments, segment, offset, first_whole=True)
+        if not (np.array_equal(got, want) and np.array_equal(got_words >> 8, want_words >> 8)
+                and fast.bit_generator.state == plain.bit_generator.state):
+            problem = "its draws differ from numpy's own"
+    except (KeyError, TypeError, AttributeError, ValueError) as e:  # the private state's layout changed
+        problem = f"its state reads differently ({type(e).__name__}: {e})"
+    if problem:
+        raise RuntimeError(f"numpy {np.__version__}'s PCG64 is no longer the stream the partner search computes: "
+                           f"{problem}; pass fast=False to find_partners and find_action_partners for numpy's own "
+                           "draws, and check tests/test_fast_paths.py")
+
+
+def _draw_pcg64(rng: np.random.Generator, segments: list[tuple[type, int]], segment: np.ndarray,
+                offset: np.ndarray, first_whole: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """``_draw`` for numpy's PCG64 from its private state: only the values asked for are computed, and the
+    generator is advanced past the rest; a segment asked for densely is drawn whole (as raw steps: cheaper
+    there)."""
+    bits = rng.bit_generator
     state = bits.state
     # How the draws consume steps. A float32 takes the low half of a fresh step and leaves its high half held
     # for the next float32 (a float64 takes a whole step, past the held half): the held parity flips with every
