@@ -25,7 +25,7 @@ from rich.table import Table
 
 from srlcli.config import compose_config
 from srlcli.rl.loop import RlLoop
-from srlcli.rl.state import EncoderState
+from srlcli.rl.state import StateProvider, StateSpec, build_state
 from srlcli.schema import TrainRlConfig, to_object
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.encoders import ObservationSpec, build_encoder
@@ -37,14 +37,14 @@ def config() -> TrainRlConfig:
     return to_object(compose_config("train_rl", ["state=srl"]), TrainRlConfig)
 
 
-def encoder_state(c: TrainRlConfig) -> EncoderState:
+def encoder_state(c: TrainRlConfig) -> StateProvider:
     torch.manual_seed(0)
     spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,
                            c.robot.lidar.max_range_m)
     enc = c.encoder
     encoder = build_encoder(enc.arch, spec, state_dim=enc.state_dim, camera_channels=enc.camera_channels,
                             lidar_channels=enc.lidar_channels, stream_width=enc.stream_width, hidden=enc.hidden)
-    return EncoderState(encoder.eval())
+    return build_state(StateSpec("srl"), encoder.eval())
 
 
 def ours(c: TrainRlConfig, steps: int, seed: int) -> float:
@@ -64,7 +64,7 @@ def ours(c: TrainRlConfig, steps: int, seed: int) -> float:
 class EncodedObservation(gym.ObservationWrapper):
     """The navigation env with the encoder's state as its observation, for SB3."""
 
-    def __init__(self, env: NavigationEnv, state: EncoderState):
+    def __init__(self, env: NavigationEnv, state: StateProvider):
         super().__init__(env)
         self.state = state
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(state.dim,), dtype=np.float32)

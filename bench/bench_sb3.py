@@ -2,7 +2,7 @@
 the same state.
 
 Both train on the small square with the state of one early-fusion encoder, saved as a train-srl encoder.pt
-and read back through the one artefact loader: ours as train-rl computes it (``EncoderState``), SB3's through
+and read back through the one artefact loader: ours as train-rl computes it (``build_state``), SB3's through
 ``srlcli.rl.wrappers.LearnedState`` with its actions rescaled to [-1, 1] (``srlcli.sim.wrappers.for_sb3``).
 Same sizes on both SACs: rl=sac's networks 2 x 256, learning rates 3e-4, tau 0.005, automatic entropy tuning,
 with batch 64 and replay 5000 on both, updates starting once the replay holds a batch, one gradient step per env
@@ -31,7 +31,7 @@ from rich.table import Table
 
 from srlcli.config import compose_config
 from srlcli.rl.loop import RlLoop
-from srlcli.rl.state import EncoderState
+from srlcli.rl.state import StateSpec, build_state
 from srlcli.rl.wrappers import LearnedState
 from srlcli.schema import TrainRlConfig, to_object
 from srlcli.sim.env import NavigationEnv
@@ -65,7 +65,7 @@ def saved_encoder(c: TrainRlConfig, folder: Path) -> Path:
 def ours(c: TrainRlConfig, encoder_path: Path, steps: int, seed: int) -> tuple[float, float]:
     """Returns (env steps/s, CPU ms per env step) of RlLoop (train-rl's loop) over whole episodes until
     ``steps`` steps are taken."""
-    state = EncoderState(load_encoder(encoder_path)[0])
+    state = build_state(StateSpec("srl"), load_encoder(encoder_path)[0])
     env = NavigationEnv(c.env, c.robot, camera=True)
     try:
         loop = RlLoop(env, state, state.dim, c.rl, seed, torch.device("cpu"))

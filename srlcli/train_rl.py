@@ -3,44 +3,45 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
+from torch import nn
 
 from srlcli import __version__
 from srlcli.analysis.metrics import crash_optimum, crash_warning
 from srlcli.errors import ArtefactError
+from srlcli.outcome import StageResult
 from srlcli.plots.rewards import episode_rewards
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
-from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, wrapped_state
+from srlcli.rl.state import EncoderRecord, StateSpec, build_state
 from srlcli.runs import (
     RL_FILES,
     SRL_FILES,
     Decision,
     Found,
     atomic_write,
+    beside_run_name,
     config_identity,
     decide,
     ensure_writable_dir,
     file_lock,
+    file_sha256,
     git_commit,
     learner_seed,
     rl_run_dir,
     run_config,
+    srl_run_dir,
 )
-from srlcli.runs.finished import (
-    beside_encoder,
-    checked_encoder,
-    encoder_checkpoint,
-    encoder_training_statistics,
-)
-from srlcli.runtime import resolve_device, resolve_precision, seed_everything, set_threads
+from srlcli.runs.finished import encoder_checkpoint, encoder_training_statistics
+from srlcli.runtime import Precision, resolve_device, resolve_precision, seed_everything, set_threads
 from srlcli.schema import (
     StateSource,
     TrainRlConfig,
@@ -50,7 +51,7 @@ from srlcli.schema import (
     validate_train_rl,
 )
 from srlcli.sim.registration import open_env
-from srlcli.srl.checkpoint import save_encoder
+from srlcli.srl.checkpoint import load_fitting_encoder, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
 from srlcli.srl.memory import training_length
 from srlcli.torchio import load_payload, save_payload
@@ -91,8 +92,9 @@ def _network_payload(net, kind: str, loop: RlLoop, identity: dict[str, Any], ext
             "config": identity, "episodes": loop.episode, **extra}
 
 
-def main(cfg: DictConfig) -> Path:
-    """Runs the stage for a composed ``train_rl`` config; returns the run folder."""
+def run(cfg: DictConfig) -> StageResult:
+    """Runs the stage for a composed ``train_rl`` config; returns the run folder and, when it trained, its target
+    hits in the last 100 episodes and its episodes."""
     c: TrainRlConfig = to_object(cfg, TrainRlConfig)
     validate_train_rl(c)
     console = stderr_console()
@@ -102,60 +104,33 @@ def main(cfg: DictConfig) -> Path:
         return _run(cfg, c, run_dir, console, tracker)
 
 
-def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tracker) -> Path:
-    files = {k: run_dir / v for k, v in RL_FILES.items()}
-    identity = config_identity(cfg, _NOT_IDENTITY)
-    seed = learner_seed(c.seed, c.rl.seed)
-    if seed == c.seed:  # the learner on the run's own seed: the run as it was before rl.seed existed
-        identity["rl"].pop("seed", None)
-    srl = c.state.source == StateSource.srl
-    online_cfg = c.state.online
-    if not srl:  # the prior set and encoder groups play no part in a ground-truth run
-        identity.pop("priors", None)
-        identity.pop("encoder", None)
+@dataclass
+class _Encoders:
+    """The encoders a state=srl run computes its state with (none under state=gt) and what it records of them."""
 
+    encoder: nn.Module | None = None
+    config: dict[str, Any] = field(default_factory=dict)  # how to build it again (encoder.pt's encoder_config)
+    info: dict[str, Any] = field(default_factory=dict)  # actor.pt's "encoder" entry
+    length: int = 0  # the sequence length a recurrent one retrains on (online)
+    beside: nn.Module | None = None
+    beside_info: dict[str, Any] = field(default_factory=dict)  # actor.pt's "encoder" entry's "beside"
+
+
+def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tracker) -> StageResult:
+    files = {k: run_dir / v for k, v in RL_FILES.items()}
+    seed = learner_seed(c.seed, c.rl.seed)
     device = resolve_device(c.device)
     rollout = resolve_precision(c.precision, device, one_at_a_time=True)
     retraining = resolve_precision(c.precision, device)
-    identity.pop("precision", None)
-    if srl:  # what the encoder computes in at rollout (and when retrained online): part of what is learned
-        identity["precision"] = rollout.name
-        if online_cfg.enabled:
-            identity["precision"] = f"rollout {rollout.name}, retraining {retraining.name}"
+    identity = _identity(cfg, c, seed, rollout.name, retraining.name)
     set_threads(c.threads)
     seed_everything(seed)  # the learner's: the encoder (state=srl) was chosen by the run's seed and is read whole
-    encoder, encoder_info, encoder_config = None, {}, {}
-    recurrent, length = ARCHITECTURES[c.encoder.arch].recurrent, 0
-    if srl and not (online_cfg.enabled and online_cfg.init == "random"):
-        path = encoder_checkpoint(c)
-        encoder, meta, encoder_info = checked_encoder(path, device, c, recurrent=recurrent,
-                                                       encoder_name=c.encoder.name)
-        encoder_config = meta["encoder_config"]
-        length = int(encoder_config.get("sequence_length", 0)) if recurrent else 0
-        if recurrent:  # how the state sees the episode: the config's word, else the checkpoint's
-            encoder.context = c.encoder.context or encoder.context
-            encoder_config = {**encoder_config, "context": encoder.context}
-            encoder_info["context"] = encoder.context  # so a policy=actor collect computes states the same way
-        identity["encoder_sha256"] = encoder_info["sha256"]  # a retrained encoder makes a different run
-    elif srl:
-        camera, beams = observed_shapes(c.env, c.robot)
-        spec = ObservationSpec(tuple(camera), beams, c.robot.lidar.max_range_m)
-        options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
-        length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
-        if recurrent:
-            options["sequence_length"] = length
-        encoder = build_encoder(c.encoder.arch, spec, **options).to(device).eval()
-        encoder_config = {"arch": c.encoder.arch, **options}
-
-    beside, beside_info = None, {}
-    if c.state.beside:
-        beside, beside_info = beside_encoder(c, device)
-        identity["beside_sha256"] = beside_info["sha256"]  # as the first encoder's: retrained, another run
+    encoders = _read_encoders(cfg, c, device, identity) if c.state.source == StateSource.srl else _Encoders()
 
     found = _existing_run(c, files, identity, run_dir)
     if found == "done":
         console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
-        return run_dir
+        return StageResult("train_rl", run=run_dir)
     tracker.start(replace_from=0 if found == "fresh" else found["loop"]["episode"] + 1)  # a tracker down stops here
     ensure_writable_dir(run_dir)
     if found == "fresh":
@@ -164,25 +139,12 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     elif c.resume:
         console.print(f"resuming {run_dir} after episode {found['loop']['episode']}")
 
-    if srl:
-        encoder.set_precision(rollout.dtype)
-        encoder_info["precision"] = rollout.name  # so a policy=actor collect computes states the same way
-    if beside is not None:
-        beside.encoder.set_precision(rollout.dtype)
-        encoder_info["beside"] = {**beside_info, "precision": rollout.name}
-    task_names = ground_truth_names(c.env) if c.env.gym is not None else None
-    keep = tuple(c.state.ground_truth) if c.state.ground_truth is not None else None
-    statistics = None
-    if c.state.standardize:
-        statistics = mean, std = encoder_training_statistics(encoder_checkpoint(c))
-        encoder_info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}  # so a policy=actor collect too
-    source = EncoderState(encoder, device) if srl else GroundTruthState(c.state.heading, task_names, keep)
-    state = wrapped_state(source if beside is None else JoinedState([source, beside]), statistics,
-                          c.state.velocity, c.state.velocity_scale, c.state.velocity_lag, list(c.state.append))
+    spec = _state_spec(c, encoders, rollout)
+    state = build_state(spec, encoders.encoder, encoders.beside, device)
     online = None
-    if srl and online_cfg.enabled:
-        memory = SrlMemory(online_cfg.memory, encoder.spec.camera_shape, c.robot.lidar.num_beams)
-        online = OnlineSrl(online_cfg, encoder, memory, c.priors, length, retraining.dtype)
+    if c.state.source == StateSource.srl and c.state.online.enabled:
+        memory = SrlMemory(c.state.online.memory, encoders.encoder.spec.camera_shape, c.robot.lidar.num_beams)
+        online = OnlineSrl(c.state.online, encoders.encoder, memory, c.priors, encoders.length, retraining.dtype)
     env = open_env(c.env, c.robot, camera=state.needs_camera)
     try:
         loop = RlLoop(env, state, state.dim, c.rl, seed, device, online)
@@ -196,9 +158,101 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     finally:
         env.close()
 
-    steps = sum(log.steps for log in loop.logs)
-    extra = {"state_source": c.state.source.value, "encoder": encoder_info, "srl_version": __version__,
-             "git_commit": git_commit()}
+    episodes = _write_results(c, run_dir, files, loop, identity, spec, encoders, online is not None, tracker)
+    last = loop.logs[-100:]
+    _report(c, console, run_dir, loop, episodes, seconds, rollout, retraining)
+    return StageResult("train_rl", run=run_dir, metrics={"hits_last100": sum(log.outcome == "target" for log in last),
+                                                         "episodes": loop.episode})
+
+
+def _identity(cfg: DictConfig, c: TrainRlConfig, seed: int, rollout: str, retraining: str) -> dict[str, Any]:
+    """What the run learns, as its config identity: without the keys that play no part in it."""
+    identity = config_identity(cfg, _NOT_IDENTITY)
+    if seed == c.seed:  # the learner on the run's own seed: the run as it was before rl.seed existed
+        identity["rl"].pop("seed", None)
+    if c.state.source == StateSource.gt:  # the prior set and encoder groups play no part in a ground-truth run
+        identity.pop("priors", None)
+        identity.pop("encoder", None)
+    identity.pop("precision", None)
+    if c.state.source == StateSource.srl:  # what the encoder computes in at rollout (and when retrained online)
+        identity["precision"] = rollout
+        if c.state.online.enabled:
+            identity["precision"] = f"rollout {rollout}, retraining {retraining}"
+    return identity
+
+
+def _read_encoders(cfg: DictConfig, c: TrainRlConfig, device, identity: dict[str, Any]) -> _Encoders:
+    """The encoder of state=srl (read from its train-srl run, or built at random for online init=random) and the
+    ``state.beside`` one; a read one's file hash joins ``identity``: a retrained encoder makes a different run."""
+    online = c.state.online
+    recurrent = ARCHITECTURES[c.encoder.arch].recurrent
+    read = _Encoders()
+    if not (online.enabled and online.init == "random"):
+        path = encoder_checkpoint(c)
+        read.encoder, meta, read.info = load_fitting_encoder(path, device, c.env, c.robot, recurrent=recurrent,
+                                                             encoder_name=c.encoder.name)
+        read.config = meta["encoder_config"]
+        read.length = int(read.config.get("sequence_length", 0)) if recurrent else 0
+        if recurrent:  # how the state sees the episode: the config's word, else the checkpoint's
+            read.encoder.context = c.encoder.context or read.encoder.context
+            read.config = {**read.config, "context": read.encoder.context}
+            read.info["context"] = read.encoder.context
+        identity["encoder_sha256"] = read.info["sha256"]
+    else:
+        camera, beams = observed_shapes(c.env, c.robot)
+        spec = ObservationSpec(tuple(camera), beams, c.robot.lidar.max_range_m)
+        options = encoder_options(OmegaConf.to_container(cfg.encoder, resolve=True))
+        read.length = training_length(c.encoder.sequence_length, c.env.sequence_length) if recurrent else 0
+        if recurrent:
+            options["sequence_length"] = read.length
+        read.encoder = build_encoder(c.encoder.arch, spec, **options).to(device).eval()
+        read.config = {"arch": c.encoder.arch, **options}
+    if c.state.beside:
+        read.beside, _, read.beside_info = load_fitting_encoder(_beside_checkpoint(c), device, c.env, c.robot)
+        if read.beside.recurrent:  # carried through the episode as its own train-srl run trained it to be read
+            read.beside_info["context"] = read.beside.context
+        identity["beside_sha256"] = read.beside_info["sha256"]  # as the first encoder's: retrained, another run
+    return read
+
+
+def _beside_checkpoint(c: TrainRlConfig) -> Path:
+    """The encoder.pt of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room); raises
+    ArtefactError saying which train-srl to run if it is missing."""
+    run = beside_run_name(c.state.beside, c.seed)
+    path = srl_run_dir(c.out_root, c.env.name, run) / SRL_FILES["encoder"]
+    if not path.exists():
+        raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
+                            f"`srl train-srl env={c.env.name} seed={c.seed} ...` that names its run {run}")
+    return path
+
+
+def _state_spec(c: TrainRlConfig, encoders: _Encoders, rollout: Precision) -> StateSpec:
+    """The state the run's DDPG sees; the encoders set to compute in the ``rollout`` precision, and what actor.pt
+    records of them (``encoders.info``) saying so, as a policy=actor collect computes the states the same way."""
+    records, statistics = {}, None
+    if c.state.source == StateSource.srl:
+        encoders.encoder.set_precision(rollout.dtype)
+        encoders.info["precision"] = rollout.name
+        records["encoder"] = EncoderRecord(encoders.info.get("path", ""), encoders.info.get("sha256", ""),
+                                           encoders.info.get("context"), rollout.name)
+    if encoders.beside is not None:
+        encoders.beside.set_precision(rollout.dtype)
+        beside = encoders.info["beside"] = {**encoders.beside_info, "precision": rollout.name}
+        records["beside"] = EncoderRecord(beside["path"], beside["sha256"], beside.get("context"), rollout.name)
+    if c.state.standardize:
+        mean, std = encoder_training_statistics(encoder_checkpoint(c))
+        encoders.info["standardize"] = {"mean": mean.tolist(), "std": std.tolist()}
+        statistics = (tuple(encoders.info["standardize"]["mean"]), tuple(encoders.info["standardize"]["std"]))
+    return StateSpec(c.state.source.value, c.state.heading,
+                     ground_truth_names(c.env) if c.env.gym is not None else None,
+                     tuple(c.state.ground_truth) if c.state.ground_truth is not None else None,
+                     tuple(c.state.append), bool(c.state.velocity), c.state.velocity_scale, c.state.velocity_lag,
+                     statistics, **records)
+
+
+def _write_results(c: TrainRlConfig, run_dir: Path, files: dict[str, Path], loop: RlLoop, identity: dict[str, Any],
+                   spec: StateSpec, encoders: _Encoders, online: bool, tracker: Tracker) -> pd.DataFrame:
+    """Writes the trained run's files, actor.pt last (it marks the run done); returns its episodes table."""
     traj = loop.trajectory_arrays()
     with atomic_write(files["trajectories"]) as tmp, open(tmp, "wb") as f:
         np.savez(f, **traj)
@@ -216,17 +270,28 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     seeds = f"seed {c.seed}" + (f", learner seed {c.rl.seed}" if learner_seed(c.seed, c.rl.seed) != c.seed else "")
     episode_rewards(episodes, f"{where}: state {c.state.tag}, {seeds}", files["episodes_plot"])
     tracker.log_figure(files["episodes_plot"])
-    save_payload(files["critic"], _network_payload(loop.agent.critic, "critic", loop, identity, extra))
-    if online is not None:
-        save_encoder(run_dir / SRL_FILES["encoder"], encoder, encoder_config,
-                     {"env": c.env.name, "priors": c.priors.name, "online_retrained_from": encoder_info.get("path")})
-    save_payload(files["actor"], _network_payload(loop.agent.actor, "actor", loop, identity, extra))  # marks done
+    if online:  # the actor learned last on the retrained encoder: a replayed actor reads that one
+        retrained = run_dir / SRL_FILES["encoder"]
+        save_encoder(retrained, encoders.encoder, encoders.config,
+                     {"env": c.env.name, "priors": c.priors.name, "online_retrained_from": encoders.info.get("path")})
+        spec = replace(spec, encoder=replace(spec.encoder, path=str(retrained), sha256=file_sha256(retrained)))
+    extra = {"state_source": c.state.source.value, "encoder": encoders.info, "state": spec.to_dict(),
+             "srl_version": __version__, "git_commit": git_commit()}
+    for kind, net in (("critic", loop.agent.critic), ("actor", loop.agent.actor)):  # the actor last: it marks done
+        save_payload(files[kind], _network_payload(net, kind, loop, identity, extra))
     files["checkpoint"].unlink(missing_ok=True)
+    return episodes
 
+
+def _report(c: TrainRlConfig, console, run_dir: Path, loop: RlLoop, episodes: pd.DataFrame, seconds: float,
+            rollout: Precision, retraining: Precision) -> None:
+    """Prints what the run did, and a warning where its episodes look like crashing early pays."""
+    precision_note = "" if c.state.source == StateSource.gt else (
+        f"; encoder precision {rollout.name} at rollout: {rollout.reason}"
+        + (f", {retraining.name} retraining: {retraining.reason}" if c.state.online.enabled else ""))
+    steps = sum(log.steps for log in loop.logs)
     last = loop.logs[-100:]
     hits = sum(log.outcome == "target" for log in last)
-    precision_note = "" if not srl else f"; encoder precision {rollout.name} at rollout: {rollout.reason}" + (
-        f", {retraining.name} retraining: {retraining.reason}" if online_cfg.enabled else "")
     outcomes = pd.Series([log.outcome for log in loop.logs]).value_counts().to_dict()
     console.print(f"wrote [bold]{run_dir}[/]: {loop.episode} episodes, {steps} steps in {seconds:.1f} s "
                   f"({steps / max(seconds, 1e-9):.0f} steps/s this session{precision_note}); target hits in the last "
@@ -242,7 +307,6 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     warning = crash_warning(crash_optimum(episodes, baseline_steps=baseline))
     if warning:
         console.print(f"[yellow]train-rl: warning: {warning}[/]")
-    return run_dir
 
 
 def _checkpoint_episode(path: Path) -> int:

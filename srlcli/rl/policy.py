@@ -12,21 +12,28 @@ from srlcli.errors import ArtefactError
 from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import linear_sigma, make_actor
 from srlcli.rl.sac import GaussianActor
-from srlcli.rl.state import EncoderState, GroundTruthState, JoinedState, wrapped_state
-from srlcli.runtime import stream_dtype
-from srlcli.srl.checkpoint import load_encoder
+from srlcli.rl.state import EncoderRecord, StateProvider, StateSpec, load_state
 from srlcli.torchio import load_payload
 
 
-def _encoder_state(info: dict[str, Any]) -> EncoderState:
-    """The encoder an RL run recorded (its ``encoder`` entry, or that entry's ``beside``) as the run computed its
-    states: a recurrent one with the run's context, each in the precision it ran in at rollout."""
-    encoder, _ = load_encoder(Path(info["path"]))
-    if "context" in info:
-        encoder.context = info["context"]
-    if "precision" in info:
-        encoder.set_precision(stream_dtype(info["precision"]))
-    return EncoderState(encoder)
+def _old_record(info: dict[str, Any]) -> EncoderRecord:
+    """An encoder as an actor.pt's ``encoder`` entry (or that entry's ``beside``) named it."""
+    return EncoderRecord(info["path"], info.get("sha256", ""), info.get("context"), info.get("precision"))
+
+
+def _old_actor_spec(payload: dict[str, Any]) -> StateSpec:
+    """The state of an actor.pt written before actors saved their ``state``: read from its config and its
+    ``encoder`` entry as those actors were read."""
+    config, info, state = payload["config"], payload["encoder"], payload["config"]["state"]
+    gym, keep, z = config["env"].get("gym"), state.get("ground_truth"), info.get("standardize")
+    srl = payload["state_source"] != "gt"
+    return StateSpec(payload["state_source"], state.get("heading", "angle"),
+                     tuple(gym["ground_truth"]) if gym else None, tuple(keep) if keep is not None else None,
+                     tuple(state.get("append") or ()), bool(state.get("velocity")), state.get("velocity_scale", 1.0),
+                     state.get("velocity_lag", 1),
+                     (tuple(z["mean"]), tuple(z["std"])) if srl and z is not None else None,
+                     _old_record(info) if srl else None,
+                     _old_record(info["beside"]) if srl and "beside" in info else None)
 
 
 class ActorPolicy:
@@ -47,21 +54,9 @@ class ActorPolicy:
         self.actor.load_state_dict(payload["state_dict"])
         self.actor.eval()
         self.low, self.high = np.asarray(low, np.float32), np.asarray(high, np.float32)
-        if payload["state_source"] == "gt":
-            gym = config["env"].get("gym")
-            keep = config["state"].get("ground_truth")
-            self.state: Any = GroundTruthState(config["state"].get("heading", "angle"),
-                                               tuple(gym["ground_truth"]) if gym else None,
-                                               tuple(keep) if keep is not None else None)
-        else:
-            self.state = _encoder_state(payload["encoder"])
-            if "beside" in payload["encoder"]:  # the second encoder's state beside the first (state.beside)
-                self.state = JoinedState([self.state, _encoder_state(payload["encoder"]["beside"])])
-        # the states as the RL run's DDPG saw them: standardised, with their velocity, then its extras
-        z = payload["encoder"].get("standardize") if payload["state_source"] != "gt" else None
-        self.state = wrapped_state(self.state, None if z is None else (np.asarray(z["mean"]), np.asarray(z["std"])),
-                                   bool(config["state"].get("velocity")), config["state"].get("velocity_scale", 1.0),
-                                   config["state"].get("velocity_lag", 1), list(config["state"].get("append") or []))
+        # the states as the RL run's DDPG saw them, from the encoders it read
+        spec = StateSpec.from_dict(payload["state"]) if "state" in payload else _old_actor_spec(payload)
+        self.state: StateProvider = load_state(spec)
         n = config["rl"]["noise"]
         self.schedule = (n["sigma_max"], n["sigma_min"], n["decay_episodes"])
         self.noise = OrnsteinUhlenbeckNoise(len(low), n["theta"], n["sigma_max"], rng, mu=n["mu"], dt=n["dt"])

@@ -9,13 +9,17 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 import torch
 from torch import nn
 
+from srlcli.runtime import stream_dtype
 from srlcli.schema import ROOM_GROUND_TRUTH
+from srlcli.srl.checkpoint import load_encoder
 
 GT_STATE = ROOM_GROUND_TRUTH["angle"]
 # state.heading=sincos: the heading as (cos, sin), continuous where the angle jumps from pi to -pi
@@ -212,3 +216,91 @@ def wrapped_state(source: StateProvider, standardize: tuple[np.ndarray, np.ndarr
     if velocity:
         state = VelocityState(state, velocity_scale, velocity_lag)
     return AugmentedState(state, list(append)) if append else state
+
+
+@dataclass(frozen=True)
+class EncoderRecord:
+    """An encoder as an RL run read it: its encoder.pt and that file's hash, a recurrent one's ``context``
+    (episode or window) and the precision it computed in at rollout (None: its training precision)."""
+
+    path: str
+    sha256: str = ""
+    context: str | None = None
+    precision: str | None = None
+
+
+@dataclass(frozen=True)
+class StateSpec:
+    """Everything that says which state DDPG sees, saved in actor.pt (``state``) so a replayed actor sees it too.
+
+    ``source`` "gt": the ground truth (``heading``, a gym task's ``task_names``, the ``ground_truth`` entries kept);
+    "srl": the ``encoder``'s state, with the ``beside`` encoder's state after it. Then, in this order: standardised
+    by ``standardize`` (mean, std per dimension), [s, velocity_scale * (s_t - s_{t-lag}) / lag] with ``velocity``,
+    the ``append`` extras."""
+
+    source: str = "gt"
+    heading: str = "angle"
+    task_names: tuple[str, ...] | None = None
+    ground_truth: tuple[str, ...] | None = None
+    append: tuple[str, ...] = ()
+    velocity: bool = False
+    velocity_scale: float = 1.0
+    velocity_lag: int = 1
+    standardize: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    encoder: EncoderRecord | None = None
+    beside: EncoderRecord | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec in plain types (lists, dicts), as actor.pt holds it."""
+        plain = {f.name: getattr(self, f.name) for f in fields(self)}
+        for key in ("task_names", "ground_truth", "append"):
+            plain[key] = None if plain[key] is None else list(plain[key])
+        if self.standardize is not None:
+            plain["standardize"] = [list(self.standardize[0]), list(self.standardize[1])]
+        for key in ("encoder", "beside"):
+            record = plain[key]
+            plain[key] = None if record is None else {f.name: getattr(record, f.name) for f in fields(record)}
+        return plain
+
+    @classmethod
+    def from_dict(cls, plain: dict[str, Any]) -> StateSpec:
+        """The spec ``to_dict`` gave."""
+        tupled = {k: None if plain[k] is None else tuple(plain[k]) for k in ("task_names", "ground_truth")}
+        z = plain["standardize"]
+        return cls(**{**plain, **tupled, "append": tuple(plain["append"]),
+                      "standardize": None if z is None else (tuple(z[0]), tuple(z[1])),
+                      "encoder": None if plain["encoder"] is None else EncoderRecord(**plain["encoder"]),
+                      "beside": None if plain["beside"] is None else EncoderRecord(**plain["beside"])})
+
+
+def build_state(spec: StateSpec, encoder: nn.Module | None = None, beside: nn.Module | None = None,
+                device: torch.device | str = "cpu") -> StateProvider:
+    """The state ``spec`` describes, computed by ``encoder`` (and ``beside``) as they are (their context and
+    precision set): the one place the state's parts are put together, for train-rl, a replayed actor and the
+    SB3 wrapper alike."""
+    if spec.source == "gt":
+        source: StateProvider = GroundTruthState(spec.heading, spec.task_names, spec.ground_truth)
+    else:
+        source = EncoderState(encoder, device)
+    if beside is not None:
+        source = JoinedState([source, EncoderState(beside, device)])
+    z = None if spec.standardize is None else (np.asarray(spec.standardize[0]), np.asarray(spec.standardize[1]))
+    return wrapped_state(source, z, spec.velocity, spec.velocity_scale, spec.velocity_lag, list(spec.append))
+
+
+def recorded_encoder(record: EncoderRecord, device: torch.device | str = "cpu") -> nn.Module:
+    """The encoder ``record`` names, as its RL run computed with it: a recurrent one with the run's context,
+    in the precision it ran in at rollout."""
+    encoder, _ = load_encoder(Path(record.path), device)
+    if record.context is not None:
+        encoder.context = record.context
+    if record.precision is not None:
+        encoder.set_precision(stream_dtype(record.precision))
+    return encoder
+
+
+def load_state(spec: StateSpec, device: torch.device | str = "cpu") -> StateProvider:
+    """The state ``spec`` describes, its encoders read from the files it names (``build_state``)."""
+    encoder = None if spec.source == "gt" else recorded_encoder(spec.encoder, device)
+    beside = None if spec.beside is None else recorded_encoder(spec.beside, device)
+    return build_state(spec, encoder, beside, device)

@@ -7,7 +7,7 @@
 
 The state is the one train-rl's DDPG sees before its own options (``state.standardize``, ``velocity``,
 ``append``): the encoder in eval mode, in its training precision, one observation at a time, through
-``srlcli.rl.state.EncoderState``. SB3's ``VecNormalize`` standardises it where wanted.
+``srlcli.rl.state.build_state``. SB3's ``VecNormalize`` standardises it where wanted.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import torch
 from gymnasium import spaces
 
 from srlcli.errors import ArtefactError
-from srlcli.rl.state import EncoderState
+from srlcli.rl.state import StateSpec, build_state
 from srlcli.sim.wrappers import sb3_env
 from srlcli.srl.checkpoint import load_encoder
 
@@ -63,7 +63,7 @@ class LearnedState(gym.ObservationWrapper):
         encoder, meta = load_encoder(path, device)
         _check_observation(path, meta, env)
         self.encoder_path = path
-        self.state = EncoderState(encoder, device)
+        self.state = build_state(StateSpec("srl"), encoder, device=device)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.state.dim,), dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

@@ -9,7 +9,6 @@ from __future__ import annotations
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -20,11 +19,11 @@ from omegaconf import OmegaConf
 from srlcli.data.dataset import load_dataset
 from srlcli.errors import ArtefactError
 from srlcli.rl.curriculum import crash_baseline_steps
-from srlcli.rl.state import EncoderState, training_statistics
-from srlcli.runs import RL_FILES, SRL_FILES, beside_run_name, dataset_path, rl_run_dir, srl_run_dir, srl_run_name
+from srlcli.rl.state import training_statistics
+from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir, srl_run_name
 from srlcli.runs.files import file_sha256
 from srlcli.runs.records import read_episodes
-from srlcli.schema import CompareConfig, EvaluateConfig, TrainRlConfig, ground_truth_names, observed_shapes
+from srlcli.schema import CompareConfig, EvaluateConfig, TrainRlConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
 from srlcli.srl.trainer import SrlData, encode_dataset
@@ -198,29 +197,6 @@ def encoder_checkpoint(c: TrainRlConfig) -> Path:
     return path
 
 
-def checked_encoder(path: Path, device, c: TrainRlConfig, **kind) -> tuple[Any, dict[str, Any], dict[str, Any]]:
-    """The encoder at ``path`` (``kind``: load_encoder's checks of what the config names), its checkpoint
-    metadata and what the RL run records of it; refused as _check_encoder says."""
-    encoder, meta = load_encoder(path, device, **kind)
-    _check_encoder(path, meta, c)
-    return encoder, meta, {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
-
-
-def beside_encoder(c: TrainRlConfig, device) -> tuple[EncoderState, dict[str, Any]]:
-    """The second encoder of ``state.beside`` (the train-srl run <beside>-seed<seed> of the room), as a state
-    source computing in the rollout precision, and what its RL run records of it; raises ArtefactError saying
-    which train-srl to run if it is missing or unfinished."""
-    run = beside_run_name(c.state.beside, c.seed)
-    path = srl_run_dir(c.out_root, c.env.name, run) / SRL_FILES["encoder"]
-    if not path.exists():
-        raise ArtefactError(f"no encoder for state.beside={c.state.beside} at {path}; train it first with the "
-                            f"`srl train-srl env={c.env.name} seed={c.seed} ...` that names its run {run}")
-    encoder, _, info = checked_encoder(path, device, c)
-    if encoder.recurrent:  # carried through the episode as its own train-srl run trained it to be read
-        info["context"] = encoder.context
-    return EncoderState(encoder, device), info
-
-
 def encoder_training_statistics(encoder_file: Path) -> tuple[np.ndarray, np.ndarray]:
     """The mean and std of the encoder's states on its training data (states.npz beside encoder.pt)."""
     states_file = encoder_file.parent / SRL_FILES["states"]
@@ -230,20 +206,3 @@ def encoder_training_statistics(encoder_file: Path) -> tuple[np.ndarray, np.ndar
     return training_statistics(read_npz(states_file, ("states",), "train the encoder's run again")["states"])
 
 
-def _check_encoder(path: Path, meta: dict[str, Any], c: TrainRlConfig) -> None:
-    """Refuses an encoder whose training did not finish, or trained in another room or for other sensor
-    shapes."""
-    epoch, epochs = meta.get("epoch"), meta.get("config", {}).get("priors", {}).get("epochs")
-    if epoch is not None and epochs is not None and epoch < epochs:
-        raise ArtefactError(f"the encoder at {path} is from an unfinished train-srl run (epoch {epoch} of {epochs}); "
-                            "finish it with its `srl train-srl ... resume=true`, then train-rl")
-    if meta.get("env") != c.env.name:
-        raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{c.env.name}'; "
-                            f"train one with `srl train-srl env={c.env.name}`")
-    spec = meta["observation_spec"]
-    want, beams = observed_shapes(c.env, c.robot)
-    got = list(spec["camera_shape"]) if spec["camera_shape"] is not None else None
-    if got is not None and got != want or spec["lidar_beams"] not in (None, beams):
-        raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
-                            f"this robot gives camera {want} and {beams} beams; train it again "
-                            f"with this robot")

@@ -10,7 +10,9 @@ import torch
 from torch import nn
 
 from srlcli.errors import ArtefactError
+from srlcli.runs.files import file_sha256
 from srlcli.runtime import stream_dtype
+from srlcli.schema import EnvConfig, RobotConfig, observed_shapes
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 from srlcli.torchio import load_payload, save_payload
 
@@ -67,3 +69,34 @@ def load_encoder(path: Path, device: torch.device | str = "cpu", recurrent: bool
     encoder.set_precision(stream_dtype(payload.get("precision", {}).get("name")))
     meta = {k: v for k, v in payload.items() if k != "state_dict"}
     return encoder, meta
+
+
+
+def check_encoder_fits(path: Path, meta: dict[str, Any], env: EnvConfig, robot: RobotConfig) -> None:
+    """Refuses (ArtefactError) an encoder whose training did not finish, or trained in another room or for other
+    sensor shapes than ``robot`` gives in ``env``."""
+    epoch, epochs = meta.get("epoch"), meta.get("config", {}).get("priors", {}).get("epochs")
+    if epoch is not None and epochs is not None and epoch < epochs:
+        raise ArtefactError(f"the encoder at {path} is from an unfinished train-srl run (epoch {epoch} of {epochs}); "
+                            "finish it with its `srl train-srl ... resume=true`, then train-rl")
+    if meta.get("env") != env.name:
+        raise ArtefactError(f"the encoder at {path} was trained in room '{meta.get('env')}', not '{env.name}'; "
+                            f"train one with `srl train-srl env={env.name}`")
+    spec = meta["observation_spec"]
+    want, beams = observed_shapes(env, robot)
+    got = list(spec["camera_shape"]) if spec["camera_shape"] is not None else None
+    if got is not None and got != want or spec["lidar_beams"] not in (None, beams):
+        raise ArtefactError(f"the encoder at {path} expects camera {got} and {spec['lidar_beams']} lidar beams, but "
+                            f"this robot gives camera {want} and {beams} beams; train it again "
+                            f"with this robot")
+
+
+def load_fitting_encoder(path: Path, device: torch.device | str, env: EnvConfig, robot: RobotConfig,
+                         recurrent: bool | None = None, encoder_name: str = "") -> tuple[nn.Module, dict[str, Any],
+                                                                                          dict[str, Any]]:
+    """Returns (encoder, checkpoint metadata, what an RL run records of it: path, sha256, priors) for the
+    encoder.pt at ``path`` that an RL run in ``env`` with ``robot`` reads; refused as ``load_encoder`` (with
+    ``recurrent``) and ``check_encoder_fits`` say."""
+    encoder, meta = load_encoder(path, device, recurrent, encoder_name)
+    check_encoder_fits(path, meta, env, robot)
+    return encoder, meta, {"path": str(path), "sha256": file_sha256(path), "priors": meta.get("priors")}
