@@ -5,7 +5,8 @@ explained variance (5.15a), the near-wall PCA (5.21), the neighbours' reward dif
 episode and terminal reward (5.1), visited positions coloured by time (5.2), Q-value against position (E.3).
 A gym task has no map and no lidar: its SRL run gets the state figures (the PCA coloured by reward is fig.
 5.30a), its RL run the rewards. Figures newer than their inputs are kept (the stage then does nothing).
-With ``video.episodes``, videos of those RL episodes too (srlcli/plots/video.py), kept the same way.
+With ``video.episodes``, videos of those RL episodes too, kept the same way: the simulator replays each
+episode's sensors at its logged poses (srlcli/sim/replay.py), srlcli/plots/video.py draws them.
 """
 
 from __future__ import annotations
@@ -15,17 +16,19 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 
 from srlcli.analysis.metrics import explained_variance, near_wall, reward_smoothness
+from srlcli.outcome import StageResult
 from srlcli.plots import figures
 from srlcli.plots.rewards import episode_rewards, neighbour_reward_difference
-from srlcli.plots.video import EpisodeVideo, planned_videos, write_episode_video
+from srlcli.plots.video import EpisodeVideo, check_writer, chosen_episodes, video_name, write_episode_video
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.runs import rl_run_dir, srl_run_dir
 from srlcli.runs.finished import rl_run_files, srl_run_files, training_representation
-from srlcli.schema import EnvConfig, PlotConfig, to_object, validate_plot
+from srlcli.schema import EnvConfig, PlotConfig, RobotConfig, to_object, validate_plot
+from srlcli.sim.replay import drawn_targets, episode_observations, episode_target, logged_target
 from srlcli.tracking import check_tracker, log_figures
 
 SRL_FIGURES = ("positions_reward.png", "pca.png", "tsne.png", "explained_variance.png", "near_wall_pca.png",
@@ -104,8 +107,9 @@ def plot_rl(c: PlotConfig, tick: Callable[[str], None] = lambda name: None) -> l
     return sorted(out.glob("*.png"))
 
 
-def main(cfg: DictConfig) -> list[Path]:
-    """Runs the stage for a composed ``plot`` config; returns the figures written."""
+def run(cfg: DictConfig) -> StageResult:
+    """Returns the StageResult of the stage for a composed ``plot`` config, with the figures and videos written
+    as its files (none where all were up to date). Raises SrlError for bad input, before anything is drawn."""
     c: PlotConfig = to_object(cfg, PlotConfig)
     validate_plot(c)
     console = stderr_console()
@@ -142,7 +146,45 @@ def main(cfg: DictConfig) -> list[Path]:
         console.print(f"wrote {len(written)} figures in " + ", ".join(f"[bold]{f}[/]" for f in folders))
     if c.video.episodes:
         written += _write_videos(videos, console)
-    return written
+    return StageResult("plot", files=tuple(written))
+
+
+def run_world(files: dict[str, Path]) -> tuple[EnvConfig, RobotConfig, int]:
+    """Returns the room, robot and seed an RL run trained with, from its config.yaml."""
+    saved = OmegaConf.load(files["config"])
+    return to_object(saved.env, EnvConfig), to_object(saved.robot, RobotConfig), int(saved.seed)
+
+
+def planned_videos(c: PlotConfig, files: dict[str, Path]) -> list[EpisodeVideo]:
+    """Returns the videos ``c.video`` asks of the RL run with ``files``, leaving out those newer than its
+    trajectories.npz. Raises ConfigError for an episode the run does not have or a format that cannot be
+    written here, SrlError for an episode whose target cannot be told: all before anything is drawn."""
+    check_writer(c.video.format)
+    log = pd.read_csv(files["episodes"])
+    numbers = chosen_episodes(list(c.video.episodes), len(log))
+    room, robot, seed = run_world(files)
+    drawn = drawn_targets(room, robot, seed, len(log))
+    out = files["actor"].parent / "figures"
+    newest_input = files["trajectories"].stat().st_mtime
+    with np.load(files["trajectories"]) as npz:
+        episode, pose, reward = npz["episode"], npz["pose"], npz["reward"]
+        logged = npz["target"] if "target" in npz.files else None  # runs before targets were logged have none
+    videos = []
+    for n in numbers:
+        path = out / video_name(n, c.video.format)
+        if path.exists() and path.stat().st_mtime >= newest_input:
+            continue
+        row = log[log["episode"] == n].iloc[0]
+        at = episode == n
+        target = logged_target(room, logged[at]) if logged is not None else None
+        if target is None:
+            target = episode_target(room, pose[at], reward[at], n, None if drawn is None else drawn[n - 1])
+        steps = f"{row['steps']} step" + ("s" if row["steps"] != 1 else "")
+        title = (f"{room.name}, target T{target + 1}: state {c.state.tag}, seed {c.seed}; episode {n} of {len(log)} "
+                 f"({row['outcome']} after {steps})")
+        videos.append(EpisodeVideo(n, path, pose[at], reward[at], str(row["outcome"]), target, title, room, robot,
+                                   c.video.fps))
+    return videos
 
 
 def _write_videos(videos: list[EpisodeVideo], console: Console) -> list[Path]:
@@ -158,7 +200,8 @@ def _write_videos(videos: list[EpisodeVideo], console: Console) -> list[Path]:
                 done += 1
                 bar.update(0, completed=done, status=video.path.name)
 
-            write_episode_video(video, tick)
+            camera, lidar = episode_observations(video.room, video.robot, video.poses, video.target)
+            write_episode_video(video, camera, lidar, tick)
     console.print(f"wrote {len(videos)} videos in [bold]{videos[0].path.parent}[/]: "
                   + ", ".join(v.path.name for v in videos))
     return [v.path for v in videos]

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import srlcli.sim  # noqa: F401  (registers the srl/* ids)
 from srlcli.paths import conf_dir
+from srlcli.sim import register_envs
 from srlcli.sim.env import NavigationEnv
-from srlcli.sim.registration import ROOMS, TASKS, env_id
+from srlcli.sim.registration import env_id, shipped_rooms, shipped_tasks
 from srlcli.sim.world import Pose, World
 
 ENV_FILES = sorted(p.stem for p in (conf_dir() / "env").glob("*.yaml"))  # the rooms and the gym tasks
@@ -168,6 +170,7 @@ def test_a_different_seed_gives_different_lidar_noise(make_env):
 
 # -- Gymnasium --------------------------------------------------------------------------------------------
 def test_gymnasium_check_env_passes_on_small_square():
+    register_envs()
     env = gymnasium.make("srl/SmallSquare-v0")
     try:
         assert isinstance(env.unwrapped, NavigationEnv)
@@ -177,12 +180,25 @@ def test_gymnasium_check_env_passes_on_small_square():
 
 
 def test_every_room_file_is_registered():
-    assert sorted([*ROOMS, *TASKS]) == ENV_FILES and set(TASKS) == {"pendulum", "pendulum_pole", "lunar_lander"}
+    rooms, tasks = shipped_rooms(), shipped_tasks()
+    assert sorted([*rooms, *tasks]) == ENV_FILES and set(tasks) == {"pendulum", "pendulum_pole", "lunar_lander"}
     assert env_id("small_square") == "srl/SmallSquare-v0"
+    register_envs()
+    assert all(env_id(name) in gymnasium.registry for name in ENV_FILES)
 
 
-@pytest.mark.parametrize("room_name", ROOMS)
+def test_importing_the_simulator_registers_no_id():
+    # registration is an explicit call: importing srlcli.sim (or any module of it) leaves Gymnasium's registry alone
+    code = ("import gymnasium, srlcli.sim.registration, srlcli.sim.wrappers; "
+            "print(sorted(k for k in gymnasium.registry if k.startswith('srl/')))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("room_name", shipped_rooms())
 def test_registered_id_makes_an_env_with_a_valid_observation(room_name):
+    register_envs()
     env = gymnasium.make(env_id(room_name))
     try:
         assert env.unwrapped.room.name == room_name
@@ -234,7 +250,7 @@ def _in_block(point, world: World, margin: float) -> bool:
     return False
 
 
-@pytest.mark.parametrize("room_name", ROOMS)
+@pytest.mark.parametrize("room_name", shipped_rooms())
 def test_every_room_builds_with_a_free_start_and_targets_inside(make_env, room_name):
     env = make_env(room_name)
     world = env.world

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from srlcli.data.dataset import load_dataset
+from srlcli.data.episodes import steps_in_episode
 from srlcli.errors import ConfigError
 from srlcli.rl.state import GroundTruthState
 from srlcli.runs import dataset_path
 from srlcli.schema import validate_env
-from srlcli.srl.memory import steps_in_episode
 
 FORWARD = np.array([0.2, 0.0], dtype=np.float32)
 TURN_RIGHT = np.array([0.0, -0.2], dtype=np.float32)  # in place, towards the east arm

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import torch
 
+from srlcli.data.episodes import steps_in_episode
 from srlcli.schema import PriorSetConfig
 from srlcli.srl.encoders import ObservationSpec, build_encoder
-from srlcli.srl.memory import steps_in_episode
 from srlcli.srl.trainer import PriorLoss, SrlData, train_encoder
 
 SPEC = ObservationSpec((24, 32, 3), 40, 3.5)

@@ -13,15 +13,16 @@ import torch
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.env_checker import check_env
 
-import srlcli.sim  # noqa: F401  (registers the srl/... ids)
 from srlcli.errors import ArtefactError, ConfigError
 from srlcli.rl.wrappers import LearnedState, learned_state_env
+from srlcli.sim import register_envs
 from srlcli.sim.wrappers import UpscaledCamera, for_sb3, sb3_env
 from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder
 
 ALGORITHMS = {"SAC": SAC, "TD3": TD3, "PPO": PPO}
 STEPS = 128  # SB3 steps per training test: enough for some 64 updates, a second or two each on one core
+register_envs()  # the srl/... ids that gym.make opens below
 
 
 @pytest.fixture(autouse=True)

@@ -14,17 +14,12 @@ from PIL import Image
 
 from srlcli.config import compose_config
 from srlcli.errors import ConfigError, SrlError
-from srlcli.plots.video import (
-    chosen_episodes,
-    drawn_targets,
-    episode_observations,
-    episode_target,
-    logged_target,
-)
+from srlcli.plots.video import chosen_episodes
 from srlcli.rl.loop import RlLoop
 from srlcli.rl.state import GroundTruthState
 from srlcli.schema import PlotConfig, TrainRlConfig, to_object, validate_plot
 from srlcli.sim.env import NavigationEnv
+from srlcli.sim.replay import drawn_targets, episode_observations, episode_target, logged_target
 
 RUN = "outputs/small_square/rl/gt-target0-seed0"
 # Five short episodes that end differently: started 0.6 m below the north wall facing it, the robot crashes

@@ -17,8 +17,8 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from srlcli.analysis.representation import pearson_matrix, principal_components
+from srlcli.data.episodes import steps_in_episode
 from srlcli.schema import OUTCOMES as STEP_OUTCOMES
-from srlcli.srl.memory import steps_in_episode
 
 GROUND_TRUTH = ("x", "y", "theta")
 OUTCOMES = STEP_OUTCOMES[1:]  # how an episode ends: all but "running"

@@ -1,4 +1,7 @@
-"""The simulated world: a TurtleBot3 Waffle Pi with camera and lidar in rooms built from YAML."""
+"""The simulated world: a TurtleBot3 Waffle Pi with camera and lidar in rooms built from YAML.
+
+Importing it imports pybullet with its banner silenced and nothing else; the Gymnasium ids ``srl/...`` exist
+after ``srlcli.sim.register_envs()``."""
 
 from __future__ import annotations
 
@@ -6,6 +9,10 @@ import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+
+from srlcli.sim.registration import register_envs
+
+__all__ = ["quiet_stdout", "register_envs"]
 
 
 @contextmanager
@@ -28,12 +35,3 @@ def quiet_stdout() -> Iterator[None]:
 
 with quiet_stdout():
     import pybullet  # noqa: F401  (prints its build time on first import)
-
-
-def _register() -> None:
-    from srlcli.sim.registration import register_envs
-
-    register_envs()
-
-
-_register()

@@ -23,7 +23,7 @@ from gymnasium import spaces
 from gymnasium.wrappers import RescaleAction
 
 from srlcli.errors import ConfigError
-from srlcli.sim.registration import ROOMS, TASKS, env_id
+from srlcli.sim.registration import env_id, register_envs, shipped_rooms, shipped_tasks
 
 SB3_MIN_IMAGE_PX = 36  # the smallest height and width SB3's NatureCNN (and its check_env) accept
 
@@ -90,16 +90,19 @@ def sb3_env(room: str = "small_square", robot: str = "waffle_pi", room_overrides
             min_image_px: int = SB3_MIN_IMAGE_PX,
             observation_wrapper: Callable[[gym.Env], gym.Env] | None = None) -> gym.Env:
     """Returns the shipped room or gym task ``room`` (a conf/env name: ``small_square``, ``pendulum``), opened
-    with ``gymnasium.make`` and wrapped by ``for_sb3``: SB3's algorithms train on it unchanged.
+    with ``gymnasium.make`` (its id registered first) and wrapped by ``for_sb3``: SB3's algorithms train on it
+    unchanged.
 
     ``observation_wrapper`` wraps the env's own observation first, before SB3's wrappers see it (a learned
     state: ``srlcli.rl.wrappers.learned_state_env``). ``room_overrides`` and ``robot_overrides`` are config
     overrides relative to the room and robot (``"max_steps=100"``).
     """
-    if room not in (*ROOMS, *TASKS):
-        raise ConfigError(f"unknown room or gym task '{room}'; known: {', '.join((*ROOMS, *TASKS))}")
+    known = (*shipped_rooms(), *shipped_tasks())
+    if room not in known:
+        raise ConfigError(f"unknown room or gym task '{room}'; known: {', '.join(known)}")
     kwargs: dict[str, Any] = {"robot": robot, "room_overrides": list(room_overrides),
                               "robot_overrides": list(robot_overrides), "render_mode": render_mode}
+    register_envs()
     env = gym.make(env_id(room), **kwargs)
     if observation_wrapper is not None:
         env = observation_wrapper(env)

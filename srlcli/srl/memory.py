@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from srlcli.data.episodes import steps_in_episode
 from srlcli.errors import SrlError
 
 DEFAULT_SEQUENCE_LENGTH = 8  # where neither the encoder nor the room sets one
@@ -44,18 +45,6 @@ def head_context(length: int, sequences: str = "window", burn_in: int = 0) -> in
     """How many earlier steps of its episode a sample needs to head a training sequence: L - 1 + B for a
     window of L with a burn-in of B, none for a sequence from the episode's start (``sequences`` episode)."""
     return 0 if sequences == "episode" else length - 1 + burn_in
-
-
-def steps_in_episode(episode_end: np.ndarray) -> np.ndarray:
-    """Returns for every sample how many samples of its episode come before it (0 at an episode's start)."""
-    end = np.asarray(episode_end, bool)
-    n = len(end)
-    starts = np.zeros(n, bool)
-    if n:
-        starts[0] = True
-        starts[1:] = end[:-1]
-    start_index = np.maximum.accumulate(np.where(starts, np.arange(n), 0))
-    return np.arange(n) - start_index
 
 
 def sequence_windows(heads: np.ndarray, length: int) -> np.ndarray:

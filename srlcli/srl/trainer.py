@@ -29,15 +29,10 @@ import torch
 from torch import Tensor, nn
 from torch.profiler import record_function
 
+from srlcli.data.episodes import steps_in_episode
 from srlcli.errors import SrlError
 from srlcli.schema import PriorSetConfig
-from srlcli.srl.memory import (
-    check_sequences,
-    head_context,
-    sequence_schedule,
-    sequence_windows,
-    steps_in_episode,
-)
+from srlcli.srl.memory import check_sequences, head_context, sequence_schedule, sequence_windows
 from srlcli.srl.methods import MethodHeads, fit_pca
 from srlcli.srl.pairing import CONDITIONS, PairMemory, find_action_partners, find_partners
 from srlcli.srl.priors import PRIORS
@@ -353,58 +348,20 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
                         priors.batch_size)
     check_partners(priors, data, seed)
     rng = np.random.default_rng(seed)
-    methods = None  # the methods' training-only heads, trained with the encoder (not in encoder.pt)
-    if priors.objective:
-        methods = MethodHeads(priors.objective, encoder.spec, encoder.state_dim, int(data.action.shape[1]),
-                              priors.vae_beta, priors.decoder_hidden, priors.model_hidden).to(data.camera.device)
-        if resume is not None:
-            methods.load_state_dict(resume["methods"])
+    methods = _method_heads(encoder, data, priors, resume)
     loss_fn = PriorLoss(priors, data, rng, methods)
     # foreach: one multi-tensor kernel per Adam operation instead of one per parameter; bit-identical.
     parameters = encoder.parameters() if methods is None else [*encoder.parameters(), *methods.parameters()]
     optimizer = torch.optim.Adam(parameters, lr=priors.lr, foreach=True)
-    candidates = data.memory.candidates
-    batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
-    history: list[EpochLog] = []
     first = 1
     if resume is not None:
         optimizer.load_state_dict(resume["optimizer"])
         rng.bit_generator.state = resume["rng"]
         torch.set_rng_state(resume["torch_rng"])
         first = int(resume["epoch"]) + 1
+    history: list[EpochLog] = []
     for epoch in range(first, priors.epochs + 1):
-        encoder.train()
-        start = time.perf_counter()
-        order = rng.permutation(candidates)
-        sums = {t.name: 0.0 for t in loss_fn.terms} | {term: 0.0 for term in (methods.weights if methods else {})}
-        sums["total"] = 0.0
-        found_epoch = {c: 0 for c in loss_fn.conditions}
-        for step in range(steps_per_epoch):
-            anchors = order[step * batch:(step + 1) * batch]
-            with record_function("srl.partners"):
-                partners, found = loss_fn.partners(anchors)
-            for c in loss_fn.conditions:
-                found_epoch[c] += int(found[c].sum())
-            prior_loss, values = loss_fn(encoder, anchors, partners)
-            with record_function("srl.l2"):
-                loss = prior_loss + priors.l2_weight * l2_penalty(encoder) if priors.l2_weight else prior_loss
-            if not torch.isfinite(loss):
-                bad = next((n for n, v in values.items() if not torch.isfinite(v)), "the L2 term")
-                raise DivergedError(f"the loss turned {loss.item()} at epoch {epoch}, step {step + 1}: prior "
-                                    f"'{bad}' diverged first; lower priors.lr (now {priors.lr}) or its weight")
-            optimizer.zero_grad(set_to_none=True)
-            with record_function("srl.backward"):
-                loss.backward()
-            with record_function("srl.optimizer"):
-                optimizer.step()
-            for name, value in values.items():
-                sums[name] += float(value.detach())
-            sums["total"] += float(loss.detach())
-            if on_step is not None:
-                on_step(epoch, step + 1, {k: v / (step + 1) for k, v in sums.items()})
-        log = EpochLog(epoch, sums.pop("total") / steps_per_epoch, {k: v / steps_per_epoch for k, v in sums.items()},
-                       {c: found_epoch[c] / (steps_per_epoch * batch) for c in loss_fn.conditions if c != "none"},
-                       time.perf_counter() - start, steps_per_epoch)
+        log = _train_epoch(epoch, encoder, loss_fn, optimizer, on_step)
         history.append(log)
         if on_state is not None:
             heads = {} if methods is None else {"methods": {k: v.cpu() for k, v in methods.state_dict().items()}}
@@ -413,6 +370,68 @@ def train_encoder(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, see
         if on_epoch is not None:
             on_epoch(log)
     return history
+
+
+def _method_heads(encoder: nn.Module, data: SrlData, priors: PriorSetConfig,
+                  resume: dict[str, Any] | None) -> MethodHeads | None:
+    """Returns the other SRL methods' training-only heads (trained with the encoder, not in encoder.pt), with
+    the weights of ``resume`` where given; None for a prior set without ``objective``."""
+    if not priors.objective:
+        return None
+    methods = MethodHeads(priors.objective, encoder.spec, encoder.state_dim, int(data.action.shape[1]),
+                          priors.vae_beta, priors.decoder_hidden, priors.model_hidden).to(data.camera.device)
+    if resume is not None:
+        methods.load_state_dict(resume["methods"])
+    return methods
+
+
+def _train_epoch(epoch: int, encoder: nn.Module, loss_fn: PriorLoss, optimizer: torch.optim.Optimizer,
+                 on_step: Callable[[int, int, dict[str, float]], None] | None) -> EpochLog:
+    """Returns the EpochLog of one epoch: every candidate once as anchor, in the order of ``loss_fn.rng``'s
+    permutation, one Adam step per batch; ``on_step`` gets the running mean of each term after each step."""
+    priors, data, methods = loss_fn.cfg, loss_fn.data, loss_fn.methods
+    batch, steps_per_epoch = data.batch_size(priors.batch_size), data.steps_per_epoch(priors.batch_size)
+    encoder.train()
+    start = time.perf_counter()
+    order = loss_fn.rng.permutation(data.memory.candidates)
+    sums = {t.name: 0.0 for t in loss_fn.terms} | {term: 0.0 for term in (methods.weights if methods else {})}
+    sums["total"] = 0.0
+    found_epoch = {c: 0 for c in loss_fn.conditions}
+    for step in range(steps_per_epoch):
+        loss, values, found = _train_step(epoch, step, encoder, loss_fn, optimizer,
+                                          order[step * batch:(step + 1) * batch])
+        for c in loss_fn.conditions:
+            found_epoch[c] += int(found[c].sum())
+        for name, value in values.items():
+            sums[name] += float(value.detach())
+        sums["total"] += float(loss.detach())
+        if on_step is not None:
+            on_step(epoch, step + 1, {k: v / (step + 1) for k, v in sums.items()})
+    return EpochLog(epoch, sums.pop("total") / steps_per_epoch, {k: v / steps_per_epoch for k, v in sums.items()},
+                    {c: found_epoch[c] / (steps_per_epoch * batch) for c in loss_fn.conditions if c != "none"},
+                    time.perf_counter() - start, steps_per_epoch)
+
+
+def _train_step(epoch: int, step: int, encoder: nn.Module, loss_fn: PriorLoss, optimizer: torch.optim.Optimizer,
+                anchors: np.ndarray) -> tuple[Tensor, dict[str, Tensor], dict[str, np.ndarray]]:
+    """One Adam step on the batch ``anchors`` [B]: finds their partners, minimises the prior set's loss plus
+    the L2 term; returns (that loss, {term: unweighted loss}, {condition: [B] bool, partner found})."""
+    priors = loss_fn.cfg
+    with record_function("srl.partners"):
+        partners, found = loss_fn.partners(anchors)
+    prior_loss, values = loss_fn(encoder, anchors, partners)
+    with record_function("srl.l2"):
+        loss = prior_loss + priors.l2_weight * l2_penalty(encoder) if priors.l2_weight else prior_loss
+    if not torch.isfinite(loss):
+        bad = next((n for n, v in values.items() if not torch.isfinite(v)), "the L2 term")
+        raise DivergedError(f"the loss turned {loss.item()} at epoch {epoch}, step {step + 1}: prior "
+                            f"'{bad}' diverged first; lower priors.lr (now {priors.lr}) or its weight")
+    optimizer.zero_grad(set_to_none=True)
+    with record_function("srl.backward"):
+        loss.backward()
+    with record_function("srl.optimizer"):
+        optimizer.step()
+    return loss, values, found
 
 
 def _fit_without_gradient(encoder: nn.Module, data: SrlData, priors: PriorSetConfig, seed: int,
