@@ -45,4 +45,4 @@ hydra:
       MKL_NUM_THREADS: "1"
   callbacks:
     summary:
-      _target_: srlcli.sweep.SweepSummary
+      _target_: srlcli.multirun.SweepSummary

@@ -7,11 +7,11 @@ kept, and one archived with other results is refused.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 from omegaconf import DictConfig
 
 from srlcli.errors import ArtefactError
+from srlcli.outcome import StageResult
 from srlcli.progress import stderr_console
 from srlcli.runs import atomic_write, ensure_writable_dir
 from srlcli.runs.records import (
@@ -30,8 +30,9 @@ from srlcli.runs.records import (
 from srlcli.schema import ArchiveConfig, to_object, validate_archive
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Archives every finished job of the sweep folders; returns {"written": [...], "kept": [...]}."""
+def run(cfg: DictConfig) -> StageResult:
+    """Archives every finished job of the sweep folders; returns the archive folder as the run, with metrics
+    {"written": [...], "kept": [...]}."""
     c: ArchiveConfig = to_object(cfg, ArchiveConfig)
     validate_archive(c)
     console = stderr_console()
@@ -76,5 +77,6 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     console.print(f"archived into [bold]{into}[/]: {len(written)} runs written, {len(kept)} already there "
                   f"({sum(len(d) for _, d in entries) / 1e3:.0f} kB for {len(entries)} runs)"
                   + (f"; {left_out} failed jobs left out" if left_out else ""))
-    return {"written": written, "kept": kept}
+    return StageResult("archive", run=into, metrics={"written": written, "kept": kept},
+                       files=tuple(written))
 

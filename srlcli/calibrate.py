@@ -10,7 +10,6 @@ and each run's figures under ``runs/``.
 
 from __future__ import annotations
 
-import importlib
 import math
 from pathlib import Path
 from typing import Any
@@ -22,6 +21,7 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_score, seed_verdict
 from srlcli.config import compose_stage
+from srlcli.outcome import StageResult
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
@@ -29,6 +29,7 @@ from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
+from srlcli.stages import run_stage
 
 RECOMMENDED = "recommended"  # conf/rl/recommended.yaml: the learner setting that solved every room it was tried in
 
@@ -72,23 +73,25 @@ def recommended_command(overrides: list[str] | None, room: str) -> str:
     return " ".join(["srl calibrate", *kept, f"rl={RECOMMENDED}", f"name={RECOMMENDED}"])
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Calibrates one room; returns {"overall": verdict, "iqm": Estimate, "seeds": {seed: verdict numbers}, "out":
-    folder}."""
+def run(cfg: DictConfig) -> StageResult:
+    """Calibrates one room; returns the calibration folder as the run, with metrics {"overall": verdict, "iqm":
+    Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
     console = stderr_console()
     out = calibrate_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
     runs_root = out / CALIBRATE_FILES["runs"]
-    train_rl = importlib.import_module("srlcli.train_rl")
     episodes: dict[int, pd.DataFrame] = {}
     results: dict[int, dict[str, Any]] = {}
     # a start curriculum's first episodes are short by design: the crash check compares with the shortest drive
     baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m)
     for seed in c.seeds:
         console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
-        run_dir = Path(train_rl.main(train_rl_config(cfg, seed, runs_root)))
+        trained = run_stage("train_rl", train_rl_config(cfg, seed, runs_root))
+        if trained.failure is not None:
+            raise trained.failure
+        run_dir = Path(trained.run)
         episodes[seed] = pd.read_csv(run_dir / RL_FILES["episodes"])
         evaluation = run_dir / RL_FILES["evaluation"]
         results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits, baseline,
@@ -146,4 +149,4 @@ def main(cfg: DictConfig) -> dict[str, Any]:
     console.print(f"calibrate {c.env.name}: [bold]{overall}[/] (IQM {estimate.point:.1f} [{estimate.low:.1f}, "
                   f"{estimate.high:.1f}], n = {n})" + (f"; {suggestion}" if suggestion else "")
                   + f"; wrote [bold]{out}[/]")
-    return {"overall": overall, "iqm": estimate, "seeds": results, "out": out}
+    return StageResult("calibrate", run=out, metrics={"overall": overall, "iqm": estimate, "seeds": results})

@@ -6,45 +6,68 @@ arguments, artefacts, Ctrl-C), 1 a crash (with its traceback).
 
 from __future__ import annotations
 
-import importlib
 import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from omegaconf import DictConfig
+
+from srlcli import stages
+from srlcli.errors import SrlError
+from srlcli.outcome import StageResult
+
 EXIT_OK, EXIT_CRASH, EXIT_BAD_INPUT = 0, 1, 2
 
 
 @dataclass(frozen=True)
 class Command:
-    module: str  # module with ``main(cfg)``; its primary config is conf/<config>.yaml
+    entry: Callable[[DictConfig], StageResult]  # the command's one entry point; conf/<config>.yaml its config
     config: str
     summary: str
 
 
+def _calibrate(cfg: DictConfig) -> StageResult:
+    from srlcli import calibrate
+
+    return calibrate.run(cfg)
+
+
+def _sweep(cfg: DictConfig) -> StageResult:
+    from srlcli import sweep
+
+    return sweep.run(cfg)
+
+
+def _pages(cfg: DictConfig) -> StageResult:
+    from srlcli import pages
+
+    return pages.run(cfg)
+
+
 COMMANDS: dict[str, Command] = {
-    "collect": Command("srlcli.collect", "collect",
+    "collect": Command(stages.collect, "collect",
                        "gather an SRL dataset in a room by random exploration with OU noise"),
-    "train-srl": Command("srlcli.train_srl", "train_srl",
+    "train-srl": Command(stages.train_srl, "train_srl",
                          "train a state encoder on a dataset with robotic priors (prior sets 1-4, appendix D)"),
-    "train-rl": Command("srlcli.train_rl", "train_rl",
+    "train-rl": Command(stages.train_rl, "train_rl",
                         "train DDPG to reach the target on the ground-truth or a learned state (algorithm 5)"),
-    "evaluate": Command("srlcli.evaluate", "evaluate",
+    "evaluate": Command(stages.evaluate, "evaluate",
                         "metrics of an SRL run (GTC, KNN-MSE, PCs) and an RL run (hits, rewards)"),
-    "plot": Command("srlcli.plot", "plot", "figures of an SRL run and an RL run, like the thesis's"),
-    "compare": Command("srlcli.compare", "compare",
+    "plot": Command(stages.plot, "plot", "figures of an SRL run and an RL run, like the thesis's"),
+    "compare": Command(stages.compare, "compare",
                        "SRL runs of one room side by side with their RL runs (recurrent vs not, tables E.1-E.4)"),
-    "calibrate": Command("srlcli.calibrate", "calibrate",
+    "calibrate": Command(_calibrate, "calibrate",
                          "does DDPG on the ground truth solve a room? a verdict per seed (solved, learning to crash, "
                          "timing out, still improving, unreliable)"),
-    "report": Command("srlcli.report", "report",
+    "report": Command(stages.report, "report",
                       "results over seeds from sweep folders: IQM, 95% bootstrap intervals, the thesis beside them"),
-    "sweep": Command("srlcli.sweep", "sweep",
+    "sweep": Command(_sweep, "sweep",
                      "the whole pipeline as one job; with -m the experiment matrix and its summary table"),
-    "archive": Command("srlcli.archive", "archive",
+    "archive": Command(stages.archive, "archive",
                        "the finished runs of sweep folders into the repository's archive (results/), one file a run"),
-    "pages": Command("srlcli.pages", "pages",
+    "pages": Command(_pages, "pages",
                      "every results page made again from the archive (check=true: compare with the committed)"),
 }
 
@@ -92,54 +115,41 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(parts)
 
 
-def _failed_sweep_jobs(command: Command) -> list:
-    """Failures a multirun's summary callback counted (jobs run in other processes, under joblib), beyond
-    those raised here."""
-    module = sys.modules.get(command.module)
-    counts = getattr(module, "FAILED", [])
-    from srlcli.errors import SrlError
-
-    found = [SrlError(f"{n} sweep job(s) failed; see the summary") for n in counts if n]
-    counts.clear()
-    return found
-
-
 def run_command(name: str, args: Sequence[str]) -> int:
     """Runs one command as a Hydra app with ``args`` as its command line; returns the exit code."""
     import hydra
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from srlcli.errors import SrlError
     from srlcli.paths import conf_dir
     from srlcli.schema import register_schemas
 
     command = COMMANDS[name]
-    stage_main: Callable = importlib.import_module(command.module).main
     register_schemas()
     # Let Hydra raise instead of printing its own multi-line report, so errors below become one line.
     user_wants_full_error = os.environ.get("HYDRA_FULL_ERROR") == "1"
     os.environ["HYDRA_FULL_ERROR"] = "1"
     hint = f"see `srl {name} --help` or `srl {name} --cfg job`"
-    failures: list[SrlError] = []
+    results: list[StageResult] = []  # the jobs run in this process, each with its failure, if any
 
-    def task(cfg):
-        # Bad input comes back as a value: raised, Hydra would first print its own "Error executing job".
+    def task(cfg: DictConfig) -> float | None:
+        # Bad input comes back as the result's failure: raised, Hydra would first print "Error executing job".
         try:
-            return stage_main(cfg)
+            result = command.entry(cfg)
         except SrlError as exc:
-            failures.append(exc)
-            return None
+            result = StageResult(name, failure=exc)
+        results.append(result)
+        return result.value  # what an optimising sweeper (hydra/sweeper=optuna) reads
 
     app = hydra.main(version_base=None, config_path=str(conf_dir()), config_name=command.config)(task)
     saved_argv = sys.argv
     sys.argv = ["srl", *args]  # Hydra names the app after argv[0]; `-sc install=bash` completes `srl`
     try:
-        with _held_multirun(name, args) as extra:
-            sys.argv = ["srl", *args, *extra]
+        with _held_multirun(name, args) as held:
+            sys.argv = ["srl", *args, *(held.overrides if held else [])]
             app()
-        counted = _failed_sweep_jobs(command)
-        failures = failures or counted  # jobs in this process raised their own; under joblib only counts come
+        # A multirun's jobs may have run in other processes (joblib) or machines (Slurm): their records count.
+        failures = (held.failures() if held else []) or [r.failure for r in results if r.failure is not None]
         if failures:  # in a multirun every failed job is reported
             for exc in failures:
                 _err(f"srl {name}: error: {exc}")
@@ -161,6 +171,10 @@ def run_command(name: str, args: Sequence[str]) -> int:
     except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
     except Exception as exc:
+        if isinstance(exc, AssertionError) and "Unexpected type for root" in str(exc):  # OmegaConf: a null node
+            _err(f"srl {name}: config error: a key was set inside a node that is null here (a ground-truth state "
+                 f"has no priors and no encoder: drop their keys, or use state=srl); {hint}")
+            return EXIT_BAD_INPUT
         if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run, --multirun"):  # Hydra's flags
             _err(f"srl {name}: error: {exc}; drop -m to see one job's config with --cfg job")
             return EXIT_BAD_INPUT
@@ -178,13 +192,15 @@ _NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "-sc", "--shell-completion", "--
 
 
 def _held_multirun(name: str, args: Sequence[str]):
-    """For `srl sweep -m` that runs jobs: the sweep module's hold on its folder (refusing a second multirun
-    into it, numbering the jobs after the earlier ones), yielding the overrides that add; otherwise nothing."""
+    """For `srl sweep -m` that runs jobs: the multirun's hold on its folder (refusing a second multirun into it,
+    numbering the jobs after the earlier ones), yielding it; otherwise None."""
     from contextlib import nullcontext
 
     if name != "sweep" or not {"-m", "--multirun"} & set(args) or set(_NO_RUN_FLAGS) & set(args):
-        return nullcontext([])
-    return importlib.import_module(COMMANDS[name].module).multirun(list(args))
+        return nullcontext(None)
+    from srlcli.multirun import multirun
+
+    return multirun(list(args))
 
 
 # Groups a command takes beyond its defaults list: the sweep's experiments (+experiment=) and launchers.

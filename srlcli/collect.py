@@ -13,6 +13,7 @@ from srlcli import __version__
 from srlcli.data.dataset import load_dataset, read_meta, save_dataset
 from srlcli.data.exploration import explore
 from srlcli.noise import OrnsteinUhlenbeckNoise
+from srlcli.outcome import StageResult
 from srlcli.plots.preview import dataset_preview
 from srlcli.progress import progress_bar, stderr_console
 from srlcli.runs import (
@@ -53,14 +54,14 @@ def _restore_companions(path: Path, cfg: DictConfig, c: CollectConfig) -> list[s
     return restored
 
 
-def main(cfg: DictConfig) -> Path:
-    """Runs the stage for a composed ``collect`` config; returns the dataset path."""
+def run(cfg: DictConfig) -> StageResult:
+    """Runs the stage for a composed ``collect`` config; returns the dataset file as the run."""
     c: CollectConfig = to_object(cfg, CollectConfig)
     validate_collect(c)
     console = stderr_console()
     path = dataset_path(c.out_root, c.env.name, c.name)
     with file_lock(path, wait=False):  # no other process may write this dataset meanwhile
-        return _collect(cfg, c, path, console)
+        return StageResult("collect", run=_collect(cfg, c, path, console))
 
 
 def _collect(cfg: DictConfig, c: CollectConfig, path: Path, console) -> Path:

@@ -19,6 +19,7 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
 from srlcli.errors import ArtefactError
+from srlcli.outcome import StageResult
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne
 from srlcli.progress import stderr_console
 from srlcli.runs import (
@@ -68,8 +69,9 @@ def correlation_tables(tables: dict[tuple[str, str], pd.DataFrame]) -> str:
     return "\n".join(lines)
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Runs the comparison for a composed ``compare`` config; returns {run: headline numbers}."""
+def run(cfg: DictConfig) -> StageResult:
+    """Runs the comparison for a composed ``compare`` config; returns its folder as the run, with metrics
+    {run: headline numbers}."""
     c: CompareConfig = to_object(cfg, CompareConfig)
     validate_compare(c)
     console = stderr_console()
@@ -139,4 +141,4 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         test_gtc = f", test {row['gtc_mean_test']:.2f}" if "gtc_mean_test" in row else ""
         console.print(f"{row['run']}: GTC mean train {row['gtc_mean_train']:.2f}{test_gtc}{hits}")
     console.print(f"wrote [bold]{out}[/]: " + ", ".join(sorted(p.name for p in out.iterdir())))
-    return {row["run"]: row for row in summary}
+    return StageResult("compare", run=out, metrics={row["run"]: row for row in summary})

@@ -15,3 +15,7 @@ class ArtefactError(SrlError):
 
 class TrackerError(SrlError):
     """An experiment tracker (logger=tensorboard, logger=mlflow) that cannot be reached or written."""
+
+
+class SweepJobFailed(SrlError):
+    """One sweep job failed; its record holds the reason and its folder the log."""

@@ -16,8 +16,9 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics, target_probe
+from srlcli.outcome import StageResult
 from srlcli.progress import stderr_console
-from srlcli.runs import atomic_write
+from srlcli.runs import atomic_write, rl_run_dir, srl_run_dir
 from srlcli.runs.finished import (
     crash_baseline,
     rl_run_files,
@@ -88,8 +89,9 @@ def evaluate_rl(c: EvaluateConfig, files: dict[str, Path]) -> dict[str, Any]:
     return metrics
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Runs the stage for a composed ``evaluate`` config; returns {"srl": ..., "rl": ...} metrics."""
+def run(cfg: DictConfig) -> StageResult:
+    """Runs the stage for a composed ``evaluate`` config; returns the metrics {"srl": ..., "rl": ...}, with the
+    evaluated RL run (or else SRL run) as the run."""
     c: EvaluateConfig = to_object(cfg, EvaluateConfig)
     validate_evaluate(c)
     console = stderr_console()
@@ -119,4 +121,6 @@ def main(cfg: DictConfig) -> dict[str, Any]:
         warning = crash_warning(m["crash_optimum"])
         if warning:
             console.print(f"[yellow]evaluate: warning: {warning}[/]")
-    return out
+    evaluated = (rl_run_dir(c.out_root, c.env.name, c.rl_run) if rl_files is not None
+                 else srl_run_dir(c.out_root, c.env.name, c.srl_run))
+    return StageResult("evaluate", run=evaluated, metrics=out)

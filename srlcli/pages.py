@@ -8,7 +8,6 @@ tables), with the committed one: what CI runs so that no page drifts from the re
 
 from __future__ import annotations
 
-import importlib
 import os
 import tempfile
 from pathlib import Path
@@ -19,8 +18,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from srlcli.config import compose_config
 from srlcli.errors import ArtefactError
+from srlcli.outcome import StageResult
 from srlcli.progress import stderr_console
 from srlcli.schema import PagesConfig, to_object
+from srlcli.stages import run_stage
 
 # The first line under the title of a page whose records are lost.
 LOST_NOTE = ("**The records of this page are lost.** Its runs were made on machines whose `outputs/` no longer "
@@ -44,11 +45,12 @@ def read_manifest(path: Path) -> dict[str, Any]:
 
 def make_pages(manifest: dict[str, Any]) -> list[Path]:
     """Runs each page's report in the working folder; returns the files each wrote (page and report folder)."""
-    report = importlib.import_module("srlcli.report")  # a stage, run by name as sweep runs the stages
     written = []
     for entry in manifest["pages"]:
-        result = report.main(compose_config("report", list(entry["report"])))
-        written += [Path(entry["page"]), *sorted(Path(result["out"]).iterdir())]
+        result = run_stage("report", compose_config("report", list(entry["report"])))
+        if result.failure is not None:
+            raise result.failure
+        written += [Path(entry["page"]), *sorted(Path(result.run).iterdir())]
     return written
 
 
@@ -88,7 +90,7 @@ def check_pages(manifest: dict[str, Any], root: Path) -> list[str]:
     return problems
 
 
-def main(cfg: DictConfig) -> list[Path]:
+def run(cfg: DictConfig) -> StageResult:
     """Makes (or with check=true, checks) every page of the manifest; returns the files made."""
     c: PagesConfig = to_object(cfg, PagesConfig)
     console = stderr_console()
@@ -102,7 +104,7 @@ def main(cfg: DictConfig) -> list[Path]:
                                 "; run `make results` and commit what it makes")
         console.print(f"every results page matches the archive ({len(manifest['pages'])} made from results/, "
                       f"{len(manifest['lost'])} marked lost)")
-        return []
+        return StageResult("pages")
     here = Path.cwd()
     os.chdir(root)
     try:
@@ -113,4 +115,4 @@ def main(cfg: DictConfig) -> list[Path]:
     if problems:
         raise ArtefactError("; ".join(problems))
     console.print(f"made {len(manifest['pages'])} results pages from the archive ({len(made)} files)")
-    return made
+    return StageResult("pages", files=tuple(made))

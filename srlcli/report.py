@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from srlcli.analysis.metrics import crash_optimum
 from srlcli.analysis.seeds import (
@@ -37,6 +37,8 @@ from srlcli.analysis.seeds import (
 )
 from srlcli.analysis.statistics import mean_band
 from srlcli.errors import ArtefactError
+from srlcli.outcome import StageResult
+from srlcli.paths import conf_dir
 from srlcli.plots.report import hits_figure, probe_figure, reward_bands
 from srlcli.progress import stderr_console
 from srlcli.runs import (
@@ -63,12 +65,12 @@ from srlcli.schema import ReportConfig, to_object, validate_report
 
 def command_line(c: ReportConfig) -> str:
     """The `srl report` command that makes this report: the sweeps or archive and every key not at its default."""
-    default = ReportConfig(sweeps=[])
+    default = OmegaConf.load(conf_dir() / "report.yaml")  # the keys' defaults, written there alone
     parts = [f"sweeps=[{','.join(c.sweeps)}]"] if c.sweeps else []
     parts += [f"archive=[{','.join(c.archive)}]"] if c.archive else []
     for f in fields(ReportConfig):
         value = getattr(c, f.name)
-        if f.name not in ("sweeps", "archive") and value != getattr(default, f.name):
+        if f.name not in ("sweeps", "archive") and value != default.get(f.name):
             parts.append(f"{f.name}={str(value).lower() if isinstance(value, bool) else value}")
     return "srl report " + " ".join(parts)
 
@@ -377,8 +379,9 @@ def _publish(tmp: Path, out: Path) -> None:
     tmp.rmdir()
 
 
-def main(cfg: DictConfig) -> dict[str, Any]:
-    """Writes the report of the sweep folders in a composed ``report`` config; returns its tables and folder."""
+def run(cfg: DictConfig) -> StageResult:
+    """Writes the report of the sweep folders in a composed ``report`` config; returns its folder as the run,
+    with its tables as metrics."""
     c: ReportConfig = to_object(cfg, ReportConfig)
     validate_report(c)
     console = stderr_console()
@@ -439,4 +442,4 @@ def main(cfg: DictConfig) -> dict[str, Any]:
                       + (f", thesis {_thesis(r)}: agrees {r['agrees']}" if r["agrees"] != "-" else ""))
     console.print(f"wrote [bold]{out}[/]: " + ", ".join(sorted(p.name for p in out.iterdir()))
                   + (f"; and {c.markdown}" if c.markdown else ""))
-    return {"rows": rows, "improvement": improvement, "out": out}
+    return StageResult("report", run=out, metrics={"rows": rows, "improvement": improvement})

@@ -42,8 +42,9 @@ def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
     return line
 
 
-# What a warm `srl` has imported before it is forked (see SrlRunner): the CLI, every command's stage, Hydra.
-WARM_MODULES = ["srlcli.cli", *dict.fromkeys(command.module for command in COMMANDS.values()), "hydra"]
+# What a warm `srl` has imported before it is forked (see SrlRunner): the CLI, every command's module (named
+# as the command: train-rl is srlcli.train_rl), the end of a multirun, Hydra.
+WARM_MODULES = ["srlcli.cli", *(f"srlcli.{name.replace('-', '_')}" for name in COMMANDS), "srlcli.multirun", "hydra"]
 
 
 def _run_warm(args: list[str], cwd: str, out: str, err: str) -> None:

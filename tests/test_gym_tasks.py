@@ -12,9 +12,9 @@ import pandas as pd
 import pytest
 import torch
 
-import srlcli.sim  # noqa: F401  (registers the ids)
 from srlcli.rl.ddpg import DDPG, BoxActor, make_actor
 from srlcli.rl.state import GroundTruthState, VelocityState
+from srlcli.sim import register_envs
 from srlcli.sim.gym_task import PixelTask, area_resize
 
 
@@ -119,6 +119,7 @@ def test_the_lander_ends_in_a_crash_or_at_rest_and_says_which(task):
 def test_the_tasks_are_registered_and_pass_the_gymnasium_checker():
     from gymnasium.utils.env_checker import check_env
 
+    register_envs()
     for name in ("srl/Pendulum-v0", "srl/LunarLander-v0"):
         env = gymnasium.make(name)
         try:
@@ -381,7 +382,7 @@ def test_a_task_sweeps_variant_names_the_velocity_state_and_shortened_encoder_tr
 
 
 def test_the_sweep_summary_names_a_tasks_gtc_entries_where_its_ground_truth_has_no_theta():
-    from srlcli.sweep import summary_markdown
+    from srlcli.multirun import summary_markdown
 
     def row(env, state, **gtc):
         return {"status": "ok", "env": env, "target": 0, "state": state, "encoder": "" if state == "gt" else "e",

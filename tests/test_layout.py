@@ -13,8 +13,10 @@ from srlcli.rl import reward, state
 from srlcli.srl import encoders, pairing, priors
 
 SCHEMA_DIR = Path(schema.__file__).parent
-STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot", "compare", "sweep", "report", "calibrate")
-FORBIDDEN = ("srlcli.srl", "srlcli.rl", "srlcli.sim") + tuple(f"srlcli.{stage}" for stage in STAGES)
+# The stages (each with one entry point, ``run(cfg) -> StageResult``) and the commands that run stages.
+STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot", "compare", "report", "archive")
+ORCHESTRATORS = ("sweep", "calibrate", "pages", "multirun")
+FORBIDDEN = ("srlcli.srl", "srlcli.rl", "srlcli.sim") + tuple(f"srlcli.{m}" for m in (*STAGES, *ORCHESTRATORS))
 
 
 def _imported_modules(path: Path) -> list[str]:
@@ -59,10 +61,65 @@ PACKAGE_DIR = SCHEMA_DIR.parent
 
 @pytest.mark.parametrize("stage", STAGES)
 def test_no_stage_imports_another_stage(stage: str):
-    # The orchestrators (sweep, calibrate) run stages through importlib by name, as a user would run them.
-    others = [f"srlcli.{s}" for s in STAGES if s != stage]
+    others = [f"srlcli.{s}" for s in (*STAGES, *ORCHESTRATORS, "stages", "cli") if s != stage]
     reached = [m for m in _imported_modules(PACKAGE_DIR / f"{stage}.py") if m in others]
-    assert not reached, f"srlcli/{stage}.py imports the stage {reached}"
+    assert not reached, f"srlcli/{stage}.py imports {reached}"
+
+
+@pytest.mark.parametrize("orchestrator", ORCHESTRATORS)
+def test_orchestrators_run_stages_through_their_entry_points(orchestrator: str):
+    # sweep, calibrate, pages and the end of a multirun call srlcli.stages.run_stage, never a stage's module
+    reached = [m for m in _imported_modules(PACKAGE_DIR / f"{orchestrator}.py")
+               if m in {f"srlcli.{s}" for s in STAGES}]
+    assert not reached, f"srlcli/{orchestrator}.py imports the stage {reached}: call srlcli.stages.run_stage"
+
+
+def test_every_stage_has_one_entry_point_in_the_registry():
+    from srlcli import stages
+
+    assert set(stages.STAGES) == set(STAGES)
+    for stage in STAGES:
+        tree = ast.parse((PACKAGE_DIR / f"{stage}.py").read_text())
+        defined = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+        assert "run" in defined and "main" not in defined, f"srlcli/{stage}.py: its entry point is run(cfg)"
+
+
+SOURCES = sorted(PACKAGE_DIR.rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.relative_to(PACKAGE_DIR).as_posix())
+def test_no_module_is_loaded_by_name(path: Path):
+    # A call a reader cannot follow: importlib.import_module or __import__ on a module named in a string.
+    tree = ast.parse(path.read_text())
+    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)]
+    named = [ast.unparse(n.func) for n in calls if ast.unparse(n.func).endswith(("import_module", "__import__"))]
+    assert not named, f"{path.name} loads modules by name: {named}"
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.relative_to(PACKAGE_DIR).as_posix())
+def test_no_module_keeps_results_in_a_global(path: Path):
+    # Failures and results travel in return values (StageResult, records), never in a module-level list or dict.
+    # The one exception is the set of file locks this process holds (srlcli/runs/files.py), which is state of
+    # the process, not a result.
+    tree = ast.parse(path.read_text())
+    buckets = [ast.unparse(t) for node in tree.body if isinstance(node, ast.Assign | ast.AnnAssign)
+               and node.value is not None and ast.unparse(node.value) in ("[]", "{}", "set()", "list()", "dict()")
+               for t in (node.targets if isinstance(node, ast.Assign) else [node.target])]
+    allowed = {"runs/files.py": {"_HELD"}}.get(path.relative_to(PACKAGE_DIR).as_posix(), set())
+    assert set(buckets) <= allowed, f"{path.name} keeps module-level mutable state: {buckets}"
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.relative_to(PACKAGE_DIR).as_posix())
+def test_no_function_is_longer_than_80_lines(path: Path):
+    tree = ast.parse(path.read_text())
+    long = [f"{n.name} ({n.end_lineno - n.lineno + 1} lines)" for n in ast.walk(tree)
+            if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef) and n.end_lineno - n.lineno + 1 > 80]
+    assert not long, f"{path.name}: split {', '.join(long)}"
+
+
+def test_the_sweep_keeps_the_job_and_nothing_else():
+    # what happens at the end of a multirun is srlcli/multirun.py's
+    assert len((PACKAGE_DIR / "sweep.py").read_text().splitlines()) <= 250
 
 
 @pytest.mark.parametrize("package", ["srl", "rl", "sim", "analysis", "plots", "data"])
@@ -74,7 +131,15 @@ def test_no_library_package_imports_a_stage(package: str):
 
 
 def test_the_gym_registration_does_not_import_the_env_at_load():
-    # sim/__init__ registers the ids on import; registration loading sim.env at its top closed an import cycle.
+    # sim/__init__ imports registration at its top; registration loading sim.env there would close an import cycle.
     tree = ast.parse((PACKAGE_DIR / "sim" / "registration.py").read_text())
     top = [n for n in tree.body if isinstance(n, ast.Import | ast.ImportFrom)]
     assert all(getattr(n, "module", None) != "srlcli.sim.env" for n in top)
+
+
+@pytest.mark.parametrize("package", ["plots", "analysis"])
+def test_plotting_and_analysis_drive_no_simulator_nor_training_package(package: str):
+    banned = ("srlcli.sim", "srlcli.rl", "srlcli.srl")
+    for path in sorted((PACKAGE_DIR / package).glob("*.py")):
+        reached = [m for m in _imported_modules(path) if any(m == b or m.startswith(b + ".") for b in banned)]
+        assert not reached, f"srlcli/{package}/{path.name} imports {reached}"

@@ -27,7 +27,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import DictConfig, open_dict
 
-from srlcli.errors import ArtefactError
+from srlcli.errors import ArtefactError, SrlError
 from srlcli.runs.files import atomic_write, file_sha256
 from srlcli.runs.identity import config_identity, identity_digest
 from srlcli.runs.layout import RL_FILES, SRL_FILES, SWEEP_FILES, sweep_job_dirs
@@ -70,6 +70,22 @@ def record_learner_seed(record: dict[str, Any]) -> int:
     """The learner seed a job ran with (``rl.seed``): recorded as ``rl_seed``, the run's seed in records made
     before it had one of its own."""
     return int(record.get("rl_seed", record["seed"]))
+
+
+def job_label(record: dict[str, Any]) -> str:
+    """A sweep job's label in messages: env/state/target<t>/seed<n>, with /rl<k> where the learner seed k
+    differs from the run's seed."""
+    rl_seed = record_learner_seed(record)
+    return (f"{record['env']}/{record['state']}/target{record['target']}/seed{record['seed']}"
+            + (f"/rl{rl_seed}" if rl_seed != record["seed"] else ""))
+
+
+def reason(exc: BaseException, limit: int = 300) -> str:
+    """An error as a record's one-line reason: the message's first line, with the exception's type where it
+    is not bad input (SrlError), at most ``limit`` characters."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    text = text if isinstance(exc, SrlError) else f"{type(exc).__name__}: {text}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def seeds_suffix(record: dict[str, Any]) -> str:
