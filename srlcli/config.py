@@ -10,7 +10,7 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
 from srlcli.paths import conf_dir
-from srlcli.schema import EnvConfig, RobotConfig, register_schemas, to_object
+from srlcli.schema import DdpgConfig, EnvConfig, RobotConfig, register_schemas, to_object
 
 
 def compose_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfig:
@@ -43,3 +43,10 @@ def load_robot(name: str = "waffle_pi", overrides: Sequence[str] = ()) -> RobotC
     """Returns the typed robot config conf/robot/<name>.yaml; overrides are relative to it (``drive=wheels``)."""
     cfg = compose_config("collect", [f"robot={name}", *(f"robot.{o}" for o in overrides)])
     return to_object(cfg.robot, RobotConfig)
+
+
+def load_learner(name: str = "ddpg", overrides: Sequence[str] = ()) -> DdpgConfig:
+    """Returns the typed learner config conf/rl/<name>.yaml; overrides are relative to it (``episodes=3``,
+    ``reward.shaping=1``)."""
+    cfg = compose_config("train_rl", [f"rl={name}", *(f"rl.{o}" for o in overrides)])
+    return to_object(OmegaConf.to_container(cfg.rl, resolve=True), DdpgConfig)  # ${rl.episodes} read in place

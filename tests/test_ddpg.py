@@ -124,23 +124,22 @@ def test_a_timeout_priced_collision_costs_what_waiting_would_and_the_episode_kee
 
 def test_potential_based_shaping_adds_gamma_phi_next_minus_phi_and_nothing_after_the_end(room, robot):
     from srlcli.rl.reward import RewardForLearning, target_distance
-    from srlcli.schema import RlRewardConfig
 
     small = room("small_square")
-    shaping = RewardForLearning(RlRewardConfig(shaping=2.0), small, gamma=0.9, clearance_m=0.26)
+    shaping = RewardForLearning(ddpg_config("rl.reward.shaping=2.0").reward, small, gamma=0.9, clearance_m=0.26)
     before = {"pose": np.array([0.0, 0.0, 0.0]), "target": np.array([3.0, 4.0]), "outcome": "running", "steps": 1}
     after = {"pose": np.array([0.0, 1.0, 0.0]), "target": np.array([3.0, 4.0]), "outcome": "running", "steps": 2}
     assert target_distance(before) == 5.0 and target_distance(after) == pytest.approx(np.hypot(3, 3))
     assert shaping(-1.0, before, after, False) == pytest.approx(-1.0 + 0.9 * -2.0 * np.hypot(3, 3) + 2.0 * 5.0)
     assert shaping(20.0, before, {**after, "outcome": "target"}, True) == pytest.approx(20.0 + 2.0 * 5.0)
     # with gamma 1 the shaping terms of an episode sum to Phi(end) - Phi(start) = k * d_start: no new optimum
-    telescoping = RewardForLearning(RlRewardConfig(shaping=2.0), small, gamma=1.0, clearance_m=0.26)
+    telescoping = RewardForLearning(ddpg_config("rl.reward.shaping=2.0").reward, small, gamma=1.0, clearance_m=0.26)
     infos = [{"pose": np.array([x, 0.0, 0.0]), "target": np.array([3.0, 0.0]), "outcome": "running", "steps": i}
              for i, x in enumerate([0.0, 0.5, 1.5, 2.0])]
     total = sum(telescoping(0.0, a, b, i == 2) for i, (a, b) in enumerate(zip(infos, infos[1:], strict=False)))
     assert total == pytest.approx(2.0 * 3.0)
     # the defaults are the thesis's reward, untouched
-    thesis = RewardForLearning(RlRewardConfig(), small, gamma=0.99, clearance_m=0.26)
+    thesis = RewardForLearning(ddpg_config().reward, small, gamma=0.99, clearance_m=0.26)
     assert thesis.identity and thesis(-0.37, before, after, False) == -0.37
 
 

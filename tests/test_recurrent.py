@@ -11,15 +11,16 @@ import pytest
 import torch
 from conftest import ok
 
-from srlcli.config import compose_config, load_robot, load_room
+from srlcli.config import compose_config, load_learner, load_robot, load_room
 from srlcli.data.dataset import load_dataset
+from srlcli.data.episodes import steps_in_episode
 from srlcli.rl.loop import RlLoop
 from srlcli.rl.state import EncoderState
-from srlcli.schema import DdpgConfig, PriorSetConfig
+from srlcli.schema import PriorSetConfig
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.checkpoint import load_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder
-from srlcli.srl.memory import SequenceError, SrlMemory, sequence_schedule, steps_in_episode
+from srlcli.srl.memory import SequenceError, SrlMemory, sequence_schedule
 from srlcli.srl.trainer import SrlData, encode_dataset, train_encoder
 
 SPEC = ObservationSpec((24, 32, 3), 40, 3.5)
@@ -143,7 +144,7 @@ def test_every_rl_episode_starts_from_the_zero_hidden_state():
     """Every episode starts from the same pose; with the reset, every episode's first state is the same."""
     env = NavigationEnv(load_room("small_square", ["max_steps=6"]), load_robot("waffle_pi"))
     try:
-        rl = DdpgConfig(episodes=3, batch_size=4)
+        rl = load_learner(overrides=["episodes=3", "batch_size=4"])
         state = EncoderState(small_encoder())
         loop = RlLoop(env, state, 5, rl, seed=0, device=torch.device("cpu"))
         for _ in range(3):
@@ -162,7 +163,8 @@ def test_choosing_an_encoder_never_changes_the_prior_set_and_a_method_chooses_bo
     # an encoder alone keeps the prior set: set 3 by default, whatever the architecture
     for encoder in ("recurrent", "recurrent_window", "recurrent_late_fusion", "late_fusion"):
         for command in ("train_srl", "train_rl", "evaluate", "plot", "sweep"):
-            assert compose_config(command, [f"encoder={encoder}"]).priors.name == "set3", (encoder, command)
+            learned = ["state=srl"] if command == "train_rl" else []  # train-rl's default, gt, has no prior set
+            assert compose_config(command, [f"encoder={encoder}", *learned]).priors.name == "set3", (encoder, command)
     # method=recurrent: the encoder with the thesis's recurrent training (4.2.3)
     cfg = compose_config("train_srl", ["method=recurrent"])
     assert (cfg.encoder.name, cfg.priors.name) == ("recurrent", "set3_recurrent")

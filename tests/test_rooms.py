@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from srlcli.config import load_robot, load_room
+from srlcli.config import load_learner, load_robot, load_room
 from srlcli.rl.reward import PATH_MARGIN_M, RewardForLearning
-from srlcli.schema import RlRewardConfig
 from srlcli.sim.geodesic import PathDistance
 
 CLEARANCE = load_robot().collision_distance_m
@@ -62,13 +61,18 @@ def test_the_detour_path_goes_round_the_end_of_the_divider():
     assert d > 2 * math.dist(start, target) == pytest.approx(4.4)
 
 
+def _reward(*overrides: str):
+    """conf/rl/ddpg.yaml's learner reward (rl.reward) with ``overrides`` ("shaping=1.0")."""
+    return load_learner(overrides=[f"reward.{o}" for o in overrides]).reward
+
+
 def test_path_shaping_rewards_driving_down_the_u_shapes_first_arm_where_the_straight_line_punishes_it():
     room = load_room("u_shape")
     target = room.targets[0]
     before, after = _info(0.8, 3.5, target), _info(0.8, 3.3, target)  # 0.2 m down the west arm, away from it
-    straight = RewardForLearning(RlRewardConfig(shaping=1.0), room, gamma=1.0, clearance_m=CLEARANCE)
-    path_shaped = RewardForLearning(RlRewardConfig(shaping=1.0, distance="path"), room, 1.0, CLEARANCE)
-    path = RewardForLearning(RlRewardConfig(distance="path"), room, gamma=1.0, clearance_m=CLEARANCE)
+    straight = RewardForLearning(_reward("shaping=1.0"), room, gamma=1.0, clearance_m=CLEARANCE)
+    path_shaped = RewardForLearning(_reward("shaping=1.0", "distance=path"), room, 1.0, CLEARANCE)
+    path = RewardForLearning(_reward("distance=path"), room, gamma=1.0, clearance_m=CLEARANCE)
     shaping_term = path_shaped(0.0, before, after, False) - path(0.0, before, after, False)
     assert straight(0.0, before, after, False) < 0 < shaping_term
     # the path's shaping term is the drop in path distance: the 0.2 m driven, projected on the way to the inner
@@ -79,7 +83,7 @@ def test_path_shaping_rewards_driving_down_the_u_shapes_first_arm_where_the_stra
 
 def test_a_shaping_distance_that_does_not_exist_is_refused():
     with pytest.raises(ValueError, match="distance must be one of euclidean, path"):
-        RewardForLearning(RlRewardConfig(shaping=1.0, distance="manhattan"), load_room("u_shape"), 0.99, CLEARANCE)
+        RewardForLearning(_reward("shaping=1.0", "distance=manhattan"), load_room("u_shape"), 0.99, CLEARANCE)
 
 
 def test_the_shaping_distance_is_part_of_a_runs_identity():
@@ -98,7 +102,7 @@ def test_the_shaping_distance_is_part_of_a_runs_identity():
 def test_the_path_distance_replaces_the_straight_line_in_eq_4_3s_step_reward_and_leaves_the_ends_alone():
     room = load_room("detour")
     target, a = room.targets[0], room.reward.a
-    learn = RewardForLearning(RlRewardConfig(distance="path"), room, gamma=0.99, clearance_m=CLEARANCE)
+    learn = RewardForLearning(_reward("distance=path"), room, gamma=0.99, clearance_m=CLEARANCE)
     path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)  # the path keeps a margin beyond the collision distance
     start, near_wall = _info(-1.3, -1.1, target), _info(-1.8, -0.35, target)  # the divider's near side, west
     for info in (start, near_wall, {**near_wall, "outcome": "timeout"}):

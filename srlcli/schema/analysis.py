@@ -65,32 +65,32 @@ class CompareConfig:
 
     env: EnvConfig = MISSING
     robot: RobotConfig = MISSING
-    seed: int = 0
+    seed: int = MISSING
     runs: list[str] = MISSING  # SRL run names under outputs/<env>/srl/
-    rl_runs: list[str] = field(default_factory=list)  # [] : each SRL run's train-rl run for env.target, if any
-    name: str = "rq2"  # outputs/<env>/compare/<name>/
-    test_dataset: str = ""  # outputs/<env>/data/<name>.npz, e.g. gathered with `srl collect policy=actor`
-    near_wall_m: float = 0.5
-    tsne_samples: int = 3000
-    out_root: str = "outputs"
+    rl_runs: list[str] = MISSING  # [] : each SRL run's train-rl run for env.target, if any
+    name: str = MISSING  # outputs/<env>/compare/<name>/
+    test_dataset: str = MISSING  # outputs/<env>/data/<name>.npz, e.g. gathered with `srl collect policy=actor`
+    near_wall_m: float = MISSING
+    tsne_samples: int = MISSING
+    out_root: str = MISSING
 
 
 @dataclass
 class ReportConfig:
     """Results over seeds from one or more sweep folders: IQM, bootstrap intervals, the thesis beside them."""
 
-    sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir), each with <n>/job.json
-    archive: list[str] = field(default_factory=list)  # archive folders (results/<name>/), written by srl archive
-    name: str = "report"  # outputs/report/<name>/
-    out: str = ""  # the report's folder; "": <out_root>/report/<name>
-    markdown: str = ""  # also write the report's markdown here (docs/results.md), figure links relative to it
-    out_root: str = "outputs"
-    confidence: float = 0.95  # of the bootstrap intervals
-    resamples: int = 10000  # bootstrap resamples
-    seed: int = 0  # of the bootstrap
-    solved_hits: int = 90  # a room counts as solved with at least this many hits in the last 100 episodes
-    min_seeds: int = 3  # fewer seeds than this give numbers but no verdict
-    window: int = 10  # moving average of the reward curves
+    sweeps: list[str] = MISSING  # multirun folders (hydra.sweep.dir), each with <n>/job.json
+    archive: list[str] = MISSING  # archive folders (results/<name>/), written by srl archive
+    name: str = MISSING  # outputs/report/<name>/
+    out: str = MISSING  # the report's folder; "": <out_root>/report/<name>
+    markdown: str = MISSING  # also write the report's markdown here (docs/results.md), figure links relative to it
+    out_root: str = MISSING
+    confidence: float = MISSING  # of the bootstrap intervals
+    resamples: int = MISSING  # bootstrap resamples
+    seed: int = MISSING  # of the bootstrap
+    solved_hits: int = MISSING  # a room counts as solved with at least this many hits in the last 100 episodes
+    min_seeds: int = MISSING  # fewer seeds than this give numbers but no verdict
+    window: int = MISSING  # moving average of the reward curves
 
 
 def validate_evaluate(cfg: EvaluateConfig) -> None:
@@ -164,9 +164,9 @@ def validate_report(cfg: ReportConfig) -> None:
 class ArchiveConfig:
     """The finished runs of sweep folders into the repository's archive: <root>/<name>/, one file per run."""
 
-    sweeps: list[str] = field(default_factory=list)  # multirun folders (hydra.sweep.dir)
+    sweeps: list[str] = MISSING  # multirun folders (hydra.sweep.dir)
     name: str = MISSING  # the collection: results/<name>/
-    root: str = "results"
+    root: str = MISSING
 
 
 def validate_archive(cfg: ArchiveConfig) -> None:
@@ -181,5 +181,5 @@ def validate_archive(cfg: ArchiveConfig) -> None:
 class PagesConfig:
     """Every results page of the repository, made again from the archive by the report commands of a manifest."""
 
-    manifest: str = "results/pages.yaml"
-    check: bool = False  # make the pages into a scratch folder and compare them with the committed ones
+    manifest: str = MISSING
+    check: bool = MISSING  # make the pages into a scratch folder and compare them with the committed ones

@@ -14,25 +14,25 @@ from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_r
 class OUNoiseConfig:
     """Eq. 4.1 in normalised action units: x in [-1, 1] maps linearly onto [low, high] of each action."""
 
-    theta: float = 0.05
-    sigma: float = 0.2
-    mu: float = 0.0
-    dt: float = 1.0
+    theta: float = MISSING
+    sigma: float = MISSING
+    mu: float = MISSING
+    dt: float = MISSING
 
 
 @dataclass
 class CollectConfig:
     env: EnvConfig = MISSING
     robot: RobotConfig = MISSING
-    samples: int = 30000
-    name: str = "train"
-    seed: int = 0
-    overwrite: bool = False
-    out_root: str = "outputs"
+    samples: int = MISSING
+    name: str = MISSING
+    seed: int = MISSING
+    overwrite: bool = MISSING
+    out_root: str = MISSING
     noise: OUNoiseConfig = field(default_factory=OUNoiseConfig)
-    preview_frames: int = 8
-    policy: str = "random"  # random: OU exploration; actor: a train-rl actor plus its noise schedule (E.1)
-    actor_run: str = ""  # policy=actor: outputs/<env>/rl/<actor_run>/actor.pt
+    preview_frames: int = MISSING
+    policy: str = MISSING  # random: OU exploration; actor: a train-rl actor plus its noise schedule (E.1)
+    actor_run: str = MISSING  # policy=actor: outputs/<env>/rl/<actor_run>/actor.pt
 
 
 def validate_collect(cfg: CollectConfig) -> None:

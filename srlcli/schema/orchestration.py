@@ -28,15 +28,15 @@ class SweepConfig:
     rl: DdpgConfig = MISSING
     state: StateConfig = MISSING
     logger: LoggerConfig = MISSING  # train-srl's, train-rl's and plot's experiment tracker
-    seed: int = 0
-    dataset: str = "train"
-    threads: int = 1  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
-    precision: str = "auto"  # train-srl's and train-rl's precision
-    out_root: str = "outputs"
-    stages: list[str] = field(default_factory=lambda: list(SWEEP_STAGES))
+    seed: int = MISSING
+    dataset: str = MISSING
+    threads: int = MISSING  # torch CPU threads per job, so parallel jobs don't oversubscribe the cores
+    precision: str = MISSING  # train-srl's and train-rl's precision
+    out_root: str = MISSING
+    stages: list[str] = MISSING
     # A metric of the job's record (gtc_mean, knn_mse, hits_last100, ...) returned as the job's value: what a
     # sweeper that optimises (hydra/sweeper=optuna) reads. None: the job returns its whole record.
-    objective: str | None = None
+    objective: str | None = MISSING
     collect: dict[str, Any] = field(default_factory=dict)
     train_srl: dict[str, Any] = field(default_factory=dict)
     train_rl: dict[str, Any] = field(default_factory=dict)
@@ -51,12 +51,12 @@ class CalibrateConfig:
     env: EnvConfig = MISSING
     robot: RobotConfig = MISSING
     rl: DdpgConfig = MISSING
-    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
-    name: str = "default"  # outputs/<env>/calibrate/<name>/ (its RL runs in runs/ there)
-    solved_hits: int = 90  # solved: at least this many target hits in the last 100 episodes
-    threads: int = 1
-    overwrite: bool = False  # replace this calibration's RL runs made with another config
-    out_root: str = "outputs"
+    seeds: list[int] = MISSING
+    name: str = MISSING  # outputs/<env>/calibrate/<name>/ (its RL runs in runs/ there)
+    solved_hits: int = MISSING  # solved: at least this many target hits in the last 100 episodes
+    threads: int = MISSING
+    overwrite: bool = MISSING  # replace this calibration's RL runs made with another config
+    out_root: str = MISSING
 
 
 def validate_sweep(cfg: SweepConfig) -> None:

@@ -34,21 +34,21 @@ class StateSource(str, Enum):
 class DdpgNoiseConfig:
     """OU exploration noise of eq. 4.1, sigma decayed linearly over ``decay_episodes`` (4.2.1)."""
 
-    theta: float = 0.35
-    mu: float = 0.0
-    dt: float = 1.0
-    sigma_max: float = 0.15
-    sigma_min: float = 0.02
-    decay_episodes: int = 250
+    theta: float = MISSING
+    mu: float = MISSING
+    dt: float = MISSING
+    sigma_max: float = MISSING
+    sigma_min: float = MISSING
+    decay_episodes: int = MISSING
 
 
 @dataclass
 class RlRewardConfig:
     """What DDPG learns from beside eq. 4.3 (srlcli/rl/reward.py); the defaults are the thesis's reward."""
 
-    collision: str = "thesis"  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
-    shaping: float = 0.0  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
-    distance: str = "euclidean"  # euclidean (eq. 4.3) or path: the step reward, time-out charge and shaping on the path
+    collision: str = MISSING  # thesis: -r_t; timeout: -r_t plus the step rewards a time-out would still collect
+    shaping: float = MISSING  # k of potential-based shaping with Phi = -k * distance to the target; 0: none
+    distance: str = MISSING  # euclidean (eq. 4.3) or path: the step reward, time-out charge and shaping on the path
 
 
 @dataclass
@@ -56,46 +56,46 @@ class EvaluationConfig:
     """Evaluation episodes: the deterministic policy, no noise, on a random stream of their own (training is
     unchanged), every ``every`` training episodes and after the last."""
 
-    every: int = 0  # k > 0: also after every k-th training episode; 0: after the last one only
-    episodes: int = 10  # per evaluation; 0: none
-    starts: str = "room"  # room: from the room's start; random: from free poses drawn on the evaluation stream
+    every: int = MISSING  # k > 0: also after every k-th training episode; 0: after the last one only
+    episodes: int = MISSING  # per evaluation; 0: none
+    starts: str = MISSING  # room: from the room's start; random: from free poses drawn on the evaluation stream
 
 
 @dataclass
 class DdpgConfig:
     """conf/rl/: DDPG's networks and hyperparameters (4.2.1), or another learner's (``algorithm``)."""
 
-    name: str = "ddpg"
-    algorithm: str = "ddpg"  # ddpg (TD3 through its options below) | sac (rl/sac.py; conf/rl/sac.yaml)
+    name: str = MISSING
+    algorithm: str = MISSING  # ddpg (TD3 through its options below) | sac (rl/sac.py; conf/rl/sac.yaml)
     # the learner's seed (its networks, exploration, replay draws, the env's episodes); None: the run's ``seed``,
     # which also picks the dataset and the encoder a learned state reads
-    seed: int | None = None
-    episodes: int = 250
-    hidden: list[int] = field(default_factory=lambda: [256, 256])
-    gamma: float = 0.99
-    rho: float = 0.995  # Polyak: target <- rho * target + (1 - rho) * online
-    batch_size: int = 64
-    replay_size: int = 5000
-    lr_critic: float = 1e-3
-    lr_actor: float = 1e-4
-    updates_per_step: int = 1  # minibatch updates per env step, all taken when the episode ends
+    seed: int | None = MISSING
+    episodes: int = MISSING
+    hidden: list[int] = MISSING
+    gamma: float = MISSING
+    rho: float = MISSING  # Polyak: target <- rho * target + (1 - rho) * online
+    batch_size: int = MISSING
+    replay_size: int = MISSING
+    lr_critic: float = MISSING
+    lr_actor: float = MISSING
+    updates_per_step: int = MISSING  # minibatch updates per env step, all taken when the episode ends
     # K > 0: a reverse start curriculum (rl/curriculum.py) over the first K episodes; 0: every episode starts at
     # the room's start, as in the thesis
-    start_curriculum: int = 0
+    start_curriculum: int = MISSING
     # g > 0: the curriculum's start moves back a level (a tenth of the path) only once the last 10 episodes of
     # its level hit at a rate of at least g; 0: back by the episode number alone
-    curriculum_gate: float = 0.0
+    curriculum_gate: float = MISSING
     # TD3's changes (rl/ddpg.py; conf/rl/td3.yaml sets all three), off at the thesis's DDPG: 2 critics whose
     # smaller target value the critics learn from; the actor and the targets moved every d-th update; Gaussian
     # noise with this sigma (clipped at target_noise_clip), per unit of half the action range, on the target action
-    critics: int = 1
-    policy_delay: int = 1
-    target_noise: float = 0.0
-    target_noise_clip: float = 0.5
+    critics: int = MISSING
+    policy_delay: int = MISSING
+    target_noise: float = MISSING
+    target_noise_clip: float = MISSING
     # SAC's temperature (algorithm=sac): its learning rate, its initial value, the target entropy (None: -dim(A))
-    lr_alpha: float = 3e-4
-    alpha_init: float = 1.0
-    target_entropy: float | None = None
+    lr_alpha: float = MISSING
+    alpha_init: float = MISSING
+    target_entropy: float | None = MISSING
     noise: DdpgNoiseConfig = field(default_factory=DdpgNoiseConfig)
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     reward: RlRewardConfig = field(default_factory=RlRewardConfig)
@@ -151,18 +151,18 @@ class TrainRlConfig:
     robot: RobotConfig = MISSING
     rl: DdpgConfig = MISSING
     state: StateConfig = MISSING
-    priors: PriorSetConfig = MISSING  # state=srl: which train-srl run, and online retraining
-    encoder: EncoderConfig = MISSING
+    priors: PriorSetConfig | None = MISSING  # state=srl: which train-srl run, online retraining; null under gt
+    encoder: EncoderConfig | None = MISSING
     logger: LoggerConfig = MISSING  # the experiment tracker the episodes are reported to (no part of the run)
-    seed: int = 0
-    device: str = "auto"
-    precision: str = "auto"  # the encoder at rollout and in online retraining: auto, fp32, bf16
+    seed: int = MISSING
+    device: str = MISSING
+    precision: str = MISSING  # the encoder at rollout and in online retraining: auto, fp32, bf16
     run: str = MISSING  # run folder name under outputs/<env>/rl/
-    overwrite: bool = False
-    resume: bool = False  # continue an interrupted run from its checkpoint
-    checkpoint_every: int = 10  # episodes between checkpoints
-    threads: int = 1  # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
-    out_root: str = "outputs"
+    overwrite: bool = MISSING
+    resume: bool = MISSING  # continue an interrupted run from its checkpoint
+    checkpoint_every: int = MISSING  # episodes between checkpoints
+    threads: int = MISSING  # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
+    out_root: str = MISSING
 
 
 def validate_ddpg(rl: DdpgConfig) -> None:
@@ -297,7 +297,10 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     """Raises ConfigError naming the first train-rl key outside its range."""
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
-    validate_encoder(cfg.encoder, cfg.env)
+    check(cfg.state.source == StateSource.gt or (cfg.priors is not None and cfg.encoder is not None), "state",
+          cfg.state.source.value, "a learned state names its train-srl run: give priors=... and encoder=...")
+    if cfg.encoder is not None:
+        validate_encoder(cfg.encoder, cfg.env)
     validate_ddpg(cfg.rl)
     validate_state(cfg.state)
     if cfg.env.gym is not None:

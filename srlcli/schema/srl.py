@@ -101,15 +101,15 @@ class TrainSrlConfig:
     priors: PriorSetConfig = MISSING
     encoder: EncoderConfig = MISSING
     logger: LoggerConfig = MISSING  # the experiment tracker the losses are reported to (no part of the run)
-    dataset: str = "train"  # outputs/<env>/data/<dataset>.npz, written by srl collect
-    seed: int = 0
-    device: str = "auto"  # auto (CUDA when present), cpu, cuda, cuda:1, ...
-    precision: str = "auto"  # the encoder's conv streams: auto (bf16 where the hardware has it), fp32, bf16
+    dataset: str = MISSING  # outputs/<env>/data/<dataset>.npz, written by srl collect
+    seed: int = MISSING
+    device: str = MISSING  # auto (CUDA when present), cpu, cuda, cuda:1, ...
+    precision: str = MISSING  # the encoder's conv streams: auto (bf16 where the hardware has it), fp32, bf16
     run: str = MISSING  # run folder name under outputs/<env>/srl/
-    overwrite: bool = False
-    resume: bool = False  # continue an interrupted run from its last finished epoch
-    out_root: str = "outputs"
-    max_samples: int = 0  # use only the first N dataset samples (0: all)
+    overwrite: bool = MISSING
+    resume: bool = MISSING  # continue an interrupted run from its last finished epoch
+    out_root: str = MISSING
+    max_samples: int = MISSING  # use only the first N dataset samples (0: all)
 
 
 def validate_encoder(e: EncoderConfig, env: EnvConfig) -> None:

@@ -25,35 +25,35 @@ OUTCOMES = ("running", "collision", "target", "timeout", "wrong_target")
 
 @dataclass
 class LidarConfig:
-    num_beams: int = 40
-    min_range_m: float = 0.12
-    max_range_m: float = 3.5
-    noise_std_m: float = 0.0
+    num_beams: int = MISSING
+    min_range_m: float = MISSING
+    max_range_m: float = MISSING
+    noise_std_m: float = MISSING
 
 
 @dataclass
 class CameraConfig:
-    width_px: int = 32
-    height_px: int = 24
-    hfov_deg: float = 62.2
+    width_px: int = MISSING
+    height_px: int = MISSING
+    hfov_deg: float = MISSING
     # Rendered at render_scale x the observation size, then area-averaged down (anti-aliasing).
-    render_scale: int = 2
-    near_m: float = 0.01
-    far_m: float = 20.0
+    render_scale: int = MISSING
+    near_m: float = MISSING
+    far_m: float = MISSING
 
 
 @dataclass
 class RobotConfig:
-    name: str = "waffle_pi"
-    urdf: str = "turtlebot3_waffle_pi.urdf"
-    wheel_radius_m: float = 0.033
-    wheel_separation_m: float = 0.287
-    max_v_mps: float = 0.26
-    max_w_radps: float = 1.82
-    drive: DriveMode = DriveMode.kinematic
-    physics_dt_s: float = 1.0 / 240.0
-    wheel_max_torque_nm: float = 1.5
-    collision_distance_m: float = 0.26
+    name: str = MISSING
+    urdf: str = MISSING
+    wheel_radius_m: float = MISSING
+    wheel_separation_m: float = MISSING
+    max_v_mps: float = MISSING
+    max_w_radps: float = MISSING
+    drive: DriveMode = MISSING
+    physics_dt_s: float = MISSING
+    wheel_max_torque_nm: float = MISSING
+    collision_distance_m: float = MISSING
     lidar: LidarConfig = field(default_factory=LidarConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
 

@@ -1,0 +1,4 @@
+# @package _global_
+# The ground truth in part (conf/state/gt_position_velocity_rate.yaml) reads no encoder either.
+defaults:
+  - gt

@@ -1,0 +1,84 @@
+"""Every default is written once: a key a command's or a group's YAML sets has no default in its schema
+dataclass (the YAML holds the value; the dataclass its type, its check and its meaning), and a ground-truth run's
+config names no prior set and no encoder."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+from omegaconf import MISSING, OmegaConf
+
+import srlcli.schema as schema
+from srlcli.config import compose_config
+from srlcli.paths import conf_dir
+from srlcli.schema.rl import EvaluationConfig
+from srlcli.sweep import stage_config
+
+# Each schema dataclass whose values one YAML file writes, and the node of that file it fills.
+WRITTEN_IN_YAML = {
+    schema.DdpgConfig: ("rl/ddpg.yaml", ""), schema.DdpgNoiseConfig: ("rl/ddpg.yaml", "noise"),
+    schema.RlRewardConfig: ("rl/ddpg.yaml", "reward"), EvaluationConfig: ("rl/ddpg.yaml", "evaluation"),
+    schema.RobotConfig: ("robot/waffle_pi.yaml", ""), schema.LidarConfig: ("robot/waffle_pi.yaml", "lidar"),
+    schema.CameraConfig: ("robot/waffle_pi.yaml", "camera"), schema.CollectConfig: ("collect.yaml", ""),
+    schema.OUNoiseConfig: ("collect.yaml", "noise"), schema.TrainSrlConfig: ("train_srl.yaml", ""),
+    schema.TrainRlConfig: ("train_rl.yaml", ""), schema.SweepConfig: ("sweep.yaml", ""),
+    schema.CompareConfig: ("compare.yaml", ""), schema.ReportConfig: ("report.yaml", ""),
+    schema.CalibrateConfig: ("calibrate.yaml", ""), schema.ArchiveConfig: ("archive.yaml", ""),
+    schema.PagesConfig: ("pages.yaml", ""),
+}
+
+
+def _has_default(f: dataclasses.Field) -> bool:
+    given = f.default is not dataclasses.MISSING and f.default != MISSING
+    return given or f.default_factory is not dataclasses.MISSING
+
+
+@pytest.mark.parametrize("cls", WRITTEN_IN_YAML, ids=lambda c: c.__name__)
+def test_a_value_the_yaml_writes_has_no_second_default_in_the_dataclass(cls: type):
+    file, node = WRITTEN_IN_YAML[cls]
+    written = OmegaConf.to_container(OmegaConf.load(conf_dir() / file), resolve=False)
+    for part in filter(None, node.split(".")):
+        written = written[part]
+    assert written, f"conf/{file}:{node} is empty: the table above names the wrong node"
+    both = [f.name for f in dataclasses.fields(cls) if f.name in written and not isinstance(written[f.name], dict)
+            and _has_default(f)]
+    assert not both, f"{cls.__name__} and conf/{file} both give {both}: keep the value in the YAML alone"
+
+
+def test_the_yaml_values_still_reach_the_typed_config():
+    # the thesis's DDPG (4.2.1) and the robot's camera come from their YAML files, not from a dataclass
+    c = schema.to_object(compose_config("train_rl", ["state=gt"]), schema.TrainRlConfig)
+    assert (c.rl.rho, c.rl.lr_critic, c.rl.lr_actor, c.rl.episodes, c.rl.noise.theta) == (0.995, 1e-3, 1e-4, 250, 0.35)
+    assert (c.robot.camera.width_px, c.robot.camera.height_px, c.robot.camera.hfov_deg) == (32, 24, 62.2)
+
+
+@pytest.mark.parametrize("state", ["gt", "gt_pose", "gt_position_velocity"])
+def test_a_ground_truth_run_has_no_prior_set_and_no_encoder(state: str):
+    assert compose_config("train_rl", [f"state={state}"]).priors is None
+    assert compose_config("train_rl", [f"state={state}"]).encoder is None
+    # and a sweep's ground-truth job runs train-rl with the same config (a matrix of gt and srl jobs keeps its
+    # priors.* keys for the srl ones)
+    job = compose_config("sweep", [f"state={state}", "priors=set4", "priors.epochs=3"])
+    assert job.priors.name == "set4"
+    train_rl = stage_config("train_rl", job)
+    assert train_rl.priors is None and train_rl.encoder is None
+
+
+def test_a_learned_state_keeps_its_prior_set_and_encoder():
+    cfg = compose_config("train_rl", ["state=srl", "priors=set4", "encoder=late_fusion"])
+    assert (cfg.priors.name, cfg.encoder.name) == ("set4", "late_fusion")
+    train_rl = stage_config("train_rl", compose_config("sweep", ["priors=set4"]))
+    assert (train_rl.priors.name, train_rl.encoder.name) == ("set4", "early_fusion")
+
+
+def test_the_ground_truth_nulls_come_after_the_groups_that_make_them():
+    entries = [e if isinstance(e, str) else next(iter(e))
+               for e in OmegaConf.load(Path(conf_dir()) / "train_rl.yaml").defaults]
+    assert entries.index("optional state_needs") > max(entries.index("priors"), entries.index("encoder"))
+
+
+def test_a_key_inside_the_null_prior_set_is_refused_in_one_line(srl, tmp_path):
+    proc = srl("train-rl", "state=gt", "priors.epochs=1", cwd=tmp_path)
+    assert proc.returncode == 2 and "a ground-truth state has no priors and no encoder" in proc.stderr, proc.stderr
