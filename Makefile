@@ -27,6 +27,8 @@ $(RLIABLE)/.installed:
 # reduced sizes, under outputs/quick/; it ends with its metrics table and the folders of its figures.
 run: $(STAMP)
 	$(VENV)/bin/srl sweep +experiment=quick
+	@echo "srl is $(VENV)/bin/srl: 'source $(VENV)/bin/activate' puts it on your PATH. This run's files are under"
+	@echo "outputs/quick/; continue from them with out_root=outputs/quick, e.g. srl train-rl state=srl rl=sac out_root=outputs/quick"
 
 # The suite on two pytest-xdist workers (TEST_WORKERS=0: one process, no xdist). loadgroup keeps the tests
 # of one expensive shared fixture (@pytest.mark.xdist_group) on one worker, so it is built once.

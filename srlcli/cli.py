@@ -60,7 +60,7 @@ COMMANDS: dict[str, Command] = {
                        "SRL runs of one room side by side with their RL runs (recurrent vs not, tables E.1-E.4)"),
     "calibrate": Command(_calibrate, "calibrate",
                          "does DDPG on the ground truth solve a room? a verdict per seed (solved, learning to crash, "
-                         "timing out, still improving, unreliable)"),
+                         "timing out, still improving, unreliable, not learned)"),
     "report": Command(stages.report, "report",
                       "results over seeds from sweep folders: IQM, 95% bootstrap intervals, the thesis beside them"),
     "sweep": Command(_sweep, "sweep",
@@ -104,15 +104,37 @@ def _one_line(exc: BaseException) -> str:
     if isinstance(exc, MissingConfigException) and exc.options is not None and exc.missing_cfg_file:
         group, _, name = exc.missing_cfg_file.rpartition("/")
         options = sorted(o for o in exc.options if not o.endswith("_schema"))
-        return f"unknown {group or 'config'} '{name}'; choose one of: {', '.join(options)}"
+        near = _did_you_mean(name, options, 3)
+        return f"unknown {group or 'config'} '{name}'{near}; choose one of: {', '.join(options)}"
     parts = [str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__]
     cause = exc.__cause__ or exc.__context__
     if cause is not None and str(cause).strip():
         parts.append(str(cause).strip().splitlines()[0])
         full_key = getattr(cause, "full_key", None)
         if full_key:
-            parts.append(f"(key: {full_key})")
+            parts.append(f"(key: {full_key}){_near_key(cause, full_key)}")
     return " ".join(parts)
+
+
+def _did_you_mean(name: str, known: Sequence[str], n: int = 1, prefix: str = "") -> str:
+    """"; did you mean <the closest of known>?" or "" when none is close."""
+    import difflib
+
+    near = difflib.get_close_matches(name, list(known), n=n, cutoff=0.6)
+    return f"; did you mean {', '.join(prefix + k for k in near)}?" if near else ""
+
+
+def _near_key(cause: BaseException, full_key: str) -> str:
+    """For a key the schema does not have (``priors.wieghts``): the schema's closest key, from its dataclass."""
+    import dataclasses
+
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
+    schema = getattr(cause, "object_type", None)
+    if not isinstance(cause, ConfigKeyError | ConfigAttributeError) or not dataclasses.is_dataclass(schema):
+        return ""
+    parent, _, key = full_key.rpartition(".")
+    return _did_you_mean(key, [f.name for f in dataclasses.fields(schema)], prefix=f"{parent}." if parent else "")
 
 
 def run_command(name: str, args: Sequence[str]) -> int:

@@ -111,3 +111,16 @@ def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, 
     assert (tmp_path / "outputs/small_square/calibrate/radius/calibration.csv").exists()
     bad = srl("calibrate", "seeds=[]", cwd=tmp_path)
     assert bad.returncode == 2 and "name at least one seed" in bad.stderr and "\n" not in bad.stderr.strip()
+
+
+def test_the_readme_and_the_help_name_the_verdicts_the_code_gives():
+    from pathlib import Path
+
+    from srlcli.analysis.calibration import VERDICTS
+    from srlcli.cli import COMMANDS
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    row = next(line for line in readme.splitlines() if line.startswith("| `srl calibrate`"))
+    for verdict in VERDICTS:
+        assert verdict in row, f"README's calibrate row lacks the verdict {verdict!r}"
+        assert verdict in COMMANDS["calibrate"].summary, f"`srl --help` lacks the verdict {verdict!r}"

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from conftest import refused
 
 from srlcli.cli import COMMANDS
 
@@ -68,3 +69,24 @@ def test_bash_completion_installs_for_srl_and_completes_commands_and_overrides(s
     assert query("srl collect env=large") == ["env=large_square", "env=large_square_cones",
                                               "env=large_square_feature"]
     assert "samples=" in query("srl collect ")
+
+
+def test_make_run_ends_by_saying_where_srl_is_and_where_its_runs_are():
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).parents[1]
+    out = subprocess.run(["make", "-n", "run"], cwd=root, capture_output=True, text=True, timeout=60).stdout
+    assert "source .venv/bin/activate" in out and "out_root=outputs/quick" in out, out
+    tour = (root / "README.md").read_text()
+    assert "srl train-rl state=srl rl=sac out_root=outputs/quick" in tour  # the tour goes on from make run's runs
+
+
+@pytest.mark.parametrize(("override", "suggestion"), [
+    ("priors.wieghts.x=1", "did you mean priors.weights?"), ("priors.epoch=3", "did you mean priors.epochs?"),
+    ("seeed=1", "did you mean seed?"), ("env=smal_square", "did you mean small_square"),
+])
+def test_a_misspelt_key_or_option_is_refused_with_the_closest_one(srl, tmp_path: Path, override: str,
+                                                                     suggestion: str):
+    refused(srl("train-srl", override, cwd=tmp_path), suggestion)
+    assert not any(tmp_path.iterdir())  # nothing written
