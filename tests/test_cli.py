@@ -90,3 +90,14 @@ def test_a_misspelt_key_or_option_is_refused_with_the_closest_one(srl, tmp_path:
                                                                      suggestion: str):
     refused(srl("train-srl", override, cwd=tmp_path), suggestion)
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize(("command", "override"), [
+    ("train-srl", "priors.weights.causality_continuous=inf"), ("train-rl", "rl.lr_critic=inf"),
+    ("train-rl", "rl.reward.shaping=inf"), ("train-rl", "rl.lr_actor=nan"),
+])
+def test_a_number_that_is_not_finite_is_refused_naming_its_key(srl, tmp_path: Path, command: str, override: str):
+    key = override.split("=")[0]
+    refused(srl(command, override, cwd=tmp_path), f"{key}=")
+    assert "must be a finite number" in srl(command, override, cwd=tmp_path).stderr
+    assert not any(tmp_path.iterdir())

@@ -127,3 +127,16 @@ def test_calibrate_names_how_far_round_the_walls_the_target_is():
     assert path == pytest.approx(straight, rel=0.03)
     straight, path = distances("detour")
     assert straight == pytest.approx(2.2) and path > 2 * straight
+
+
+def test_a_target_the_robot_cannot_reach_is_refused_before_anything_runs():
+    from srlcli.errors import ConfigError
+    from srlcli.schema import validate_env
+
+    # the small square's east wall has its face at x = 1.2: the robot's centre stays 0.26 m from it, and a target
+    # is hit within 0.25 m, so a target less than 0.01 m from the face (or in the wall) is never hit
+    with pytest.raises(ConfigError, match=r"targets\[0\]=\(1.22, 0\) is inside env.walls\[1\].*move the target"):
+        validate_env(load_room("small_square", ["targets=[[1.22,0.0]]"]), load_robot())
+    with pytest.raises(ConfigError, match=r"targets\[0\]=\(1.197, 0\) is 0.00 m from env.walls\[1\]"):
+        validate_env(load_room("small_square", ["targets=[[1.197,0.0]]"]), load_robot())
+    validate_env(load_room("small_square", ["targets=[[1.15,0.0]]"]), load_robot())  # 0.05 m from it: reachable

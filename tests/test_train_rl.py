@@ -363,3 +363,14 @@ def test_bad_input_is_one_line_with_exit_2_and_writes_nothing(srl, workspace, ar
     assert "\n" not in line and needle in line, line
     assert not list((workspace / "outputs").glob("*/rl/*nope*"))
     assert not (workspace / "outputs/large_square").exists()
+
+
+@pytest.mark.slow
+def test_a_critic_loss_far_beyond_the_reward_scale_is_a_divergence_though_finite(srl, tmp_path):
+    # lr_critic=100 sends the critic loss to about 1e21 within two updates: finite, but no critic of rewards of
+    # at most 20 a step (gamma 0.99) can be that far off
+    proc = srl("train-rl", "rl.lr_critic=100", "rl.episodes=4", "env.max_steps=40", "rl.batch_size=16", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    error = proc.stderr.strip().splitlines()[-1]
+    assert "DDPG diverged: the critic loss reached" in error and "beyond" in error and "lower rl.lr_critic" in error
+    assert not (tmp_path / RUN / "actor.pt").exists()  # no finished run, no hits reported

@@ -174,6 +174,7 @@ class RlLoop:
         steps = len(rewards)
         critic_losses, actor_losses = [], []
         if len(self.replay) >= rl.batch_size:
+            bound = self._critic_loss_bound()
             for batch in self.replay.batches(steps * rl.updates_per_step, rl.batch_size, self.rng):
                 log = agent.update(batch)
                 actor_ok = log.actor_loss is None or math.isfinite(log.actor_loss)  # None: a delayed actor step
@@ -181,6 +182,10 @@ class RlLoop:
                     which = "critic" if not math.isfinite(log.critic_loss) else "actor"
                     raise RlDivergedError(f"the {which} loss turned {getattr(log, which + '_loss')} at episode "
                                           f"{self.episode + 1}, update {len(critic_losses) + 1}")
+                if log.critic_loss > bound:
+                    raise RlDivergedError(f"the critic loss reached {log.critic_loss:.3g} at episode "
+                                          f"{self.episode + 1}, update {len(critic_losses) + 1}, beyond {bound:.3g}, "
+                                          "far more than a critic of these rewards can be off")
                 critic_losses.append(log.critic_loss)
                 if log.actor_loss is not None:
                     actor_losses.append(log.actor_loss)
@@ -244,6 +249,14 @@ class RlLoop:
             self.free_starts = cells[far]
         x, y = self.free_starts[self.eval_rng.integers(len(self.free_starts))]
         return float(x), float(y), float(self.eval_rng.uniform(-math.pi, math.pi))
+
+    def _critic_loss_bound(self) -> float:
+        """The largest critic loss a learning critic can show: values are within max|r| / (1 - gamma) of zero, so a
+        TD error beyond twice that is not learning; 10^4 times its square leaves room for SAC's entropy terms and
+        early noise. A loss above it (1e22, say) is a diverged critic, judged against the rewards it learns."""
+        r = np.abs(self.replay.r[: len(self.replay)])
+        q_max = max(float(r.max()) if len(r) else 0.0, 1.0) / (1.0 - min(self.rl.gamma, 0.999))
+        return 1e4 * (2.0 * q_max) ** 2
 
     def _maybe_retrain(self) -> bool:
         """Algorithm 5: every ``every`` episodes (not after the last), retrain the encoder from the SRL

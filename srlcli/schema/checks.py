@@ -5,12 +5,17 @@ Each raises ConfigError with the full key, its value and what it needs, as one l
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from srlcli.errors import ConfigError
 
 
 def check(ok: bool, key: str, value: Any, need: str) -> None:
+    """Raises ConfigError naming ``key`` unless ``ok``; a number that is not finite (inf, nan) is never in range,
+    whatever the condition says of it (``inf >= 0`` holds)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{key}={value!r} is out of range: must be a finite number; {need}")
     if not ok:
         raise ConfigError(f"{key}={value!r} is out of range: {need}")
 

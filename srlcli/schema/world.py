@@ -276,6 +276,7 @@ def validate_env(env: EnvConfig, robot: RobotConfig, prefix: str = "env") -> Non
     for i, target in enumerate(env.targets):
         _check_inside(f"{prefix}.targets[{i}]", (target[0], target[1]), env)
     _check_start_clearance(env, robot, prefix)
+    _check_targets_reachable(env, robot, prefix)
 
 
 def _validate_gym_task(env: EnvConfig, prefix: str) -> None:
@@ -336,16 +337,34 @@ def _check_inside(key: str, p: tuple[float, float], env: EnvConfig) -> None:
                               f"it at {math.degrees(angle):.0f} degrees meets no wall); put it inside the room")
 
 
+def _nearest_obstacle(p: tuple[float, float], env: EnvConfig, prefix: str) -> tuple[str, float]:
+    """The wall or solid block nearest to ``p`` and the distance in metres to its surface (<= 0 inside it)."""
+    obstacles = [(f"{prefix}.walls[{i}]", _distance_to_segment(p, w.start, w.end) - w.thickness_m / 2)
+                 for i, w in enumerate(env.walls)]
+    obstacles += [(f"{prefix}.blocks[{i}]", _distance_to_block(p, b)) for i, b in enumerate(env.blocks) if b.collision]
+    return min(obstacles, key=lambda o: o[1])
+
+
 def _check_start_clearance(env: EnvConfig, robot: RobotConfig, prefix: str) -> None:
     """Refuses a start pose closer to a wall or solid block than the collision distance: every episode would
     end in a collision at its first step."""
     p = (env.start.x, env.start.y)
     limit = robot.collision_distance_m
-    obstacles = [(f"{prefix}.walls[{i}]", _distance_to_segment(p, w.start, w.end) - w.thickness_m / 2)
-                 for i, w in enumerate(env.walls)]
-    obstacles += [(f"{prefix}.blocks[{i}]", _distance_to_block(p, b)) for i, b in enumerate(env.blocks) if b.collision]
-    name, clearance = min(obstacles, key=lambda o: o[1])
+    name, clearance = _nearest_obstacle(p, env, prefix)
     if clearance < limit:
         where = "inside" if clearance <= 0 else f"{clearance:.2f} m from"
         raise ConfigError(f"{prefix}.start=({p[0]:g}, {p[1]:g}) is {where} {name}, within robot.collision_distance_m="
                           f"{limit}: every episode would end in a collision at its first step; move the start")
+
+
+def _check_targets_reachable(env: EnvConfig, robot: RobotConfig, prefix: str) -> None:
+    """Refuses a target the robot cannot reach: its centre stays robot.collision_distance_m from every wall and
+    block, so a target nearer to one than that less env.target_radius_m is never hit."""
+    for i, target in enumerate(env.targets):
+        p = (float(target[0]), float(target[1]))
+        name, clearance = _nearest_obstacle(p, env, prefix)
+        if clearance + env.target_radius_m < robot.collision_distance_m:
+            where = "inside" if clearance <= 0 else f"{clearance:.2f} m from"
+            raise ConfigError(f"{prefix}.targets[{i}]=({p[0]:g}, {p[1]:g}) is {where} {name}: the robot's centre "
+                              f"stays {robot.collision_distance_m} m from it (robot.collision_distance_m), so within "
+                              f"target_radius_m={env.target_radius_m} of the target it is never; move the target")
