@@ -46,6 +46,7 @@ from srlcli.runs.records import (
     sweep_lock,
     write_invocations,
 )
+from srlcli.schema.orchestration import check_objective_direction
 from srlcli.stages import run_stage
 
 
@@ -209,7 +210,8 @@ class SweepSummary(Callback):
 
 def multirun_folder(args: list[str]) -> Path:
     """The folder (hydra.sweep.dir) a `srl sweep -m` with these arguments writes into, composed as Hydra
-    composes a multirun's config: without the swept values."""
+    composes a multirun's config: without the swept values. An optimising sweep whose direction would make its
+    objective worse is refused here, before any job runs."""
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -217,6 +219,8 @@ def multirun_folder(args: list[str]) -> Path:
     fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
     with initialize_config_dir(config_dir=str(conf_dir()), version_base=None, job_name="sweep"):
         cfg = compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
+    if "optuna" in str(cfg.hydra.sweeper.get("_target_", "")).lower():
+        check_objective_direction(cfg.get("objective"), str(cfg.hydra.sweeper.get("direction")))
     return Path(str(cfg.hydra.sweep.dir))
 
 

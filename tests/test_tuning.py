@@ -61,6 +61,8 @@ def test_the_best_command_takes_the_study_s_choices_and_the_best_weights():
     (("objective=gtc_mean", "stages=[collect,train_srl]"), "'gtc_mean' is out of range: comes from srl evaluate"),
     (("objective=hits_last100", "stages=[collect,train_srl,evaluate]"), "is an RL metric: add train_rl"),
     (("objective=gtc_mean", "state=gt"), "is a learned state's metric: use state=srl"),
+    (("objective=bogus", "stages=[collect,train_srl,evaluate]"), "an optimiser reads one of gtc_mean"),
+    (("objective=knn_ms", "stages=[collect,train_srl,evaluate]"), "(did you mean knn_mse?)"),
 ])
 def test_an_objective_the_job_cannot_make_is_refused(args, needle):
     with pytest.raises(ConfigError, match=re.escape(needle)):
@@ -109,3 +111,24 @@ def test_a_study_is_stored_resumed_and_its_best_trial_named(srl, tmp_path):
     assert "priors.name=set3_tuned" in best.command and "priors.weights.causality_continuous=" in best.command
     assert f"best: trial {best.trial}, gtc_mean" in again.stderr + again.stdout
     assert Path(sweep_dir / "study.png").stat().st_size > 0
+
+
+def test_an_optimising_sweep_that_would_make_its_objective_worse_is_refused_before_any_job(srl, tmp_path):
+    proc = srl("sweep", "-m", "+experiment=tune_weights", "objective=knn_mse", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    line = proc.stderr.strip()
+    assert "\n" not in line and "objective=knn_mse improves as it falls: use minimize" in line, line
+    assert not (tmp_path / "outputs").exists()
+
+
+def test_each_objective_has_a_study_of_its_own():
+    # a study reused across objectives would rank a GTC value as the best hits
+    cfg = compose_config("sweep", ["+experiment=tune_weights"])
+    from hydra import compose, initialize_config_dir
+
+    from srlcli.paths import conf_dir
+
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
+        hydra_cfg = compose(config_name="sweep", overrides=["+experiment=tune_weights"], return_hydra_config=True)
+    name = OmegaConf.to_container(hydra_cfg.hydra.sweeper, resolve=False)["study_name"]
+    assert "${objective}" in name and cfg.objective == "gtc_mean"

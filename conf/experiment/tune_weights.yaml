@@ -25,7 +25,7 @@ hydra:
     dir: ${out_root}/multirun/tune_weights_${env.name}_${hydra.runtime.choices.priors}
   sweeper:
     direction: maximize
-    study_name: tune_weights_${env.name}_${hydra.runtime.choices.priors}_seed${seed}
+    study_name: tune_weights_${env.name}_${hydra.runtime.choices.priors}_${objective}_seed${seed}  # one study an objective
     storage: sqlite:///${hydra.sweep.dir}/study.db
     n_trials: 20
     n_jobs: 2                 # trials per batch: two at once under hydra/launcher=joblib

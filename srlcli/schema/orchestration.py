@@ -3,6 +3,7 @@ the rest)."""
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -59,6 +60,26 @@ class CalibrateConfig:
     out_root: str = MISSING
 
 
+# The metrics of a sweep job an optimising sweeper can read (its record's headline metrics), each with the
+# direction that improves it.
+OBJECTIVES = {"gtc_mean": "maximize", "gtc_x": "maximize", "gtc_y": "maximize", "gtc_theta": "maximize",
+              "knn_mse": "minimize", "hits_last100": "maximize", "mean_reward_last100": "maximize",
+              "mean_reward_last10": "maximize", "eval_success": "maximize"}
+
+
+def _closest(name: str, known) -> str:
+    near = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f" (did you mean {near[0]}?)" if near else ""
+
+
+def check_objective_direction(objective: str | None, direction: str) -> None:
+    """Refuses an optimising sweep whose direction makes its objective worse (knn_mse maximised)."""
+    if objective in OBJECTIVES:
+        want = OBJECTIVES[objective]
+        check(direction == want, "hydra.sweeper.direction", direction,
+              f"objective={objective} improves as it {'falls' if want == 'minimize' else 'rises'}: use {want}")
+
+
 def validate_sweep(cfg: SweepConfig) -> None:
     """Raises ConfigError naming the first sweep key outside its range (each stage checks its own keys)."""
     for stage in cfg.stages:
@@ -70,6 +91,8 @@ def validate_sweep(cfg: SweepConfig) -> None:
     check_precision(cfg.precision)
     validate_logger(cfg.logger)
     if cfg.objective is not None:
+        check(cfg.objective in OBJECTIVES, "objective", cfg.objective,
+              f"an optimiser reads one of {', '.join(OBJECTIVES)}" + _closest(cfg.objective, OBJECTIVES))
         check("evaluate" in cfg.stages, "objective", cfg.objective,
               "comes from srl evaluate: add evaluate to stages")
         needs_rl = not cfg.objective.startswith(("gtc_", "knn_mse"))
