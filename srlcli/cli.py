@@ -6,6 +6,7 @@ arguments, artefacts, Ctrl-C), 1 a crash (with its traceback).
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 import traceback
@@ -190,6 +191,15 @@ def run_command(name: str, args: Sequence[str]) -> int:
             raise
         _err(f"srl {name}: config error: {_one_line(exc)}; {hint}")
         return EXIT_BAD_INPUT
+    except OSError as exc:
+        if exc.errno not in _FILESYSTEM_REFUSALS:
+            traceback.print_exc()
+            _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
+            return EXIT_CRASH
+        where = f" {exc.filename}" if exc.filename else ""
+        _err(f"srl {name}: error: cannot write{where}: {exc.strerror}; free some space or give a writable "
+             "out_root=<folder> (what was half-written is not kept)")
+        return EXIT_BAD_INPUT
     except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
     except Exception as exc:
@@ -209,6 +219,9 @@ def run_command(name: str, args: Sequence[str]) -> int:
             os.environ.pop("HYDRA_FULL_ERROR", None)
     return EXIT_OK
 
+
+# A read-only folder, a permission denied, a full disk or quota: the user's to fix, not a bug.
+_FILESYSTEM_REFUSALS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EDQUOT}
 
 _NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "-sc", "--shell-completion", "--hydra-help", "-p", "--package")
 

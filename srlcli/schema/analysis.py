@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from omegaconf import MISSING
 
-from srlcli.schema.checks import check, check_run_name
+from srlcli.schema.checks import check, check_out_root, check_run_name
 from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.rl import StateConfig
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
@@ -95,6 +95,7 @@ class ReportConfig:
 
 def validate_evaluate(cfg: EvaluateConfig) -> None:
     """Raises ConfigError naming the first evaluate key outside its range."""
+    check_out_root(cfg.out_root)
     check(cfg.what in ("srl", "rl", "all"), "what", cfg.what, "use srl, rl or all")
     check(cfg.knn.k >= 1, "knn.k", cfg.knn.k, "must be >= 1")
     check(cfg.knn.samples >= 1, "knn.samples", cfg.knn.samples, "must be >= 1")
@@ -132,6 +133,7 @@ def validate_video(cfg: PlotConfig) -> None:
 
 def validate_compare(cfg: CompareConfig) -> None:
     """Raises ConfigError naming the first compare key outside its range."""
+    check_out_root(cfg.out_root)
     check(len(cfg.runs) >= 1, "runs", list(cfg.runs), "name at least one SRL run")
     check(len(set(cfg.runs)) == len(cfg.runs), "runs", list(cfg.runs), "each run once")
     for run in cfg.runs:
@@ -147,6 +149,7 @@ def validate_compare(cfg: CompareConfig) -> None:
 
 def validate_report(cfg: ReportConfig) -> None:
     """Raises ConfigError naming the first report key outside its range."""
+    check_out_root(cfg.out_root)
     check(len(cfg.sweeps) + len(cfg.archive) >= 1, "sweeps", list(cfg.sweeps),
           "name at least one sweep folder, e.g. sweeps=[outputs/multirun/sweep], or archive=[results/<name>]")
     check(len(set(cfg.sweeps)) == len(cfg.sweeps), "sweeps", list(cfg.sweeps), "each folder once")

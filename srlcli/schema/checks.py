@@ -31,3 +31,9 @@ def check_run_name(run: str) -> None:
 
 def check_device(device: str) -> None:
     check(device in ("auto", "cpu") or device.startswith("cuda"), "device", device, "use auto, cpu or cuda[:N]")
+
+
+def check_out_root(out_root: str) -> None:
+    """Refuses an empty out_root, which would write every run folder into the working folder."""
+    check(bool(str(out_root).strip()), "out_root", out_root,
+          "name the folder runs are written under (outputs by default), e.g. out_root=outputs")

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from omegaconf import MISSING
 
-from srlcli.schema.checks import check
+from srlcli.schema.checks import check, check_out_root
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
 
@@ -37,6 +37,7 @@ class CollectConfig:
 
 def validate_collect(cfg: CollectConfig) -> None:
     """Raises ConfigError naming the first collect key outside its range."""
+    check_out_root(cfg.out_root)
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
     check(cfg.samples >= 1, "samples", cfg.samples, "must be >= 1")

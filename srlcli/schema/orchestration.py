@@ -9,7 +9,7 @@ from typing import Any
 
 from omegaconf import MISSING
 
-from srlcli.schema.checks import check, check_precision, check_run_name
+from srlcli.schema.checks import check, check_out_root, check_precision, check_run_name
 from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.rl import DdpgConfig, StateConfig, check_learner_seed
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
@@ -82,6 +82,7 @@ def check_objective_direction(objective: str | None, direction: str) -> None:
 
 def validate_sweep(cfg: SweepConfig) -> None:
     """Raises ConfigError naming the first sweep key outside its range (each stage checks its own keys)."""
+    check_out_root(cfg.out_root)
     for stage in cfg.stages:
         check(stage in SWEEP_STAGES, "stages", list(cfg.stages), f"each must be one of {', '.join(SWEEP_STAGES)}")
     check(len(cfg.stages) >= 1, "stages", list(cfg.stages), "need at least one stage")
@@ -104,6 +105,7 @@ def validate_sweep(cfg: SweepConfig) -> None:
 
 def validate_calibrate(cfg: CalibrateConfig) -> None:
     """Raises ConfigError naming the first calibrate key outside its range (train-rl checks the rest)."""
+    check_out_root(cfg.out_root)
     check(len(cfg.seeds) >= 1, "seeds", list(cfg.seeds), "name at least one seed, e.g. seeds=[0,1,2]")
     check(len(set(cfg.seeds)) == len(cfg.seeds) and all(x >= 0 for x in cfg.seeds), "seeds", list(cfg.seeds),
           "distinct seeds >= 0")

@@ -8,7 +8,7 @@ from enum import Enum
 
 from omegaconf import MISSING
 
-from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.checks import check, check_device, check_out_root, check_precision, check_run_name
 from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig, validate_encoder, validate_encoder_fits
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
@@ -295,6 +295,7 @@ def check_learner_seed(source: StateSource, seed: int, rl_seed: int | None) -> N
 
 def validate_train_rl(cfg: TrainRlConfig) -> None:
     """Raises ConfigError naming the first train-rl key outside its range."""
+    check_out_root(cfg.out_root)
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
     check(cfg.state.source == StateSource.gt or (cfg.priors is not None and cfg.encoder is not None), "state",

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from omegaconf import MISSING
 
 from srlcli.errors import ConfigError
-from srlcli.schema.checks import check, check_device, check_precision, check_run_name
+from srlcli.schema.checks import check, check_device, check_out_root, check_precision, check_run_name
 from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.world import EnvConfig, RobotConfig, validate_env, validate_robot
 
@@ -196,6 +196,7 @@ def validate_method_fits(p: PriorSetConfig, e: EncoderConfig) -> None:
 
 def validate_train_srl(cfg: TrainSrlConfig) -> None:
     """Raises ConfigError naming the first train-srl key outside its range or an unknown prior."""
+    check_out_root(cfg.out_root)
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
     validate_priors(cfg.priors)
