@@ -30,8 +30,9 @@ class _RateColumn(TextColumn):
 
 
 class PlainProgress:
-    """The bar's stand-in when stderr is not a terminal (a log, a pipe): whole plain lines, one each time
-    ``every`` more steps are completed and one at the end, never cut to a terminal's width."""
+    """The bar's stand-in when stderr is not a terminal (a log, a pipe): whole plain lines with the rate and the
+    time left, one each time ``every`` more steps are completed and one at the end, never cut to a terminal's
+    width."""
 
     def __init__(self, description: str, total: int, unit: str, every: int):
         self.description, self.total, self.unit = description, total, unit
@@ -52,7 +53,12 @@ class PlainProgress:
             return
         self.printed = self.completed
         seconds = time.perf_counter() - self.start
-        rate = f", {self.completed / seconds:,.1f} {self.unit}/s" if seconds > 0 and self.completed else ""
+        rate = ""
+        if seconds > 0 and self.completed:
+            per_second = self.completed / seconds
+            rate = f", {per_second:,.1f} {self.unit}/s"
+            if self.completed < self.total:  # the rate so far, on what is left
+                rate += f", eta {(self.total - self.completed) / per_second:.0f} s"
         print(f"{self.description}: {self.completed}/{self.total} {self.unit} ({seconds:.0f} s{rate}) {self.status}"
               .rstrip(), file=sys.stderr, flush=True)
 

@@ -290,3 +290,12 @@ def test_conf_and_urdf_ship_inside_the_wheel(srl, tmp_path: Path):
     assert math.isclose(float(v_max), 0.25)
     slurm = srl("sweep", "hydra/launcher=slurm", "--cfg", "hydra", cwd=tmp_path, env={"PYTHONPATH": str(site)})
     assert slurm.returncode == 0 and "SlurmLauncher" in slurm.stdout, slurm.stderr
+
+
+def test_off_a_terminal_progress_is_a_few_whole_lines_with_the_rate_and_the_time_left(srl, tmp_path):
+    proc = srl("collect", "samples=500", "preview_frames=1", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.startswith("collect small_square: ")]
+    assert 2 <= len(lines) <= 11, lines  # every tenth of the samples and the end, not one line a sample
+    assert all("samples/s" in line and "eta" in line for line in lines[:-1]), lines
+    assert lines[-1].startswith("collect small_square: 500/500 samples") and "eta" not in lines[-1]
