@@ -149,6 +149,8 @@ def run_command(name: str, args: Sequence[str]) -> int:
 
     command = COMMANDS[name]
     register_schemas()
+    if name == "sweep" and "plan=true" in args:  # the matrix listed and costed, nothing run
+        return _plan(list(args))
     # Let Hydra raise instead of printing its own multi-line report, so errors below become one line.
     user_wants_full_error = os.environ.get("HYDRA_FULL_ERROR") == "1"
     os.environ["HYDRA_FULL_ERROR"] = "1"
@@ -191,28 +193,10 @@ def run_command(name: str, args: Sequence[str]) -> int:
             raise
         _err(f"srl {name}: config error: {_one_line(exc)}; {hint}")
         return EXIT_BAD_INPUT
-    except OSError as exc:
-        if exc.errno not in _FILESYSTEM_REFUSALS:
-            traceback.print_exc()
-            _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
-            return EXIT_CRASH
-        where = f" {exc.filename}" if exc.filename else ""
-        _err(f"srl {name}: error: cannot write{where}: {exc.strerror}; free some space or give a writable "
-             "out_root=<folder> (what was half-written is not kept)")
-        return EXIT_BAD_INPUT
     except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
     except Exception as exc:
-        if isinstance(exc, AssertionError) and "Unexpected type for root" in str(exc):  # OmegaConf: a null node
-            _err(f"srl {name}: config error: a key was set inside a node that is null here (a ground-truth state "
-                 f"has no priors and no encoder: drop their keys, or use state=srl); {hint}")
-            return EXIT_BAD_INPUT
-        if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run, --multirun"):  # Hydra's flags
-            _err(f"srl {name}: error: {exc}; drop -m to see one job's config with --cfg job")
-            return EXIT_BAD_INPUT
-        traceback.print_exc()
-        _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
-        return EXIT_CRASH
+        return _refused_or_crashed(name, exc, hint)
     finally:
         sys.argv = saved_argv
         if not user_wants_full_error:
@@ -220,10 +204,46 @@ def run_command(name: str, args: Sequence[str]) -> int:
     return EXIT_OK
 
 
+def _refused_or_crashed(name: str, exc: Exception, hint: str) -> int:
+    """The exit code of an exception no stage turned into a failure: bad input that only shows as a library's
+    error (a full disk, a key inside a null node, Hydra's flags) is refused in one line; anything else is a bug."""
+    if isinstance(exc, OSError) and exc.errno in _FILESYSTEM_REFUSALS:
+        where = f" {exc.filename}" if exc.filename else ""
+        _err(f"srl {name}: error: cannot write{where}: {exc.strerror}; free some space or give a writable "
+             "out_root=<folder> (what was half-written is not kept)")
+        return EXIT_BAD_INPUT
+    if isinstance(exc, AssertionError) and "Unexpected type for root" in str(exc):  # OmegaConf: a null node
+        _err(f"srl {name}: config error: a key was set inside a node that is null here (a ground-truth state "
+             f"has no priors and no encoder: drop their keys, or use state=srl); {hint}")
+        return EXIT_BAD_INPUT
+    if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run, --multirun"):  # Hydra's flags
+        _err(f"srl {name}: error: {exc}; drop -m to see one job's config with --cfg job, or list the "
+             f"matrix's jobs with `srl {name} -m ... plan=true`")
+        return EXIT_BAD_INPUT
+    traceback.print_exc()
+    _err(f"srl {name}: crashed (a bug: please report it with the traceback above)")
+    return EXIT_CRASH
+
+
 # A read-only folder, a permission denied, a full disk or quota: the user's to fix, not a bug.
 _FILESYSTEM_REFUSALS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EDQUOT}
 
 _NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "-sc", "--shell-completion", "--hydra-help", "-p", "--package")
+
+
+def _plan(args: list[str]) -> int:
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from srlcli.errors import SrlError
+    from srlcli.plan import print_plan
+
+    try:
+        print_plan(args)
+    except (SrlError, HydraException, OmegaConfBaseException) as exc:
+        _err(f"srl sweep: error: {_one_line(exc) if not isinstance(exc, SrlError) else exc}")
+        return EXIT_BAD_INPUT
+    return EXIT_OK
 
 
 def _held_multirun(name: str, args: Sequence[str]):
@@ -253,6 +273,8 @@ def command_help(name: str, args: Sequence[str]) -> str:
 
     command = COMMANDS[name]
     register_schemas()
+    if name == "sweep" and "plan=true" in args:  # the matrix listed and costed, nothing run
+        return _plan(list(args))
     overrides = [a for a in args if a not in ("--help", "-h", "-m", "--multirun")]
     with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
         cfg = compose(config_name=command.config, overrides=overrides, return_hydra_config=True)

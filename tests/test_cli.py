@@ -101,3 +101,18 @@ def test_a_number_that_is_not_finite_is_refused_naming_its_key(srl, tmp_path: Pa
     refused(srl(command, override, cwd=tmp_path), f"{key}=")
     assert "must be a finite number" in srl(command, override, cwd=tmp_path).stderr
     assert not any(tmp_path.iterdir())
+
+
+def test_a_sweep_plan_lists_the_matrix_with_an_estimate_and_runs_nothing(srl, tmp_path: Path):
+    proc = srl("sweep", "-m", "priors=set1,set2", "plan=true", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "srl sweep plan: 2 jobs, nothing run" in proc.stderr
+    assert "priors=set1" in proc.stderr and "priors=set2" in proc.stderr
+    assert "collect (job 0)" in proc.stderr  # the second prior set reuses the first's dataset
+    assert "core-minutes" in proc.stderr and "run it without plan=true" in proc.stderr
+    assert not any(tmp_path.iterdir())  # no job folder, no sweep.json, no run
+
+
+def test_cfg_job_with_a_multirun_points_to_the_plan(srl, tmp_path: Path):
+    proc = srl("sweep", "-m", "priors=set1,set2", "--cfg", "job", cwd=tmp_path)
+    refused(proc, "plan=true")

@@ -15,7 +15,7 @@ from srlcli.srl import encoders, pairing, priors
 SCHEMA_DIR = Path(schema.__file__).parent
 # The stages (each with one entry point, ``run(cfg) -> StageResult``) and the commands that run stages.
 STAGES = ("collect", "train_srl", "train_rl", "evaluate", "plot", "compare", "report", "archive")
-ORCHESTRATORS = ("sweep", "calibrate", "pages", "multirun")
+ORCHESTRATORS = ("sweep", "calibrate", "pages", "multirun", "plan")
 FORBIDDEN = ("srlcli.srl", "srlcli.rl", "srlcli.sim") + tuple(f"srlcli.{m}" for m in (*STAGES, *ORCHESTRATORS))
 
 

@@ -1,0 +1,155 @@
+"""`srl sweep -m ... plan=true`: the jobs a matrix would run, what of each is already made, and what it would cost,
+without running anything.
+
+Each job is composed as the multirun would compose it; a stage counts as made when its finished artefact is on
+disk (the stage itself still checks that its config matches). The cost of a stage to run comes from the job
+records of earlier multiruns under ``<out_root>/multirun/`` (this machine's own rates: seconds per sample,
+per epoch and sample, per episode), or, with none, from reference rates of a 2-core CPU.
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig
+
+from srlcli.config import compose_config
+from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
+from srlcli.runs.records import read_job_records
+from srlcli.schema import StateSource, SweepConfig, to_object
+from srlcli.sweep import stage_config, stages_for
+
+# Seconds per unit of each stage where no record says better: collect per sample (about 350 samples/s), train-srl
+# per epoch and sample (about 100 ms a 256-sample step), train-rl per episode step (about 200 env steps/s on an
+# encoder's state, half of max_steps an episode), evaluate and plot per job.
+REFERENCE = {"collect": 1 / 350, "train_srl": 0.1 / 256, "train_rl": 1 / 200, "evaluate": 20.0, "plot": 60.0}
+
+
+@dataclass(frozen=True)
+class PlannedJob:
+    overrides: list[str]
+    made: list[str]  # stages whose artefact is already on disk
+    to_run: list[str]
+    seconds: float  # the estimated core-seconds of the stages to run
+
+
+def _units(stage: str, c: SweepConfig) -> float:
+    """How many units of its rate a stage of this job takes."""
+    if stage == "collect":
+        return float(c.collect["samples"]) if c.collect and "samples" in c.collect else 30000.0
+    if stage == "train_srl":
+        samples = float(c.collect["samples"]) if c.collect and "samples" in c.collect else 30000.0
+        return float(c.priors.epochs) * samples
+    if stage == "train_rl":
+        return float(c.rl.episodes) * c.env.max_steps / 2
+    return 1.0
+
+
+def measured_rates(out_root: str) -> tuple[dict[str, float], int]:
+    """Seconds per unit of each stage from the finished job records under ``<out_root>/multirun/`` (stages that
+    took under 2 s were reused, not run, and do not count); with the number of records read."""
+    per: dict[str, list[float]] = {}
+    records = [r for folder in sorted(Path(out_root, "multirun").glob("*")) if folder.is_dir()
+               for r in read_job_records(folder) if r.get("status") == "ok"]
+    for r in records:
+        try:
+            c = to_object(compose_config("sweep", r.get("overrides", [])), SweepConfig)
+        except Exception:  # a record whose overrides this version no longer composes: its rates are left out
+            continue
+        for stage, seconds in r.get("stages", {}).items():
+            if seconds >= 2.0:
+                per.setdefault(stage, []).append(seconds / _units(stage, c))
+    return {stage: statistics.median(v) for stage, v in per.items()}, len(records)
+
+
+def _artefact(stage: str, cfg: DictConfig) -> Path:
+    """The file whose presence says the stage of this job is done."""
+    s = stage_config(stage, cfg)
+    if stage == "collect":
+        return dataset_path(s.out_root, s.env.name, s.name)
+    if stage == "train_srl":
+        return srl_run_dir(s.out_root, s.env.name, s.run) / SRL_FILES["states"]
+    if stage == "train_rl":
+        return rl_run_dir(s.out_root, s.env.name, s.run) / RL_FILES["actor"]
+    folder = (rl_run_dir(s.out_root, s.env.name, s.rl_run) if s.what == "rl"
+              else srl_run_dir(s.out_root, s.env.name, s.srl_run))
+    return folder / ("metrics.json" if stage == "evaluate" else "figures")
+
+
+def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
+    """The jobs of `srl sweep -m <args>` (without plan=true) and what they would cost: (jobs, totals)."""
+    overrides = [a for a in args if not a.startswith("-") and a != "plan=true"]
+    parsed = OverridesParser.create().parse_overrides([o for o in overrides if not o.startswith("hydra")])
+    combos = [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+    jobs, c0, planned = [], None, {}
+    for n, job in enumerate(combos):
+        cfg = compose_config("sweep", job)
+        c = to_object(cfg, SweepConfig)
+        c0 = c0 or c
+        made, to_run = [], []
+        for stage in stages_for(c):
+            path = _artefact(stage, cfg)
+            if path.exists():
+                made.append(stage)
+            elif path in planned:  # an earlier job of the matrix makes it (one dataset for every prior set)
+                made.append(f"{stage} (job {planned[path]})")
+            else:
+                planned[path] = n
+                to_run.append(stage)
+        jobs.append(PlannedJob(job, made, to_run, 0.0))
+    rates, n_records = measured_rates(c0.out_root) if c0 is not None else ({}, 0)
+    costed = []
+    for job in jobs:
+        c = to_object(compose_config("sweep", job.overrides), SweepConfig)
+        rate = {**REFERENCE, **rates}
+        seconds = sum(rate[s] * _units(s, c) for s in job.to_run)
+        costed.append(PlannedJob(job.overrides, job.made, job.to_run, seconds))
+    parallel = _parallel_jobs(overrides)
+    core = sum(j.seconds for j in costed)
+    return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, len(costed) or 1)),
+                    "parallel": parallel, "records": n_records, "measured": sorted(rates),
+                    "gt": c0 is not None and c0.state.source == StateSource.gt}
+
+
+def _parallel_jobs(overrides: list[str]) -> int:
+    """Jobs the chosen launcher runs at once: joblib's n_jobs (-1: the cores), 1 for the basic launcher."""
+    import os
+
+    from hydra import compose, initialize_config_dir
+
+    from srlcli.paths import conf_dir
+
+    fixed = [o.input_line for o in OverridesParser.create().parse_overrides(overrides) if not o.is_sweep_override()]
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base=None, job_name="sweep"):
+        cfg = compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
+    n = cfg.hydra.launcher.get("n_jobs") if "n_jobs" in cfg.hydra.launcher else 1
+    return os.cpu_count() or 1 if n in (None, -1) else int(n)
+
+
+def print_plan(args: list[str]) -> None:
+    """Prints the plan of `srl sweep -m <args>`: one row a job, then the totals and what the estimate rests on."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    from srlcli.progress import stderr_console
+
+    jobs, totals = plan(args)
+    table = Table(title=f"srl sweep plan: {len(jobs)} jobs, nothing run")
+    for column in ("job", "overrides", "made (reused)", "to run", "est. min"):
+        table.add_column(column, justify="right" if column in ("job", "est. min") else "left", overflow="fold")
+    for n, job in enumerate(jobs):
+        table.add_row(str(n), escape(" ".join(job.overrides)), ", ".join(job.made) or "-", ", ".join(job.to_run) or "-",
+                      f"{job.seconds / 60:.1f}")
+    console = stderr_console()
+    console.print(table)
+    basis = (f"rates measured in {totals['records']} job records under the out_root's multirun/ "
+             f"({', '.join(totals['measured'])}; reference rates for the rest)" if totals["measured"]
+             else "reference rates of a 2-core CPU (no earlier job records to measure this machine by)")
+    console.print(f"estimate: {totals['core_seconds'] / 60:.0f} core-minutes, about "
+                  f"{totals['wall_seconds'] / 60:.0f} minutes with {totals['parallel']} job(s) at once, from {basis}; "
+                  "run it without plan=true")
