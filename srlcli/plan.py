@@ -9,6 +9,7 @@ per epoch and sample, per episode), or, with none, from reference rates of a 2-c
 
 from __future__ import annotations
 
+import os
 import statistics
 from dataclasses import dataclass
 from pathlib import Path
@@ -84,7 +85,12 @@ def _artefact(stage: str, cfg: DictConfig) -> Path:
 def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     """The jobs of `srl sweep -m <args>` (without plan=true) and what they would cost: (jobs, totals)."""
     overrides = [a for a in args if not a.startswith("-") and a != "plan=true"]
-    parsed = OverridesParser.create().parse_overrides([o for o in overrides if not o.startswith("hydra")])
+    hydra_cfg = _hydra_config(overrides)
+    # as Hydra's basic sweeper does: an experiment's hydra.sweeper.params, then the command line's overrides
+    params = [f"{k}={v}" for k, v in (hydra_cfg.hydra.sweeper.get("params") or {}).items()]
+    given = {o.split("=", 1)[0] for o in overrides}
+    job_overrides = [p for p in params if p.split("=", 1)[0] not in given] + overrides
+    parsed = OverridesParser.create().parse_overrides([o for o in job_overrides if not o.startswith("hydra")])
     combos = [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
     jobs, c0, planned = [], None, {}
     for n, job in enumerate(combos):
@@ -101,34 +107,30 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
             else:
                 planned[path] = n
                 to_run.append(stage)
-        jobs.append(PlannedJob(job, made, to_run, 0.0))
+        jobs.append((PlannedJob(job, made, to_run, 0.0), c))
     rates, n_records = measured_rates(c0.out_root) if c0 is not None else ({}, 0)
     costed = []
-    for job in jobs:
-        c = to_object(compose_config("sweep", job.overrides), SweepConfig)
+    for job, c in jobs:
         rate = {**REFERENCE, **rates}
         seconds = sum(rate[s] * _units(s, c) for s in job.to_run)
         costed.append(PlannedJob(job.overrides, job.made, job.to_run, seconds))
-    parallel = _parallel_jobs(overrides)
+    n = hydra_cfg.hydra.launcher.get("n_jobs", 1)
+    parallel = (os.cpu_count() or 1) if n in (None, -1) else int(n)  # joblib's n_jobs; 1 for the basic launcher
     core = sum(j.seconds for j in costed)
     return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, len(costed) or 1)),
                     "parallel": parallel, "records": n_records, "measured": sorted(rates),
                     "gt": c0 is not None and c0.state.source == StateSource.gt}
 
 
-def _parallel_jobs(overrides: list[str]) -> int:
-    """Jobs the chosen launcher runs at once: joblib's n_jobs (-1: the cores), 1 for the basic launcher."""
-    import os
-
+def _hydra_config(overrides: list[str]) -> DictConfig:
+    """The multirun's config with Hydra's own node (its sweeper's params, its launcher), without the swept values."""
     from hydra import compose, initialize_config_dir
 
     from srlcli.paths import conf_dir
 
     fixed = [o.input_line for o in OverridesParser.create().parse_overrides(overrides) if not o.is_sweep_override()]
     with initialize_config_dir(config_dir=str(conf_dir()), version_base=None, job_name="sweep"):
-        cfg = compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
-    n = cfg.hydra.launcher.get("n_jobs") if "n_jobs" in cfg.hydra.launcher else 1
-    return os.cpu_count() or 1 if n in (None, -1) else int(n)
+        return compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
 
 
 def print_plan(args: list[str]) -> None:

@@ -116,3 +116,10 @@ def test_a_sweep_plan_lists_the_matrix_with_an_estimate_and_runs_nothing(srl, tm
 def test_cfg_job_with_a_multirun_points_to_the_plan(srl, tmp_path: Path):
     proc = srl("sweep", "-m", "priors=set1,set2", "--cfg", "job", cwd=tmp_path)
     refused(proc, "plan=true")
+
+
+def test_a_plan_counts_an_experiments_own_matrix(srl, tmp_path: Path):
+    # +experiment=rq1 names its matrix in hydra.sweeper.params (4 sets x 3 rooms x 3 seeds); seed=0 narrows it
+    proc = srl("sweep", "-m", "+experiment=rq1", "seed=0", "hydra/launcher=joblib", "plan=true", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "srl sweep plan: 12 jobs, nothing run" in proc.stderr and "with 2 job(s) at once" in proc.stderr
