@@ -27,8 +27,9 @@ def dataset_preview(arrays: dict[str, np.ndarray], room: EnvConfig, max_range_m:
     fig = Figure(figsize=(max(10.0, 1.6 * cols), 9.0))
     grid = fig.add_gridspec(3, cols, height_ratios=[4.0, 1.0, 1.3], hspace=0.35)
     ax = fig.add_subplot(grid[0, :])
-    ax.scatter(pose[:, 0], pose[:, 1], s=1, c=np.arange(n), cmap="viridis", alpha=0.4, zorder=2,
-               label=f"visited ({n} samples)")
+    visited = ax.scatter(pose[:, 0], pose[:, 1], s=1, c=np.arange(n), cmap="viridis", alpha=0.4, zorder=2,
+                         label=f"visited ({n} samples)")
+    fig.colorbar(visited, ax=ax, location="left", label="sample index (collection order)", fraction=0.03, pad=0.14)
     draw_room(ax, room)
     ax.plot(pose[picks, 0], pose[picks, 1], "r+", markersize=10, zorder=6, label="frames below")
     episodes = int(arrays["episode"][-1]) + 1

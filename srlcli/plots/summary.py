@@ -32,7 +32,7 @@ def summary_figure(frame: pd.DataFrame, path: Path) -> None:
     ax.set_xticks(range(len(rooms)), rooms)
     ax.set_ylabel("target hits in the last 100 episodes")
     ax.set_ylim(0, 105)
-    ax.axhline(90, color="gray", lw=0.8, ls="--")
+    ax.axhline(90, color="gray", lw=0.8, ls="--", label="90 hits: solved")
     ax.legend(title="state", fontsize=8)
     ax.grid(axis="y", alpha=0.3)
     ax.set_title("srl sweep: hits per room and state source (bars: mean over seeds; dots: seeds)")
