@@ -6,6 +6,8 @@ defaults:
   - robot: waffle_pi
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
+  - size: thesis             # after _self_: size=quick: reduced sizes, minutes on a laptop (conf/size/)
+  - optional size/collect@_global_: ${size}
 
 samples: ${oc.select:env.gym.samples,30000}  # transitions to store (thesis: 30000 per room; a gym task's own count)
 name: train           # dataset file name under outputs/<env>/data/

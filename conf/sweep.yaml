@@ -16,6 +16,8 @@ defaults:
   - logger: csv              # the stages' experiment tracker: csv | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
+  - size: thesis             # after _self_: size=quick: reduced sizes, minutes on a laptop (conf/size/)
+  - optional size/sweep@_global_: ${size}
 
 seed: 0
 dataset: train                # outputs/<env>/data/<dataset>.npz

@@ -14,6 +14,8 @@ defaults:
   - logger: csv              # experiment tracker: csv (the run's files only) | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
+  - size: thesis             # after _self_: size=quick: reduced sizes, minutes on a laptop (conf/size/)
+  - optional size/train_rl@_global_: ${size}
 
 seed: 0
 device: auto                  # CUDA when present, else CPU

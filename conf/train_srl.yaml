@@ -10,6 +10,8 @@ defaults:
   - logger: csv              # experiment tracker: csv (the run's files only) | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_
+  - size: thesis             # after _self_: size=quick: reduced sizes, minutes on a laptop (conf/size/)
+  - optional size/train_srl@_global_: ${size}
 
 dataset: train                # outputs/<env>/data/<dataset>.npz
 seed: 0

@@ -82,3 +82,14 @@ def test_the_ground_truth_nulls_come_after_the_groups_that_make_them():
 def test_a_key_inside_the_null_prior_set_is_refused_in_one_line(srl, tmp_path):
     proc = srl("train-rl", "state=gt", "priors.epochs=1", cwd=tmp_path)
     assert proc.returncode == 2 and "a ground-truth state has no priors and no encoder" in proc.stderr, proc.stderr
+
+
+def test_size_quick_reduces_every_stage_and_the_sweep_and_thesis_is_each_files_own():
+    quick = {"collect": ("samples", 10000), "train_srl": ("priors.epochs", 10), "sweep": ("collect.samples", 10000)}
+    for command, (key, value) in quick.items():
+        assert OmegaConf.select(compose_config(command, ["size=quick"]), key) == value, command
+        assert OmegaConf.select(compose_config(command, ["size=thesis"]), key) == \
+            OmegaConf.select(compose_config(command, []), key) != value, command
+    assert compose_config("sweep", ["size=quick"]).priors.epochs == 10
+    assert compose_config("sweep", ["size=quick"]).plot.tsne_samples == 1500
+    assert compose_config("train_rl", ["state=srl", "size=quick"]).priors.epochs == 10  # finds the quick encoder

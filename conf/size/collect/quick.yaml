@@ -1,0 +1,3 @@
+# @package _global_
+# srl collect size=quick
+samples: 10000

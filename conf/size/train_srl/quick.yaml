@@ -1,0 +1,4 @@
+# @package _global_
+# srl train-srl size=quick
+priors:
+  epochs: 10
