@@ -278,8 +278,10 @@ def command_help(name: str, args: Sequence[str]) -> str:
     overrides = [a for a in args if a not in ("--help", "-h", "-m", "--multirun")]
     with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
         cfg = compose(config_name=command.config, overrides=overrides, return_hydra_config=True)
-    choices = {g: v for g, v in cfg.hydra.runtime.choices.items()  # Hydra's own settings are not the command's
-               if g != "hydra" and not g.startswith("hydra/")}
+    # Hydra's own settings are not the command's, nor the groups a choice picks for itself (size/<command>,
+    # state_needs: chosen by ${size} and ${state})
+    choices = {g: v for g, v in cfg.hydra.runtime.choices.items()
+               if g != "hydra" and not g.startswith("hydra/") and "@" not in g and g != "state_needs"}
     groups = [*reversed(choices), *_EXTRA_GROUPS.get(name, ())]  # Hydra lists them last-composed first
     lines = [str(cfg.hydra.help.header).rstrip(), "", "== Configuration groups ==",
              "One option per group (group=option); * marks the one chosen." if groups else "(none)", ""]
