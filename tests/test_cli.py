@@ -42,9 +42,11 @@ def group_lines(text: str) -> dict[str, str]:
 @pytest.mark.slow
 def test_help_lists_only_the_groups_a_command_composes_with_the_chosen_option_marked(srl, tmp_path: Path):
     collect = group_lines(srl("collect", "--help", cwd=tmp_path).stdout)
-    assert set(collect) == {"env", "robot"} and "small_square*" in collect["env"]  # no priors, encoder, state
+    assert set(collect) == {"env", "robot", "size"} and "small_square*" in collect["env"]  # no priors, encoder, state
+    assert collect["size"] == "quick, thesis*"  # and not size/collect, which size=... picks for itself
     train = group_lines(srl("train-srl", "priors=set4", "--help", cwd=tmp_path).stdout)
-    assert {"env", "robot", "priors", "encoder", "method", "logger"} == set(train) and "set4*" in train["priors"]
+    assert {"env", "robot", "priors", "encoder", "method", "logger", "size"} == set(train)
+    assert "set4*" in train["priors"]
     assert "csv*" in train["logger"] and "mlflow" in train["logger"] and "tensorboard" in train["logger"]
     assert "recurrent" in train["method"] and "state" not in train
     sweep = group_lines(srl("sweep", "--help", cwd=tmp_path).stdout)
