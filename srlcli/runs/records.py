@@ -40,7 +40,9 @@ ARCHIVE_TOTAL_LIMIT_BYTES = 50_000_000
 # replace or continue files, what an optimiser reads, Hydra's own node; the seed is recorded beside the identity.
 NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed", "plot")
 # Stage keys of a sweep job that say how often to save or how much to draw, not what is computed.
-NOT_IDENTITY_STAGE_KEYS = (("collect", "preview_frames"), ("train_rl", "checkpoint_every"))
+NOT_IDENTITY_STAGE_KEYS = (("collect", "preview_frames"), ("train_rl", "checkpoint_every"), ("collect", "overwrite"),
+                           ("train_srl", "overwrite"), ("train_srl", "resume"), ("train_rl", "overwrite"),
+                           ("train_rl", "resume"))
 # Parts of a sweep job's config that a ground-truth run never reads (no dataset, no encoder).
 LEARNED_ONLY = ("priors", "encoder", "collect", "train_srl", "dataset")
 REQUIRED = ("env", "target", "state", "seed", "status", "identity", "config", "provenance")
@@ -57,13 +59,29 @@ def job_identity(cfg: DictConfig, stages: list[str], ground_truth: bool) -> tupl
     if isinstance(identity.get("rl"), dict):  # the learner's seed, like the run's, is recorded beside (rl_seed)
         identity["rl"].pop("seed", None)
     identity["stages"] = [s for s in stages if s != "plot"]  # figures change no number
-    for node, key in NOT_IDENTITY_STAGE_KEYS:
-        if isinstance(identity.get(node), dict):
-            identity[node] = {k: v for k, v in identity[node].items() if k != key}
+    identity = _without_stage_keys(identity)
     if ground_truth:
         for key in LEARNED_ONLY:
             identity.pop(key, None)
     return identity, identity_digest(identity)
+
+
+def _without_stage_keys(identity: dict[str, Any]) -> dict[str, Any]:
+    out = dict(identity)
+    for node, key in NOT_IDENTITY_STAGE_KEYS:
+        if isinstance(out.get(node), dict):
+            out[node] = {k: v for k, v in out[node].items() if k != key}
+    return out
+
+
+def under_todays_identity(record: dict[str, Any]) -> dict[str, Any]:
+    """The record with its identity by today's rules: a stage key since known to change no number (a job run with
+    ``+train_rl.resume=true``) leaves its config and its digest, so the run counts with the runs it equals. For
+    every record without such a key this is the record as it was."""
+    config = _without_stage_keys(record["config"])
+    if config == record["config"]:
+        return record
+    return {**record, "config": config, "identity": identity_digest(config)}
 
 
 def record_learner_seed(record: dict[str, Any]) -> int:
@@ -163,7 +181,7 @@ def read_job_record(path: Path) -> dict[str, Any]:
     missing = [k for k in REQUIRED if k not in record]
     if missing:
         raise ArtefactError(f"{path} lacks {', '.join(missing)}: not a job record of this srl; {fix}")
-    return record
+    return under_todays_identity(record)
 
 
 def read_job_records(sweep_dir: Path) -> list[dict[str, Any]]:
@@ -309,7 +327,7 @@ def read_archive_entry(path: Path) -> dict[str, Any]:
                             "(git checkout -- <file>)") from None
     if not isinstance(entry, dict) or entry.get("format") != ARCHIVE_FORMAT or "record" not in entry:
         raise ArtefactError(f"{path} is not an archive entry of format {ARCHIVE_FORMAT}; restore it from git")
-    return entry
+    return {**entry, "record": under_todays_identity(entry["record"])}
 
 
 def archive_files(folder: Path) -> list[Path]:
