@@ -320,3 +320,21 @@ def test_the_guides_archive_examples_run_on_the_committed_archive(tmp_path):
         assert found, out[1]
         iqm, low, high = map(float, found.groups())
         assert 0 <= low <= iqm <= high <= 100
+
+
+def test_resuming_a_sweep_job_keeps_its_identity_and_an_older_record_of_one_counts_with_its_room(tmp_path):
+    from srlcli.config import compose_config
+    from srlcli.runs.identity import identity_digest
+    from srlcli.runs.records import job_identity, read_job_record
+
+    base = ["state=gt", "stages=[train_rl,evaluate]"]
+    plain = job_identity(compose_config("sweep", base), ["train_rl", "evaluate"], True)
+    resumed = job_identity(compose_config("sweep", [*base, "+train_rl.resume=true"]), ["train_rl", "evaluate"], True)
+    assert resumed[1] == plain[1]
+    # a record written before resume was known to change no number: its config holds the key, its digest with it
+    config = {**plain[0], "train_rl": {**plain[0]["train_rl"], "resume": True}}
+    old = {"env": "small_square", "target": 0, "state": "gt", "seed": 0, "status": "ok",
+           "identity": identity_digest(config), "config": config, "provenance": {"numerics_version": 2}}
+    (tmp_path / "job.json").write_text(json.dumps(old))
+    read = read_job_record(tmp_path / "job.json")
+    assert old["identity"] != plain[1] and read["identity"] == plain[1] and read["config"] == plain[0]
