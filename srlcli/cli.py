@@ -105,8 +105,8 @@ def _one_line(exc: BaseException) -> str:
     if isinstance(exc, MissingConfigException) and exc.options is not None and exc.missing_cfg_file:
         group, _, name = exc.missing_cfg_file.rpartition("/")
         options = sorted(o for o in exc.options if not o.endswith("_schema"))
-        near = _did_you_mean(name, options, 3)
-        return f"unknown {group or 'config'} '{name}'{near}; choose one of: {', '.join(options)}"
+        listed = f"unknown {group or 'config'} '{name}'; choose one of: {', '.join(options)}"
+        return listed + _did_you_mean(name, options, 3)
     parts = [str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__]
     cause = exc.__cause__ or exc.__context__
     if cause is not None and str(cause).strip():
