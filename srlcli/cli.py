@@ -119,9 +119,9 @@ def _one_line(exc: BaseException) -> str:
 
 def _did_you_mean(name: str, known: Sequence[str], n: int = 1, prefix: str = "") -> str:
     """"; did you mean <the closest of known>?" or "" when none is close."""
-    import difflib
+    from srlcli.schema.checks import closest
 
-    near = difflib.get_close_matches(name, list(known), n=n, cutoff=0.6)
+    near = closest(name, known, n)
     return f"; did you mean {', '.join(prefix + k for k in near)}?" if near else ""
 
 

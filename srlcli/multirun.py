@@ -208,10 +208,10 @@ class SweepSummary(Callback):
             write_invocations(sweep_dir, invocations)
 
 
-def multirun_folder(args: list[str]) -> Path:
-    """The folder (hydra.sweep.dir) a `srl sweep -m` with these arguments writes into, composed as Hydra
-    composes a multirun's config: without the swept values. An optimising sweep whose direction would make its
-    objective worse is refused here, before any job runs."""
+def multirun_config(args: list[str]) -> DictConfig:
+    """The config a `srl sweep -m` with these arguments composes, Hydra's own node included (its folder, sweeper
+    and launcher), as Hydra composes a multirun's config: without the swept values. An optimising sweep whose
+    direction would make its objective worse is refused here, before any job runs."""
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -221,7 +221,12 @@ def multirun_folder(args: list[str]) -> Path:
         cfg = compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
     if "optuna" in str(cfg.hydra.sweeper.get("_target_", "")).lower():
         check_objective_direction(cfg.get("objective"), str(cfg.hydra.sweeper.get("direction")))
-    return Path(str(cfg.hydra.sweep.dir))
+    return cfg
+
+
+def multirun_folder(args: list[str]) -> Path:
+    """The folder (hydra.sweep.dir) a `srl sweep -m` with these arguments writes into."""
+    return Path(str(multirun_config(args).hydra.sweep.dir))
 
 
 @dataclass(frozen=True)

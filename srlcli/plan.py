@@ -20,6 +20,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig
 
 from srlcli.config import compose_config
+from srlcli.multirun import multirun_config
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
 from srlcli.runs.records import read_job_records
 from srlcli.schema import StateSource, SweepConfig, to_object
@@ -85,7 +86,7 @@ def _artefact(stage: str, cfg: DictConfig) -> Path:
 def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     """The jobs of `srl sweep -m <args>` (without plan=true) and what they would cost: (jobs, totals)."""
     overrides = [a for a in args if not a.startswith("-") and a != "plan=true"]
-    hydra_cfg = _hydra_config(overrides)
+    hydra_cfg = multirun_config(overrides)
     # as Hydra's basic sweeper does: an experiment's hydra.sweeper.params, then the command line's overrides
     params = [f"{k}={v}" for k, v in (hydra_cfg.hydra.sweeper.get("params") or {}).items()]
     given = {o.split("=", 1)[0] for o in overrides}
@@ -120,17 +121,6 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, len(costed) or 1)),
                     "parallel": parallel, "records": n_records, "measured": sorted(rates),
                     "gt": c0 is not None and c0.state.source == StateSource.gt}
-
-
-def _hydra_config(overrides: list[str]) -> DictConfig:
-    """The multirun's config with Hydra's own node (its sweeper's params, its launcher), without the swept values."""
-    from hydra import compose, initialize_config_dir
-
-    from srlcli.paths import conf_dir
-
-    fixed = [o.input_line for o in OverridesParser.create().parse_overrides(overrides) if not o.is_sweep_override()]
-    with initialize_config_dir(config_dir=str(conf_dir()), version_base=None, job_name="sweep"):
-        return compose(config_name="sweep", overrides=fixed, return_hydra_config=True)
 
 
 def print_plan(args: list[str]) -> None:

@@ -5,6 +5,7 @@ Each raises ConfigError with the full key, its value and what it needs, as one l
 
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Any
 
@@ -37,3 +38,9 @@ def check_out_root(out_root: str) -> None:
     """Refuses an empty out_root, which would write every run folder into the working folder."""
     check(bool(str(out_root).strip()), "out_root", out_root,
           "name the folder runs are written under (outputs by default), e.g. out_root=outputs")
+
+
+def closest(name: str, known, n: int = 1) -> list[str]:
+    """The names of ``known`` closest to a misspelt ``name`` (none when nothing is close): the did-you-mean of
+    the CLI's config errors and of the checks."""
+    return difflib.get_close_matches(name, list(known), n=n, cutoff=0.6)

@@ -3,13 +3,12 @@ the rest)."""
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from typing import Any
 
 from omegaconf import MISSING
 
-from srlcli.schema.checks import check, check_out_root, check_precision, check_run_name
+from srlcli.schema.checks import check, check_out_root, check_precision, check_run_name, closest
 from srlcli.schema.logger import LoggerConfig, validate_logger
 from srlcli.schema.rl import DdpgConfig, StateConfig, check_learner_seed
 from srlcli.schema.srl import EncoderConfig, PriorSetConfig
@@ -68,7 +67,7 @@ OBJECTIVES = {"gtc_mean": "maximize", "gtc_x": "maximize", "gtc_y": "maximize", 
 
 
 def _closest(name: str, known) -> str:
-    near = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    near = closest(name, known)
     return f" (did you mean {near[0]}?)" if near else ""
 
 
