@@ -6,11 +6,9 @@ defaults:
   - env: small_square
   - robot: waffle_pi
   - rl: ddpg
-  - priors: set3          # state=srl: which train-srl run to use (and online retraining's settings)
-  - encoder: early_fusion
-  - optional method: null
   - state: gt
-  - optional state_needs: ${state}  # after priors and encoder: a ground-truth state sets both null
+  - optional state_needs: ${state}  # a learned state's train-srl run: priors (default set3), encoder (early_fusion)
+  - optional method: null
   - logger: csv              # experiment tracker: csv (the run's files only) | tensorboard | mlflow
   - hydra: srl              # conf/hydra/srl.yaml: the settings every command shares
   - _self_

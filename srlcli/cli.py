@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import sys
 import traceback
 from collections.abc import Callable, Sequence
@@ -191,7 +192,7 @@ def run_command(name: str, args: Sequence[str]) -> int:
     except (HydraException, OmegaConfBaseException) as exc:
         if user_wants_full_error:
             raise
-        _err(f"srl {name}: config error: {_one_line(exc)}; {hint}")
+        _err(f"srl {name}: config error: {_without_learned_keys(_one_line(exc))}; {hint}")
         return EXIT_BAD_INPUT
     except SystemExit as exc:  # argparse inside Hydra (bad flags) exits 2 with its own message
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_BAD_INPUT
@@ -202,6 +203,16 @@ def run_command(name: str, args: Sequence[str]) -> int:
         if not user_wants_full_error:
             os.environ.pop("HYDRA_FULL_ERROR", None)
     return EXIT_OK
+
+
+def _without_learned_keys(message: str) -> str:
+    """A config error's message, where it is about a prior-set or encoder key under a ground-truth state (whose
+    config has neither node) in words that say so."""
+    found = re.search(r"Could not override '((priors|encoder)[^']*)'", message)
+    if found is None or "No match in the defaults list" not in message and "not in 'TrainRlConfig'" not in message:
+        return message
+    return (f"{found.group(1)}: a ground-truth state reads no prior set and no encoder: drop the key, or train on "
+            "a learned state (state=srl)")
 
 
 def _refused_or_crashed(name: str, exc: Exception, hint: str) -> int:

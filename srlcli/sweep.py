@@ -12,6 +12,7 @@ StageResult.
 from __future__ import annotations
 
 import math
+import os
 import time
 import traceback
 from pathlib import Path
@@ -32,6 +33,7 @@ from srlcli.runs.records import job_identity, job_label, reason, run_artefacts, 
 from srlcli.runtime import set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 from srlcli.stages import run_stage
+from srlcli.tracking import check_tracker
 
 __all__ = ["job_variant", "objective_value", "run", "stage_config", "stages_for"]
 
@@ -62,13 +64,14 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["dataset"] = resolved["dataset"]
     if stage in ("evaluate", "plot"):  # the RL run they read is named after the job's learner and its seed
         values["learner"], values["rl_seed"] = resolved["rl"]["name"], resolved["rl"]["seed"]
-    if stage == "train_rl" and resolved["state"]["source"] == "gt":  # as `srl train-rl state=gt` has them
-        values["priors"] = values["encoder"] = None
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":
         values["what"] = "rl"
     elif stage in ("evaluate", "plot") and "train_rl" not in resolved["stages"]:  # a representation alone
         values["what"] = "srl"
-    out = OmegaConf.merge(compose_stage(stage, cfg, _SHARED[stage], **values), resolved.get(stage) or {})
+    keys = _SHARED[stage]
+    if stage == "train_rl" and resolved["state"]["source"] == "gt":  # as `srl train-rl state=gt`: no encoder
+        keys = tuple(k for k in keys if k not in ("priors", "encoder"))
+    out = OmegaConf.merge(compose_stage(stage, cfg, keys, **values), resolved.get(stage) or {})
     if stage in ("collect", "train_srl"):  # the room's own dataset and encoder serve every target (appendix F)
         out.env.target = room_target(out.env.name)
     return out
@@ -107,12 +110,25 @@ def _job_dir() -> Path | None:
     return Path(hc.runtime.output_dir) if hc.mode == RunMode.MULTIRUN else None
 
 
+def _launcher_log() -> list[str]:
+    """The files this job's output goes to where its launcher keeps them (submitit, on Slurm or on this machine:
+    <sweep dir>/.submitit/<job id>/<job id>_<task>_log.out, and its .err unless stderr goes to the same file);
+    [] under a launcher that keeps none (basic, joblib)."""
+    if "SUBMITIT_FOLDER" not in os.environ:  # set by submitit in the jobs it runs
+        return []
+    from submitit import JobEnvironment
+
+    paths = JobEnvironment().paths
+    return [str(p) for p in (paths.stdout, paths.stderr) if p.exists()]
+
+
 def run(cfg: DictConfig) -> StageResult:
     """Runs one pipeline job, its stages in order, and in a multirun writes its record (job.json). Returns the
     job's result: the record as its metrics, the objective's value for an optimising sweeper
     (hydra/sweeper=optuna), or the failure, which the record holds too."""
     c: SweepConfig = to_object(cfg, SweepConfig)
     validate_sweep(c)
+    check_tracker(c.logger)  # before collect: a store that cannot be written stops the job at once
     # One thread per job by default: two jobs fill two cores, and the results do not depend on the launcher
     # (torch's reductions give other last bits with another thread count).
     set_threads(c.threads)
@@ -136,6 +152,8 @@ def run(cfg: DictConfig) -> StageResult:
         record.update(status="failed", reason=reason(exc))
         if not isinstance(exc, SrlError):
             record["traceback"] = traceback.format_exc()
+        if log := _launcher_log():  # on a cluster the job's folder holds its record, these files its output
+            record["log"] = log
         failure = SweepJobFailed(f"job {job_label(record)} failed: {record['reason']}")
     finally:
         record["seconds"] = round(time.perf_counter() - start, 2)

@@ -48,6 +48,7 @@ from srlcli.schema import (
     ground_truth_names,
     observed_shapes,
     to_object,
+    train_rl_schema,
     validate_train_rl,
 )
 from srlcli.sim.registration import open_env
@@ -95,7 +96,7 @@ def _network_payload(net, kind: str, loop: RlLoop, identity: dict[str, Any], ext
 def run(cfg: DictConfig) -> StageResult:
     """Runs the stage for a composed ``train_rl`` config; returns the run folder and, when it trained, its target
     hits in the last 100 episodes and its episodes."""
-    c: TrainRlConfig = to_object(cfg, TrainRlConfig)
+    c: TrainRlConfig = to_object(cfg, train_rl_schema(cfg))
     validate_train_rl(c)
     console = stderr_console()
     run_dir = rl_run_dir(c.out_root, c.env.name, c.run)

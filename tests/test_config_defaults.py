@@ -56,32 +56,50 @@ def test_the_yaml_values_still_reach_the_typed_config():
 
 @pytest.mark.parametrize("state", ["gt", "gt_pose", "gt_position_velocity"])
 def test_a_ground_truth_run_has_no_prior_set_and_no_encoder(state: str):
-    assert compose_config("train_rl", [f"state={state}"]).priors is None
-    assert compose_config("train_rl", [f"state={state}"]).encoder is None
+    cfg = compose_config("train_rl", [f"state={state}"])
+    assert "priors" not in cfg and "encoder" not in cfg
+    assert schema.train_rl_schema(cfg) is schema.TrainRlConfig
     # and a sweep's ground-truth job runs train-rl with the same config (a matrix of gt and srl jobs keeps its
     # priors.* keys for the srl ones)
     job = compose_config("sweep", [f"state={state}", "priors=set4", "priors.epochs=3"])
     assert job.priors.name == "set4"
     train_rl = stage_config("train_rl", job)
-    assert train_rl.priors is None and train_rl.encoder is None
+    assert "priors" not in train_rl and "encoder" not in train_rl
+    if state == "gt":  # (the other two are the pendulum's, for a gym task)
+        schema.validate_train_rl(schema.to_object(train_rl, schema.train_rl_schema(train_rl)))
+
+
+def test_train_rl_cfg_job_under_the_ground_truth_shows_no_prior_set_or_encoder(srl, tmp_path):
+    proc = srl("train-rl", "state=gt", "--cfg", "job", cwd=tmp_path)
+    top = {line.split(":")[0] for line in proc.stdout.splitlines() if line and not line.startswith(" ")}
+    assert proc.returncode == 0 and {"env", "rl", "state"} <= top, proc.stderr
+    assert not top & {"priors", "encoder"}, top
 
 
 def test_a_learned_state_keeps_its_prior_set_and_encoder():
     cfg = compose_config("train_rl", ["state=srl", "priors=set4", "encoder=late_fusion"])
     assert (cfg.priors.name, cfg.encoder.name) == ("set4", "late_fusion")
+    assert isinstance(schema.to_object(cfg, schema.train_rl_schema(cfg)), schema.LearnedStateRlConfig)
     train_rl = stage_config("train_rl", compose_config("sweep", ["priors=set4"]))
     assert (train_rl.priors.name, train_rl.encoder.name) == ("set4", "early_fusion")
 
 
-def test_the_ground_truth_nulls_come_after_the_groups_that_make_them():
-    entries = [e if isinstance(e, str) else next(iter(e))
-               for e in OmegaConf.load(Path(conf_dir()) / "train_rl.yaml").defaults]
-    assert entries.index("optional state_needs") > max(entries.index("priors"), entries.index("encoder"))
+def test_every_learned_state_and_no_ground_truth_one_names_a_train_srl_run():
+    states = {p.stem: compose_config("train_rl", [f"state={p.stem}"]).state.source
+              for p in (Path(conf_dir()) / "state").glob("*.yaml")}
+    needs = {p.stem for p in (Path(conf_dir()) / "state_needs").glob("*.yaml")}
+    assert needs == {name for name, source in states.items() if source != "gt"}, sorted(needs)
+    for name in needs:  # and each composes with the prior set and encoder train-srl's defaults name
+        cfg = compose_config("train_rl", [f"state={name}"])
+        assert (cfg.priors.name, cfg.encoder.name) == ("set3", "early_fusion"), name
 
 
-def test_a_key_inside_the_null_prior_set_is_refused_in_one_line(srl, tmp_path):
-    proc = srl("train-rl", "state=gt", "priors.epochs=1", cwd=tmp_path)
-    assert proc.returncode == 2 and "a ground-truth state has no priors and no encoder" in proc.stderr, proc.stderr
+@pytest.mark.parametrize("key", ["priors.epochs=1", "priors=set1", "encoder.width=8"])
+def test_a_prior_set_or_encoder_key_under_the_ground_truth_is_refused_in_one_line(srl, tmp_path, key):
+    proc = srl("train-rl", "state=gt", key, cwd=tmp_path)
+    assert proc.returncode == 2 and "a ground-truth state reads no prior set and no encoder" in proc.stderr, \
+        proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not list(tmp_path.iterdir()), proc.stderr
 
 
 def test_size_quick_reduces_every_stage_and_the_sweep_and_thesis_is_each_files_own():

@@ -15,7 +15,7 @@ from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.loop import RlLoop
 from srlcli.rl.state import EncoderState, GroundTruthState
-from srlcli.schema import DdpgConfig, TrainRlConfig, to_object
+from srlcli.schema import DdpgConfig, TrainRlConfig, to_object, train_rl_schema
 from srlcli.sim.env import NavigationEnv
 from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
@@ -232,7 +232,7 @@ def _pinned_run(state_source: str, episodes: int) -> dict:
     try:
         cfg = compose_config("train_rl", [f"state={state_source}", "env.max_steps=40", "rl.batch_size=16",
                                           f"rl.episodes={episodes}"])
-        c = to_object(cfg, TrainRlConfig)
+        c = to_object(cfg, train_rl_schema(cfg))
         torch.manual_seed(0)  # train-rl seeds torch before building the encoder and the networks
         if state_source == "gt":
             state = GroundTruthState()

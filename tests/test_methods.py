@@ -26,6 +26,7 @@ from srlcli.schema import (
     TrainRlConfig,
     TrainSrlConfig,
     to_object,
+    train_rl_schema,
     validate_train_rl,
     validate_train_srl,
 )
@@ -129,7 +130,8 @@ def pendulum_job(*overrides: str) -> tuple[TrainSrlConfig, TrainRlConfig]:
     """The train-srl and train-rl configs one job of `srl sweep -m +experiment=baselines_pendulum` runs."""
     cfg = compose_config("sweep", ["+experiment=baselines_pendulum", *overrides])
     srl_cfg = to_object(stage_config("train_srl", cfg), TrainSrlConfig)
-    rl_cfg = to_object(stage_config("train_rl", cfg), TrainRlConfig)
+    rl_stage = stage_config("train_rl", cfg)
+    rl_cfg = to_object(rl_stage, train_rl_schema(rl_stage))
     validate_train_srl(srl_cfg)
     validate_train_rl(rl_cfg)
     return srl_cfg, rl_cfg

@@ -80,11 +80,11 @@ TINY = ("rl.episodes=2", "env.max_steps=10", "rl.batch_size=8", "checkpoint_ever
 def _save_random_encoder(run_dir: Path, seed: int) -> None:
     """An untrained early-fusion encoder as train-srl saves one, with states.npz beside it (state.standardize)."""
     from srlcli.config import compose_config
-    from srlcli.schema import TrainRlConfig, to_object
+    from srlcli.schema import LearnedStateRlConfig, to_object
     from srlcli.srl.checkpoint import save_encoder
     from srlcli.srl.encoders import ObservationSpec, build_encoder, encoder_options
 
-    c = to_object(compose_config("train_rl", ["state=srl"]), TrainRlConfig)
+    c = to_object(compose_config("train_rl", ["state=srl"]), LearnedStateRlConfig)
     torch.manual_seed(seed)
     spec = ObservationSpec((c.robot.camera.height_px, c.robot.camera.width_px, 3), c.robot.lidar.num_beams,
                            c.robot.lidar.max_range_m)

@@ -23,7 +23,7 @@ from srlcli.rl.state import training_statistics
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir, srl_run_name
 from srlcli.runs.files import file_sha256
 from srlcli.runs.records import read_episodes
-from srlcli.schema import CompareConfig, EvaluateConfig, TrainRlConfig, ground_truth_names
+from srlcli.schema import CompareConfig, EvaluateConfig, LearnedStateRlConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint
 from srlcli.srl.encoders import ARCHITECTURES
 from srlcli.srl.trainer import SrlData, encode_dataset
@@ -181,7 +181,7 @@ def test_representation(c: EvaluateConfig | CompareConfig, files: dict[str, Path
 
 # ---- the encoder a train-rl run reads ----
 
-def encoder_checkpoint(c: TrainRlConfig) -> Path:
+def encoder_checkpoint(c: LearnedStateRlConfig) -> Path:
     """The encoder.pt that state=srl reads; raises ArtefactError saying which train-srl to run if missing."""
     if c.state.encoder_path:
         path = Path(c.state.encoder_path)

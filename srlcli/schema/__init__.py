@@ -52,11 +52,13 @@ from srlcli.schema.rl import (
     ROOM_GROUND_TRUTH,
     DdpgConfig,
     DdpgNoiseConfig,
+    LearnedStateRlConfig,
     OnlineSrlConfig,
     RlRewardConfig,
     StateConfig,
     StateSource,
     TrainRlConfig,
+    train_rl_schema,
     validate_ddpg,
     validate_state,
     validate_train_rl,
@@ -103,13 +105,13 @@ __all__ = [
     "LidarConfig", "LoggerConfig", "OUNoiseConfig", "OnlineSrlConfig", "PagesConfig", "PlotConfig", "PoseConfig",
     "PriorSetConfig",
     "ReportConfig", "RewardConfig", "RlRewardConfig", "RobotConfig", "StateConfig", "StateSource", "SweepConfig",
-    "TrainRlConfig", "TrainSrlConfig", "WallConfig",
+    "LearnedStateRlConfig", "TrainRlConfig", "TrainSrlConfig", "WallConfig",
     "ground_truth_names", "observed_shapes", "register_schemas", "to_object",
     "validate_archive", "validate_calibrate", "validate_collect", "validate_compare", "validate_ddpg",
     "validate_encoder",
     "validate_env", "validate_evaluate", "validate_logger", "validate_plot", "validate_priors", "validate_report",
     "validate_robot",
-    "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
+    "train_rl_schema", "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
 ]
 
 
@@ -142,6 +144,7 @@ def register_schemas() -> None:
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="train_srl_schema", node=TrainSrlConfig)
     cs.store(name="train_rl_schema", node=TrainRlConfig)
+    cs.store(name="train_rl_learned_schema", node=LearnedStateRlConfig)  # conf/state_needs/srl.yaml
     cs.store(name="evaluate_schema", node=EvaluateConfig)
     cs.store(name="sweep_schema", node=SweepConfig)
     cs.store(name="plot_schema", node=PlotConfig)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 from omegaconf import MISSING
 
@@ -151,8 +152,6 @@ class TrainRlConfig:
     robot: RobotConfig = MISSING
     rl: DdpgConfig = MISSING
     state: StateConfig = MISSING
-    priors: PriorSetConfig | None = MISSING  # state=srl: which train-srl run, online retraining; null under gt
-    encoder: EncoderConfig | None = MISSING
     logger: LoggerConfig = MISSING  # the experiment tracker the episodes are reported to (no part of the run)
     seed: int = MISSING
     device: str = MISSING
@@ -163,6 +162,19 @@ class TrainRlConfig:
     checkpoint_every: int = MISSING  # episodes between checkpoints
     threads: int = MISSING  # torch CPU threads (0: torch's default); 1 is fastest for 2 x 256 networks
     out_root: str = MISSING
+
+
+@dataclass
+class LearnedStateRlConfig(TrainRlConfig):
+    """A train-rl run on a learned state: the ground truth's keys and the train-srl run it reads (a ground-truth
+    run's config has neither key: conf/state_needs/ adds them with this schema)."""
+    priors: PriorSetConfig = MISSING  # which train-srl run, and online retraining's settings
+    encoder: EncoderConfig = MISSING
+
+
+def train_rl_schema(cfg: Any) -> type[TrainRlConfig]:
+    """The schema of a train-rl config: with the prior set and encoder only where the state is learned."""
+    return TrainRlConfig if str(cfg.state.source) in ("gt", str(StateSource.gt)) else LearnedStateRlConfig
 
 
 def validate_ddpg(rl: DdpgConfig) -> None:
@@ -298,9 +310,10 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     check_out_root(cfg.out_root)
     validate_robot(cfg.robot)
     validate_env(cfg.env, cfg.robot)
-    check(cfg.state.source == StateSource.gt or (cfg.priors is not None and cfg.encoder is not None), "state",
-          cfg.state.source.value, "a learned state names its train-srl run: give priors=... and encoder=...")
-    if cfg.encoder is not None:
+    learned = isinstance(cfg, LearnedStateRlConfig)
+    check(learned == (cfg.state.source != StateSource.gt), "state", cfg.state.source.value,
+          "a learned state names its train-srl run (priors=... encoder=...), a ground-truth one none")
+    if learned:
         validate_encoder(cfg.encoder, cfg.env)
     validate_ddpg(cfg.rl)
     validate_state(cfg.state)

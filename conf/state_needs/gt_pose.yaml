@@ -1,4 +1,0 @@
-# @package _global_
-# The ground truth in part (conf/state/gt_pose.yaml) reads no encoder either.
-defaults:
-  - gt

@@ -1,4 +1,0 @@
-# @package _global_
-# The ground truth in part (conf/state/gt_position_velocity_rate.yaml) reads no encoder either.
-defaults:
-  - gt
