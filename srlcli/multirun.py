@@ -240,8 +240,9 @@ class HeldMultirun:
 
     def failures(self) -> list[SrlError]:
         """This multirun's failed jobs, read from their records (so jobs run in other processes or on other
-        machines count): each with its reason and its folder, where the job's log is; a job folder left
-        without a finished record failed before its stages ran."""
+        machines count): each with its reason and its log (the launcher's log files where its record names them,
+        as a submitit job's does, else its folder); a job folder left without a finished record failed before
+        its stages ran."""
         records = {r["job"]: r for r in read_job_records(self.sweep_dir)}
         found = []
         for job in sweep_job_dirs(self.sweep_dir):
@@ -251,7 +252,8 @@ class HeldMultirun:
                 continue
             why = (f"job {job_label(record)} failed: {record.get('reason', 'it did not finish')}" if record
                    else f"job {n} left no record")
-            found.append(SweepJobFailed(f"{why}; its log: {job}"))
+            log = ", ".join(record.get("log", [])) if record else ""  # a launcher's log files (Slurm's)
+            found.append(SweepJobFailed(f"{why}; its log: {log or job}"))
         return found
 
 
