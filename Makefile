@@ -37,10 +37,18 @@ run: $(STAMP)
 # pytest exits 5 when it collected no tests: that is a broken suite, not a pass.
 # The tests' `srl` runs fork from a server that has imported the stages once (tests/conftest.py);
 # `SRL_TEST_SUBPROCESS=1 make test` starts the installed `srl` for every run instead.
+# tests/test_slurm.py runs a sweep through a one-node Slurm it starts as root from Debian's slurm-wlm and munge
+# (bash .ci/run installs them); where they are missing, or not as root, make test leaves it out and says so.
 TEST_WORKERS ?= 2
-test:      TEST_SELECT :=
+SLURM_HERE := $(shell PATH="$$PATH:/usr/sbin:/sbin"; for d in munged slurmctld slurmd sbatch; do \
+	command -v $$d >/dev/null || exit; done; [ "$$(id -u)" = 0 ] && echo yes)
+SLURM_MISSING := make test: tests/test_slurm.py not run: it needs Slurm (slurmctld, slurmd, munged; apt-get install \
+	slurm-wlm munge, as .ci/run does) and root
+test:      TEST_SELECT := $(if $(SLURM_HERE),,--ignore=tests/test_slurm.py)
+test:      SLURM_NOTE := $(if $(SLURM_HERE),,$(SLURM_MISSING))
 test-fast: TEST_SELECT := -m "not slow"
 test test-fast: $(STAMP) $(RLIABLE)/.installed
+	@$(if $(SLURM_NOTE),echo "$(SLURM_NOTE)",:)
 	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
