@@ -5,6 +5,7 @@ config names no prior set and no encoder."""
 from __future__ import annotations
 
 import dataclasses
+import typing
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,7 @@ from omegaconf import MISSING, OmegaConf
 import srlcli.schema as schema
 from srlcli.config import compose_config
 from srlcli.paths import conf_dir
+from srlcli.schema.analysis import VideoConfig
 from srlcli.schema.rl import EvaluationConfig
 from srlcli.sweep import stage_config
 
@@ -26,8 +28,15 @@ WRITTEN_IN_YAML = {
     schema.TrainRlConfig: ("train_rl.yaml", ""), schema.SweepConfig: ("sweep.yaml", ""),
     schema.CompareConfig: ("compare.yaml", ""), schema.ReportConfig: ("report.yaml", ""),
     schema.CalibrateConfig: ("calibrate.yaml", ""), schema.ArchiveConfig: ("archive.yaml", ""),
-    schema.PagesConfig: ("pages.yaml", ""),
+    schema.PagesConfig: ("pages.yaml", ""), schema.EvaluateConfig: ("evaluate.yaml", ""),
+    schema.KnnConfig: ("evaluate.yaml", "knn"), schema.PlotConfig: ("plot.yaml", ""),
+    VideoConfig: ("plot.yaml", "video"),
 }
+# Each config group, the schema its option files fill, and a command that composes it.
+GROUP_SCHEMAS = {"env": (schema.EnvConfig, "collect"), "priors": (schema.PriorSetConfig, "train_srl"),
+                 "encoder": (schema.EncoderConfig, "train_srl"), "state": (schema.StateConfig, "train_rl"),
+                 "logger": (schema.LoggerConfig, "train_rl"), "robot": (schema.RobotConfig, "collect"),
+                 "rl": (schema.DdpgConfig, "train_rl")}
 
 
 def _has_default(f: dataclasses.Field) -> bool:
@@ -45,6 +54,45 @@ def test_a_value_the_yaml_writes_has_no_second_default_in_the_dataclass(cls: typ
     both = [f.name for f in dataclasses.fields(cls) if f.name in written and not isinstance(written[f.name], dict)
             and _has_default(f)]
     assert not both, f"{cls.__name__} and conf/{file} both give {both}: keep the value in the YAML alone"
+
+
+def _defaulted_keys(cls: type, written: dict, where: str = ""):
+    """The dotted keys of ``written`` (a group file's values) whose field in ``cls`` has a default, with it."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        if f.name not in written:
+            continue
+        inner = [t for t in (hints[f.name], *typing.get_args(hints[f.name])) if dataclasses.is_dataclass(t)]
+        if inner and isinstance(written[f.name], dict):
+            yield from _defaulted_keys(inner[0], written[f.name], f"{where}{f.name}.")
+        elif _has_default(f):
+            yield f"{where}{f.name}", f.default_factory() if f.default is dataclasses.MISSING else f.default
+
+
+def _at(node: dict, key: str):
+    for part in key.split("."):
+        node = node[part]
+    return node
+
+
+@pytest.mark.parametrize("group", GROUP_SCHEMAS)
+def test_a_group_option_writes_only_what_differs_from_its_schema(group: str):
+    # a value every option shares is written once, in the schema; an option that says the same again is a
+    # second copy, unless it puts back a value the option it extends changed
+    cls, command = GROUP_SCHEMAS[group]
+    repeated = []
+    for path in sorted((Path(conf_dir()) / group).glob("*.yaml")):
+        raw = OmegaConf.load(path)
+        written = OmegaConf.to_container(raw, resolve=False)
+        parents = [d for d in raw.get("defaults", []) if isinstance(d, str) and d != "_self_"]
+        for key, default in _defaulted_keys(cls, written):
+            if _at(written, key) != default:
+                continue
+            inherited = [_at(OmegaConf.to_container(compose_config(command, [f"{group}={p}"])[group]), key)
+                         for p in parents]
+            if not any(value != default for value in inherited):
+                repeated.append(f"{path.name}:{key}")
+    assert not repeated, f"conf/{group}/ repeats its schema's defaults: {repeated}"
 
 
 def test_the_yaml_values_still_reach_the_typed_config():

@@ -4,9 +4,5 @@
 # whose state correlates with x and y (|r| 0.74 / 0.83 against 0.65 / 0.65 for late_fusion, seed 0).
 name: early_fusion
 arch: early_fusion
-state_dim: 5
-camera_channels: [4, 8]
 lidar_channels: [32]
-stream_width: 64
 hidden: [64, 32]
-output_noise_std: 1.0e-6

@@ -3,7 +3,3 @@
 # public version's widths.
 name: late_fusion
 arch: late_fusion
-state_dim: 5
-camera_channels: [4, 8]
-lidar_channels: [8]
-output_noise_std: 1.0e-6

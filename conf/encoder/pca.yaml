@@ -2,5 +2,4 @@
 # (camera / 255, then the lidar in metres), mean and components fitted by priors=pca; no layers, no noise.
 name: pca
 arch: pca
-state_dim: 5
 output_noise_std: 0.0

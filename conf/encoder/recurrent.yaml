@@ -7,12 +7,7 @@
 name: recurrent
 arch: recurrent
 base: early_fusion
-state_dim: 5
-camera_channels: [4, 8]
 lidar_channels: [32]
-stream_width: 64
 lstm_hidden: 256
 lstm_layers: 2
 dropout: 0.2                  # the thesis gives no value
-sequence_length: null
-output_noise_std: 1.0e-6

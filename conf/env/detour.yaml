@@ -12,16 +12,12 @@ walls:
   - {start: [-2.05, 2.05], end: [-2.05, -2.05], color: [0.90, 0.80, 0.10]}   # west, yellow
 blocks:
   - {center: [-0.8, 0.0], size_m: [2.5, 0.1, 1.0], color: [0.45, 0.30, 0.20]}   # the divider, brown
-shading: true
-start: {x: -1.3, y: -1.1, theta_rad: 0.0}
+start: {x: -1.3, y: -1.1}
 targets:
   - [-1.3, 1.1]
-target: 0
 target_radius_m: 0.4
-reward: {terminal: 20.0, a: 0.3}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.3}
+action: {v_max_mps: 0.2}
 # Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
 # truth learns to crash into the divider's near side in seeds 0 and 2 (0 hits; seed 1 "not learned", 0 hits).
 # With rl.reward.collision=timeout rl.reward.distance=path it drives round the divider's end but never reaches

@@ -17,13 +17,9 @@ walls:
   - {start: [2.05, 2.05], end: [3.65, 2.05], color: [0.90, 0.80, 0.10]}      # inner horizontal, yellow
   - {start: [3.65, 2.05], end: [3.65, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
   - {start: [3.65, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
-shading: true
 start: {x: 0.6, y: 3.0, theta_rad: -1.5707963267948966}
 targets:
   - [3.0, 0.6]
-target: 0
 target_radius_m: 0.4
-reward: {terminal: 20.0, a: 0.2}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.2}
+action: {v_max_mps: 0.2}

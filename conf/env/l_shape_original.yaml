@@ -13,16 +13,11 @@ walls:
   - {start: [1.65, 1.65], end: [4.55, 1.65], color: [0.90, 0.80, 0.10]}      # inner horizontal, yellow
   - {start: [4.55, 1.65], end: [4.55, -0.05], color: [0.80, 0.15, 0.75]}     # east end, magenta
   - {start: [4.55, -0.05], end: [-0.05, -0.05], color: [0.10, 0.75, 0.80]}   # south, cyan
-shading: true
 start: {x: 0.8, y: 3.7, theta_rad: -1.5707963267948966}
 targets:
   - [3.7, 0.8]
-target: 0
-target_radius_m: 0.25
-reward: {terminal: 20.0, a: 0.2}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.2}
+action: {v_max_mps: 0.2}
 # Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
 # truth learns to crash in all three seeds (0 hits, collisions within about 7 steps). Moving start and target
 # 0.4 m off the centre lines alone (env.start.x=0.4 env.targets=[[3.7,0.4]]) still crashes in all three; with

@@ -12,14 +12,10 @@ walls:
   - {start: [3.05, -3.05], end: [3.05, 3.05], color: [0.10, 0.65, 0.15]}     # east, green
   - {start: [3.05, 3.05], end: [-3.05, 3.05], color: [0.10, 0.25, 0.85]}     # north, blue
   - {start: [-3.05, 3.05], end: [-3.05, -3.05], color: [0.90, 0.80, 0.10]}   # west, yellow
-shading: true
-start: {x: -2.0, y: -2.0, theta_rad: 0.0}
+start: {x: -2.0, y: -2.0}
 targets:
   - [2.0, 2.0]   # target 1, near the north-east corner
   - [0.0, 2.4]   # target 2, near the middle of the north wall
-target: 0
 target_radius_m: 0.3
 reward: {terminal: 50.0, a: 0.18}
-action: {v_max_mps: 0.25, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+action: {v_max_mps: 0.25}

@@ -7,7 +7,6 @@ name: lunar_lander
 description: "Gymnasium LunarLanderContinuous-v3 from 100 x 100 RGB frames"
 gym:
   id: LunarLanderContinuous-v3
-  image_hw: [100, 100]
   ground_truth: [x, y, vx, vy, angle, angular_velocity, left_leg, right_leg]
   samples: 25500          # srl collect's default here: the thesis's count
   target_reward: 100.0

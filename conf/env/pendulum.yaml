@@ -6,10 +6,8 @@ name: pendulum
 description: "Gymnasium Pendulum-v1 from 100 x 100 RGB frames"
 gym:
   id: Pendulum-v1
-  image_hw: [100, 100]
   ground_truth: [cos_theta, sin_theta, theta_dot]
   samples: 18000          # srl collect's default here: the thesis's count
-  target_reward: null
 walls: []
 targets: []
 max_steps: 200

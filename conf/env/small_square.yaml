@@ -8,13 +8,6 @@ walls:
   - {start: [1.25, -1.25], end: [1.25, 1.25], color: [0.10, 0.65, 0.15]}     # east, green
   - {start: [1.25, 1.25], end: [-1.25, 1.25], color: [0.10, 0.25, 0.85]}     # north, blue
   - {start: [-1.25, 1.25], end: [-1.25, -1.25], color: [0.90, 0.80, 0.10]}   # west, yellow
-shading: true
-start: {x: -0.6, y: -0.6, theta_rad: 0.0}
+start: {x: -0.6, y: -0.6}
 targets:
   - [0.6, 0.6]
-target: 0
-target_radius_m: 0.25
-reward: {terminal: 20.0, a: 0.5}
-action: {v_max_mps: 0.15, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0

@@ -10,13 +10,8 @@ walls:
   - {start: [-2.05, 2.05], end: [-2.05, -2.05], color: [0.90, 0.80, 0.10]}
 blocks:
   - {center: [0.0, 0.0], size_m: [0.6, 0.6, 0.5], color: [0.45, 0.30, 0.20]}
-shading: true
 start: {x: -1.3, y: -1.3, theta_rad: 0.7853981633974483}
 targets:
   - [1.3, 1.3]
-target: 0
-target_radius_m: 0.25
-reward: {terminal: 20.0, a: 0.3}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.3}
+action: {v_max_mps: 0.2}

@@ -37,16 +37,12 @@ cues:
     colors: [[0.80, 0.10, 0.10], [0.10, 0.25, 0.85]]
     visible_steps: 2
     hidden_color: [0.95, 0.95, 0.95]
-shading: true
-start: {x: 0.0, y: 0.5, theta_rad: 1.5707963267948966}
+start: {y: 0.5, theta_rad: 1.5707963267948966}
 targets:
   - [1.85, 1.75]   # east arm's end
   - [-1.85, 1.75]  # west arm's end
-target: 0
 target_draw: episode
 wrong_target_ends: true
 target_radius_m: 0.4
-reward: {terminal: 20.0, a: 0.2}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.2}
+action: {v_max_mps: 0.2}

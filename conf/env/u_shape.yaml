@@ -15,16 +15,12 @@ walls:
   - {start: [2.05, 2.05], end: [2.05, 4.15], color: [0.10, 0.75, 0.80]}      # inner west, cyan
   - {start: [2.05, 4.15], end: [-0.05, 4.15], color: [0.95, 0.50, 0.10]}     # west arm's end, orange
   - {start: [-0.05, 4.15], end: [-0.05, -0.05], color: [0.95, 0.95, 0.95]}   # west, white
-shading: true
 start: {x: 0.8, y: 3.5, theta_rad: -1.5707963267948966}
 targets:
   - [4.3, 3.5]
-target: 0
 target_radius_m: 0.4
-reward: {terminal: 20.0, a: 0.2}
-action: {v_max_mps: 0.2, w_max_radps: 0.2}
-max_steps: 150
-control_dt_s: 1.0
+reward: {a: 0.2}
+action: {v_max_mps: 0.2}
 # Calibration (srl calibrate, seeds 0-2, 250 episodes; docs/results/calibration.md): with eq. 4.3 DDPG on ground
 # truth learns to crash in all three seeds (0 hits; after 100-200 episodes every episode is a collision within
 # about 10 steps). With rl.reward.collision=timeout rl.reward.distance=path the crash optimum is gone but the

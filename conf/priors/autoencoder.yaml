@@ -6,8 +6,4 @@ description: "autoencoder: MSE reconstruction of camera and lidar from the state
 weights: {}
 objective:
   autoencoder: 1.0
-decoder_hidden: [50, 50]   # SRL Zoo's DenseAutoEncoder
 l2_weight: 1.0e-5          # w5, as set 3 (on the encoder's weights)
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

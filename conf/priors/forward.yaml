@@ -6,8 +6,4 @@ description: "forward model: s_t+1 from (s_t, a_t) (SRL Zoo)"
 weights: {}
 objective:
   forward: 1.0
-model_hidden: [32, 16]     # SRL Zoo's reward net widths (its forward net is linear)
 l2_weight: 1.0e-5
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

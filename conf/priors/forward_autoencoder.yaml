@@ -6,9 +6,4 @@ weights: {}
 objective:
   forward: 1.0
   autoencoder: 1.0
-decoder_hidden: [50, 50]
-model_hidden: [32, 16]
 l2_weight: 1.0e-5
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

@@ -6,8 +6,4 @@ weights: {}
 objective:
   inverse: 1.0
   forward: 1.0
-model_hidden: [32, 16]
 l2_weight: 1.0e-5
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

@@ -5,4 +5,3 @@ name: pca
 description: "PCA of the raw observations (camera in [0, 1], lidar in m) (SRL Zoo)"
 weights: {}
 fit: pca
-epochs: 20

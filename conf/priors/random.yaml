@@ -4,4 +4,3 @@ name: random
 description: "random: the encoder as initialised with the seed, never trained (a floor)"
 weights: {}
 fit: random
-epochs: 20

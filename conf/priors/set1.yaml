@@ -8,12 +8,4 @@ weights:
   proportionality_action: 5.0    # w3
   repeatability_action: 5.0      # w4
 l2_weight: 1.0e-5                # w5
-eps: 0.01
-kappa: 0.01
-mu: 0.1
-alpha: 2.0
-beta: 10.0
 lr: 1.0e-3
-batch_size: 256
-epochs: 20
-split_size: 1000

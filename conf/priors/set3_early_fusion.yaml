@@ -7,12 +7,3 @@ weights:
   proportionality_continuous: 1.0
   repeatability_continuous: 1.0
 l2_weight: 1.0e-6
-eps: 0.01
-kappa: 0.01
-mu: 0.1
-alpha: 2.0
-beta: 10.0
-lr: 5.0e-4
-batch_size: 256
-epochs: 20
-split_size: 1000

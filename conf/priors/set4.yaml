@@ -8,15 +8,5 @@ weights:
   proportionality_continuous_reward: 1.0
   repeatability_continuous_reward: 1.0
 l2_weight: 1.0e-5                      # w5
-eps: 0.01
-kappa: 0.01
-mu: 0.1
-alpha: 2.0
-beta: 10.0
-lr: 5.0e-4
-batch_size: 256
-epochs: 20
-split_size: 1000
 # Delta r_t: next = r_{t+2} - r_{t+1} (algorithm 4's r_{S+1} - r_S over entries that store r_{t+1}),
 # eq3_5 = r_{t+1} - r_t (eq. 3.5, beside Delta s_t = s_{t+1} - s_t)
-reward_variation: next

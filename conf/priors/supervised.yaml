@@ -8,6 +8,3 @@ weights: {}
 objective:
   supervised: 1.0
 l2_weight: 1.0e-5
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

@@ -6,9 +6,4 @@ description: "VAE: reconstruction + beta * KL, the encoder gives the posterior m
 weights: {}
 objective:
   vae: 1.0
-vae_beta: 1.0              # SRL Zoo's kullbackLeiblerLoss default (beta = 1: the plain VAE)
-decoder_hidden: [50, 50]   # SRL Zoo's DenseAutoEncoder decoder
 l2_weight: 1.0e-5
-lr: 5.0e-4
-batch_size: 256
-epochs: 20

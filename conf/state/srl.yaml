@@ -4,4 +4,3 @@
 source: srl
 tag: ${priors.name}-${encoder.name}
 encoder_run: ${srl_run:${priors.name},${encoder.name},${seed}}
-encoder_path: ""

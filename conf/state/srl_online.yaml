@@ -4,10 +4,5 @@
 source: srl
 tag: ${priors.name}-${encoder.name}-online
 encoder_run: ${srl_run:${priors.name},${encoder.name},${seed}}
-encoder_path: ""
 online:
   enabled: true
-  every: 50
-  memory: 30000
-  epochs: 5
-  init: run

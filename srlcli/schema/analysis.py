@@ -15,8 +15,8 @@ from srlcli.schema.world import EnvConfig, RobotConfig
 
 @dataclass
 class KnnConfig:
-    k: int = 5  # neighbours in state space
-    samples: int = 2000  # random query samples (SRL Zoo's KNN-MSE)
+    k: int = MISSING  # neighbours in state space
+    samples: int = MISSING  # random query samples (SRL Zoo's KNN-MSE)
 
 
 @dataclass
@@ -26,17 +26,17 @@ class EvaluateConfig:
     priors: PriorSetConfig = MISSING
     encoder: EncoderConfig = MISSING
     state: StateConfig = MISSING
-    what: str = "all"  # srl | rl | all
-    seed: int = 0
+    what: str = MISSING  # srl | rl | all
+    seed: int = MISSING
     srl_run: str = MISSING  # outputs/<env>/srl/<srl_run>/
-    learner: str = "ddpg"  # the RL run's rl.name (ddpg, td3, sac), which its default name carries
-    rl_seed: int | None = None  # the RL run's rl.seed (None: seed), which its default name carries where it differs
+    learner: str = MISSING  # the RL run's rl.name (ddpg, td3, sac), which its default name carries
+    rl_seed: int | None = MISSING  # the RL run's rl.seed (None: seed), which its default name carries where it differs
     rl_run: str = MISSING  # outputs/<env>/rl/<rl_run>/
-    test_dataset: str = ""  # outputs/<env>/data/<name>.npz to test the encoder on (generalisation, E.1)
-    near_wall_m: float = 0.5  # near-wall subset: closest lidar reading below this (5.20)
-    last_episodes: int = 100
+    test_dataset: str = MISSING  # outputs/<env>/data/<name>.npz to test the encoder on (generalisation, E.1)
+    near_wall_m: float = MISSING  # near-wall subset: closest lidar reading below this (5.20)
+    last_episodes: int = MISSING
     knn: KnnConfig = field(default_factory=KnnConfig)
-    out_root: str = "outputs"
+    out_root: str = MISSING
 
 
 VIDEO_EPISODE_WORDS = ("first", "median", "last")  # first: episode 1, last: the run's last, median: between
@@ -47,14 +47,14 @@ VIDEO_FORMATS = ("gif", "mp4")
 class VideoConfig:
     """Episode videos of the RL run: the room map with the track so far, the camera and the lidar, per step."""
 
-    episodes: list[str] = field(default_factory=list)  # episode numbers or first/median/last; []: no video
-    format: str = "gif"  # gif | mp4 (mp4 needs ffmpeg)
-    fps: int = 5  # video frames, one per episode step, per second
+    episodes: list[str] = MISSING  # episode numbers or first/median/last; []: no video
+    format: str = MISSING  # gif | mp4 (mp4 needs ffmpeg)
+    fps: int = MISSING  # video frames, one per episode step, per second
 
 
 @dataclass
 class PlotConfig(EvaluateConfig):
-    tsne_samples: int = 3000  # samples in the t-SNE figure
+    tsne_samples: int = MISSING  # samples in the t-SNE figure
     logger: LoggerConfig = MISSING  # the experiment tracker the figures are reported to, with their runs
     video: VideoConfig = field(default_factory=VideoConfig)
 

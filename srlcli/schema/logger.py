@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from omegaconf import MISSING
+
 from srlcli.errors import ConfigError
 
 LOGGER_KINDS = ("csv", "tensorboard", "mlflow")
@@ -21,7 +23,7 @@ class LoggerConfig:
     """One of conf/logger/: where a run's losses or episode metrics, its config and its figures are reported
     besides its own files (csv: nowhere besides)."""
 
-    kind: str = "csv"  # csv | tensorboard | mlflow
+    kind: str = MISSING  # csv | tensorboard | mlflow: conf/logger/<kind>.yaml
     save_dir: str = ""  # tensorboard: event files in <save_dir>/<env>/<srl|rl>/<run>/
     tracking_uri: str = ""  # mlflow: a store (sqlite:///<path>.db) or a server (http://host:5000)
     experiment: str = ""  # mlflow: the experiment the runs are logged to

@@ -117,8 +117,8 @@ class OnlineSrlConfig:
 class StateConfig:
     """conf/state/: what DDPG sees as its state."""
 
-    source: StateSource = StateSource.gt
-    tag: str = "gt"  # names the run folder
+    source: StateSource = MISSING  # conf/state/<name>.yaml
+    tag: str = MISSING  # names the run folder
     encoder_run: str = ""  # state=srl: outputs/<env>/srl/<encoder_run>/encoder.pt
     encoder_path: str = ""  # state=srl: an explicit encoder.pt (wins over encoder_run)
     online: OnlineSrlConfig = field(default_factory=OnlineSrlConfig)
@@ -131,7 +131,7 @@ class StateConfig:
     # without its seed (e.g. set3-early_fusion: outputs/<env>/srl/set3-early_fusion-seed<seed>/); "": none
     beside: str = ""
     # state=gt: the heading as the angle theta_r (the thesis's) or as (cos, sin), continuous at theta = +-pi
-    heading: str = "angle"
+    heading: str = "angle"  # angle | sincos
     # DDPG sees [s_t, s_t - s_{t-1}] (zeros at an episode's start), as the thesis's pendulum (5.4.3); off: s_t
     velocity: bool = False
     # state.velocity: the difference times this (1: the thesis's s_t - s_{t-1}; 1 / dt: a rate per second, on

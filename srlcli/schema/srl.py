@@ -64,13 +64,14 @@ class PriorSetConfig:
     description: str = ""
     weights: dict[str, float] = MISSING  # prior name (srlcli.srl.priors.PRIORS) -> weight
     l2_weight: float = 0.0
-    eps: float = 0.01
-    kappa: float = 0.01
-    mu: float = 0.1
-    alpha: float = 2.0
-    beta: float = 10.0
-    lr: float = 5e-4
-    batch_size: int = 256
+    # The thesis's values (4.2.2), shared by every prior set: a set's file writes only what it changes.
+    eps: float = 0.01  # partner condition ||a_t1 - a_t2|| < eps (eqs. 3.8-3.10)
+    kappa: float = 0.01  # partner condition |Delta r_t1 - Delta r_t2| < kappa (eqs. 3.5, 3.6)
+    mu: float = 0.1  # partner condition |r_t1+1 - r_t2+1| > mu (eq. 3.9)
+    alpha: float = 2.0  # e^{-alpha ||a_t||} in temporal coherence (eq. 3.11)
+    beta: float = 10.0  # e^{-beta ||a_t1 - a_t2||^2} in the continuous priors (eqs. 3.12-3.14)
+    lr: float = 5e-4  # Adam's learning rate (set 1: 1e-3)
+    batch_size: int = 256  # anchors per step
     epochs: int = 20
     split_size: int = 1000  # memory split scanned per step of the partner search (algorithms 3, 4)
     # Delta r_t of the reward-variation priors (sets 2, 4): "next" r_{t+2} - r_{t+1} as algorithm 4 indexes
