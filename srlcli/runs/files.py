@@ -54,37 +54,77 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
     dataset, say) run one after another: the first makes it, the others then find it and skip. Without
     ``wait`` (a stage's own command), an artefact another process is making is refused at once with
     ArtefactError, since its config may differ. Taking a lock this process already holds is a no-op. A POSIX
-    advisory lock: released when the holder exits, even if killed."""
+    advisory lock: released when the holder exits, even if killed. The lock file is removed when the block
+    ends (a killed holder leaves it, and the next one takes it over); see ``_locked_file`` for why that is safe."""
     import fcntl
 
-    created = [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
-    try:
-        artefact.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
-                            "set out_root=<a writable folder>") from None
-    lock = (artefact.parent / f".{artefact.name}.lock").resolve()
-    if lock in _HELD:
+    created, lock, handle = _locked_file(artefact, wait)
+    if handle is None:  # this process holds it already
         yield
         return
-    with open(lock, "a") as handle:
+    _HELD.add(lock)
+    new = not artefact.exists()
+    try:
+        yield
+    except BaseException:
+        if new:  # a run folder the block made and left empty (its stage removed what it had begun) goes too
+            try:
+                artefact.rmdir()
+            except OSError:  # not there, not a folder, or it holds what the stage keeps (a checkpoint)
+                pass
+        if created:  # refused or failed in folders this call made: leave nothing behind
+            lock.unlink(missing_ok=True)
+            for folder in created:  # innermost first
+                try:
+                    folder.rmdir()
+                except OSError:  # something else was written there meanwhile
+                    break
+        raise
+    finally:
+        _HELD.discard(lock)
+        lock.unlink(missing_ok=True)  # while still held: a waiter that opened it finds it gone and takes a new one
+        fcntl.flock(handle, fcntl.LOCK_UN)
+        handle.close()
+
+
+def _locked_file(artefact: Path, wait: bool):
+    """Returns (the folders made for it, innermost first; the lock file's path; its open handle, locked), the
+    handle None when this process holds the lock already. Raises ArtefactError when the folder cannot be made,
+    or, without ``wait``, when another process holds the lock.
+
+    A holder removes the lock file before it lets go, so a process that opened the file and waited on it may
+    then hold a lock on a file no longer at its path, while a newcomer locks a new file there: two holders.
+    Hence the re-check, as every lock that unlinks its file must do: locked, the file must still be the one at
+    the path (same device and inode), else it is closed and the path opened and locked again."""
+    import fcntl
+
+    created: list[Path] = []
+    while True:
+        created += [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
+        lock = artefact.parent / f".{artefact.name}.lock"
+        try:
+            artefact.parent.mkdir(parents=True, exist_ok=True)
+            lock = lock.resolve()
+            if lock in _HELD:
+                return created, lock, None
+            handle = open(lock, "a")
+        except OSError as exc:
+            raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
+                                "set out_root=<a writable folder>") from None
         try:
             fcntl.flock(handle, fcntl.LOCK_EX if wait else fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
+            handle.close()
             raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
                                 "or give this run another name (name=... for collect, run=... otherwise)") from None
-        _HELD.add(lock)
-        try:
-            yield
         except BaseException:
-            if created:  # refused or failed in folders this call made: leave nothing behind, not even the lock
-                lock.unlink(missing_ok=True)
-                for folder in created:  # innermost first
-                    try:
-                        folder.rmdir()
-                    except OSError:  # something else was written there meanwhile
-                        break
+            handle.close()
             raise
-        finally:
-            _HELD.discard(lock)
-            fcntl.flock(handle, fcntl.LOCK_UN)
+        held = os.fstat(handle.fileno())
+        try:
+            now = os.stat(lock)
+        except FileNotFoundError:  # its holder removed it while this process waited
+            now = None
+        if now is not None and (now.st_dev, now.st_ino) == (held.st_dev, held.st_ino):
+            return created, lock, handle
+        handle.close()  # closing lets go of the lock on the removed file
