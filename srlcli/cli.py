@@ -164,6 +164,10 @@ def run_command(name: str, args: Sequence[str]) -> int:
             result = command.entry(cfg)
         except SrlError as exc:
             result = StageResult(name, failure=exc)
+        except OSError as exc:  # a read-only folder, a full disk: the user's to fix, said here in one line
+            if exc.errno not in _FILESYSTEM_REFUSALS:
+                raise
+            result = StageResult(name, failure=SrlError(_cannot_write(exc, cfg.get("out_root"))))
         results.append(result)
         return result.value  # what an optimising sweeper (hydra/sweeper=optuna) reads
 
@@ -219,9 +223,7 @@ def _refused_or_crashed(name: str, exc: Exception, hint: str) -> int:
     """The exit code of an exception no stage turned into a failure: bad input that only shows as a library's
     error (a full disk, a key inside a null node, Hydra's flags) is refused in one line; anything else is a bug."""
     if isinstance(exc, OSError) and exc.errno in _FILESYSTEM_REFUSALS:
-        where = f" {exc.filename}" if exc.filename else ""
-        _err(f"srl {name}: error: cannot write{where}: {exc.strerror}; free some space or give a writable "
-             "out_root=<folder> (what was half-written is not kept)")
+        _err(f"srl {name}: error: {_cannot_write(exc)}")
         return EXIT_BAD_INPUT
     if isinstance(exc, AssertionError) and "Unexpected type for root" in str(exc):  # OmegaConf: a null node
         _err(f"srl {name}: config error: a key was set inside a node that is null here (a ground-truth state "
@@ -238,6 +240,15 @@ def _refused_or_crashed(name: str, exc: Exception, hint: str) -> int:
 
 # A read-only folder, a permission denied, a full disk or quota: the user's to fix, not a bug.
 _FILESYSTEM_REFUSALS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EDQUOT}
+
+
+def _cannot_write(exc: OSError, out_root: str | None = None) -> str:
+    """The one line of a refused write: where (the file, else the command's out_root), why, and the fix."""
+    where = f" {exc.filename}" if exc.filename else f" under out_root={out_root}" if out_root else ""
+    fix = "free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "make it writable"
+    return (f"cannot write{where}: {exc.strerror}; {fix} or give a writable out_root=<folder> (what was "
+            "half-written is not kept)")
+
 
 _NO_RUN_FLAGS = ("--cfg", "-c", "--info", "-i", "-sc", "--shell-completion", "--hydra-help", "-p", "--package")
 

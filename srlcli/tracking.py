@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -217,7 +218,9 @@ TRACKERS: dict[str, type] = {"csv": CsvTracker, "tensorboard": TensorBoardTracke
 @contextmanager
 def tracking(c: LoggerConfig, out_root: str | Path, run_dir: Path) -> Iterator[Tracker]:
     """Yields the tracker of the run in ``run_dir``, not yet started (a stage that finds its run done starts
-    none); when the block ends, a started one is closed: FINISHED, FAILED if the block raised, KILLED on Ctrl-C."""
+    none), once ``check_tracker`` has found it can be written; when the block ends, a started one is closed:
+    FINISHED, FAILED if the block raised, KILLED on Ctrl-C."""
+    check_tracker(c)  # a store that cannot be written or reached stops the stage here, before its work
     tracker: Tracker = TRACKERS[c.kind](c, tracked_run_name(out_root, run_dir))
     try:
         yield tracker
@@ -239,10 +242,69 @@ def log_figures(c: LoggerConfig, out_root: str | Path, run_dir: Path, figures: l
 
 
 def check_tracker(c: LoggerConfig) -> None:
-    """Raises TrackerError when the chosen tracker cannot be reached (an MLflow server that does not answer),
-    for a stage to stop before its work rather than after it."""
-    if c.kind == "mlflow":
-        _check_server(c.tracking_uri)
+    """Raises TrackerError when the chosen tracker cannot be written or reached: a TensorBoard folder or an
+    MLflow store (a SQLite file, a file store) on a folder that takes no file, an MLflow server or database
+    server that does not answer. For a stage to stop before its work rather than after it (MLflow itself
+    retries an unwritable store for about two minutes); writes nothing."""
+    if c.kind == "tensorboard":
+        problem = _unwritable(Path(c.save_dir))
+        if problem:
+            raise TrackerError(f"logger=tensorboard cannot write to {c.save_dir}: {problem}; set "
+                               "logger.save_dir=<a writable folder>")
+    if c.kind != "mlflow":
+        return
+    uri = c.tracking_uri
+    _check_server(uri)
+    scheme = urllib.parse.urlsplit(uri).scheme
+    local = _sqlite_file(uri) or (Path(urllib.parse.urlsplit(uri).path) if scheme in ("", "file") else None)
+    problem = _unwritable(local) if local is not None else _unreachable_database(uri)
+    if problem:
+        raise TrackerError(f"logger=mlflow cannot {'write' if local is not None else 'reach'} its tracking store "
+                           f"{uri}: {problem}; give logger.tracking_uri=sqlite:///<a writable folder>/mlflow.db "
+                           "(or a server that answers), or leave it at its default, a store under out_root")
+
+
+def _unwritable(path: Path) -> str | None:
+    """Why nothing can be written at ``path`` (a file, or a folder made if missing), or None: a file there must
+    open for writing, and a new file must be possible in its folder, or in its nearest one that exists (tried
+    and removed at once: nothing is left)."""
+    import tempfile
+
+    path = path.absolute()
+    existing = next(p for p in (path, *path.parents) if p.exists())
+    if existing != path and not existing.is_dir():
+        return f"{existing} is a file, not a folder"
+    folder = existing if existing.is_dir() else existing.parent
+    for tried in ([existing] if existing.is_file() else []) + [folder]:
+        try:
+            if tried.is_file():
+                with open(tried, "r+b"):  # opened for writing; nothing written
+                    pass
+            else:
+                with tempfile.NamedTemporaryFile(dir=tried, prefix=".srl-write-test-"):
+                    pass
+        except OSError as exc:
+            return f"{tried}: {exc.strerror or exc}"
+    return None
+
+
+_DATABASE_PORTS = {"postgresql": 5432, "mysql": 3306, "mssql": 1433}
+
+
+def _unreachable_database(uri: str) -> str | None:
+    """Why the database server of an SQL store (postgresql://, mysql://, mssql://, with or without a driver
+    after '+') does not answer, or None; MLflow retries a down one for minutes before it gives up."""
+    import socket
+
+    parts = urllib.parse.urlsplit(uri)
+    port = _DATABASE_PORTS.get(parts.scheme.split("+")[0])
+    if port is None or not parts.hostname:
+        return None
+    try:
+        with socket.create_connection((parts.hostname, parts.port or port), timeout=5):
+            return None
+    except OSError as exc:
+        return f"{parts.hostname}:{parts.port or port} does not answer ({exc.strerror or exc})"
 
 
 def _check_server(uri: str) -> None:

@@ -156,6 +156,10 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         if found == "fresh":  # a resumed run's tracker holds its config already
             tracker.log_config(OmegaConf.to_container(run_config(cfg), resolve=True, enum_to_str=True))
         seconds = _train(c, loop, files, identity, tracker)
+    except BaseException:
+        if found == "fresh" and not files["checkpoint"].exists():  # nothing trained to keep, nor its config
+            files["config"].unlink(missing_ok=True)
+        raise
     finally:
         env.close()
 

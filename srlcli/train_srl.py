@@ -102,6 +102,8 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
     plan = _plan(c, arrays, data_file, precision)
     tracker.start(replace_from=0 if resume is None else resume["epoch"] + 1)  # a tracker down stops it here
     ensure_writable_dir(run_dir)
+    if resume is None:  # an overwritten run's states go first: killed, the new run must not read as finished
+        files["states"].unlink(missing_ok=True)
 
     seed_everything(c.seed)
     encoder, options = _build_encoder(cfg, c, plan, robot, arrays, device)
@@ -115,7 +117,12 @@ def _train(cfg: DictConfig, c: TrainSrlConfig, data_file: Path, run_dir: Path, c
         encoder.load_state_dict(resume["state_dict"])
         writer.rows = list(resume["rows"])
         console.print(f"resuming {run_dir} after epoch {resume['epoch']} of {c.priors.epochs}")
-    seconds = _fit(c, plan, encoder, data, writer, run_dir, resume)
+    try:
+        seconds = _fit(c, plan, encoder, data, writer, run_dir, resume)
+    except BaseException:
+        if resume is None and not writer.rows:  # no epoch finished: nothing trained to keep, nor its config
+            files["config"].unlink(missing_ok=True)
+        raise
 
     states = _write_states(c, encoder, data, files, meta, writer.rows, tracker)
     corr = ground_truth_correlation(states, arrays["pose"], ground_truth_names(c.env))
