@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -28,13 +30,25 @@ def compose_stage(config_name: str, cfg: DictConfig, keys: Sequence[str], overri
     resolved ones and top-level ``values`` set: how an orchestrator (sweep, calibrate) runs a stage with its
     own choices. The stage's own ${...} interpolations stay unresolved, as in the stage's own run."""
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    out = OmegaConf.to_container(compose_config(config_name, overrides), resolve=False, enum_to_str=True)
+    out = copy.deepcopy(_stage_defaults(config_name, tuple(overrides)))
     out.update({key: resolved[key] for key in keys}, **values)
     return OmegaConf.create(out)
 
 
+@functools.lru_cache(maxsize=64)
+def _stage_defaults(config_name: str, overrides: tuple[str, ...]) -> dict[str, Any]:
+    """The stage's own composed config, unresolved, composed once a process (a matrix's jobs all start from it:
+    composing is the slow part of planning or running a sweep job's stages)."""
+    return OmegaConf.to_container(compose_config(config_name, overrides), resolve=False, enum_to_str=True)
+
+
 def load_room(name: str, overrides: Sequence[str] = ()) -> EnvConfig:
     """Returns the typed room config conf/env/<name>.yaml; overrides are relative to it (``target=1``)."""
+    return copy.deepcopy(_room(name, tuple(overrides)))
+
+
+@functools.lru_cache(maxsize=64)
+def _room(name: str, overrides: tuple[str, ...]) -> EnvConfig:
     cfg = compose_config("collect", [f"env={name}", *(f"env.{o}" for o in overrides)])
     return to_object(cfg.env, EnvConfig)
 

@@ -122,7 +122,7 @@ def test_cfg_job_with_a_multirun_points_to_the_plan(srl, tmp_path: Path):
 
 def test_a_plan_counts_an_experiments_own_matrix(srl, tmp_path: Path):
     # +experiment=rq1 names its matrix in hydra.sweeper.params (3 learner seeds x 4 sets x 3 rooms x 5 encoder
-    # seeds) and runs two jobs at once; seed=0 narrows it to 36 jobs
-    proc = srl("sweep", "-m", "+experiment=rq1", "seed=0", "plan=true", cwd=tmp_path)
+    # seeds) and runs two jobs at once; seed=0 env=small_square narrow it to 12 jobs
+    proc = srl("sweep", "-m", "+experiment=rq1", "seed=0", "env=small_square", "plan=true", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert "srl sweep plan: 36 jobs, nothing run" in proc.stderr and "with 2 job(s) at once" in proc.stderr
+    assert "srl sweep plan: 12 jobs, nothing run" in proc.stderr and "with 2 job(s) at once" in proc.stderr

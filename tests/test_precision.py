@@ -111,17 +111,18 @@ def test_bf16_prior_loss_and_gradient_match_float32(data):
 @pytest.mark.slow
 def test_train_srl_records_the_precision_and_auto_names_the_same_run_as_its_choice(srl, dataset_workspace):
     run = "precision-check"
-    proc = srl("train-srl", *FAST, f"run={run}", "precision=bf16", cwd=dataset_workspace)
+    small = ("priors.epochs=1", "priors.batch_size=32", "max_samples=300")  # bf16 is emulated on most CPUs: slow
+    proc = srl("train-srl", *small, f"run={run}", "precision=bf16", cwd=dataset_workspace)
     assert proc.returncode == 0, proc.stderr
     assert "precision bf16: precision=bf16 asked" in proc.stderr
     run_dir = dataset_workspace / "outputs/small_square/srl" / run
     payload = read_checkpoint(run_dir / "encoder.pt")
     assert payload["precision"]["name"] == "bf16" and payload["config"]["precision"] == "bf16"
     assert (run_dir / "config.yaml").read_text().startswith("# precision bf16:")
-    again = srl("train-srl", *FAST, f"run={run}", "precision=fp32", cwd=dataset_workspace)
+    again = srl("train-srl", *small, f"run={run}", "precision=fp32", cwd=dataset_workspace)
     assert again.returncode == 2 and "precision: 'bf16' -> 'fp32'" in again.stderr
     if resolve_precision("auto", CPU).name == "bf16":  # on this machine auto is bf16: the same run
-        same = srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace)
+        same = srl("train-srl", *small, f"run={run}", cwd=dataset_workspace)
         assert same.returncode == 0 and "nothing to do" in same.stderr
 
 

@@ -161,9 +161,11 @@ def test_state_srl_encodes_every_observation_with_the_train_srl_encoder(srl, wor
     assert actor["state_source"] == "srl" and actor["state_dim"] == 5
     assert actor["encoder"]["path"].endswith("srl/set3-early_fusion-seed0/encoder.pt")
     assert "wrote" in proc.stderr
-    # a ground-truth run ignores the priors and encoder groups: same config identity whatever they say
-    ok(srl("train-rl", *TINY, "priors=set1", cwd=workspace))
-    assert "nothing to do" in ok(srl("train-rl", *TINY, "priors=set2", cwd=workspace)).stderr
+    # a ground-truth run reads no prior set: naming one (state=srl forgotten) is refused, not silently ignored
+    before = sorted(p for p in workspace.rglob("*"))
+    proc = srl("train-rl", *TINY, "priors=set1", cwd=workspace)
+    assert proc.returncode == 2 and "drop the key, or train on a learned state (state=srl)" in proc.stderr
+    assert sorted(p for p in workspace.rglob("*")) == before
 
 
 @WORKSPACE

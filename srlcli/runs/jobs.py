@@ -8,6 +8,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from srlcli.config import compose_config
 from srlcli.paths import conf_dir
 from srlcli.runs.layout import learner_seed
 from srlcli.schema import StateSource, SweepConfig
@@ -68,10 +69,13 @@ def _thesis_learner() -> DictConfig:
     return OmegaConf.load(conf_dir() / "rl" / "ddpg.yaml")
 
 
+@cache
 def _set_epochs(prior_set: str) -> int | None:
-    """The epochs conf/priors/<prior_set>.yaml trains for (None for a set that is not a shipped file)."""
-    path = conf_dir() / "priors" / f"{prior_set}.yaml"
-    return OmegaConf.load(path).get("epochs") if path.exists() else None
+    """The epochs the shipped prior set trains for, as train-srl composes it (None for a set that is not a
+    shipped file)."""
+    if not (conf_dir() / "priors" / f"{prior_set}.yaml").exists():
+        return None
+    return int(compose_config("train_srl", [f"priors={prior_set}"]).priors.epochs)
 
 
 def headline_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
