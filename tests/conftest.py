@@ -44,7 +44,10 @@ def refused(proc: subprocess.CompletedProcess, needle: str) -> str:
 
 # What a warm `srl` has imported before it is forked (see SrlRunner): the CLI, every command's module (named
 # as the command: train-rl is srlcli.train_rl), the end of a multirun, Hydra.
-WARM_MODULES = ["srlcli.cli", *(f"srlcli.{name.replace('-', '_')}" for name in COMMANDS), "srlcli.multirun", "hydra"]
+# torch._dynamo: what Adam's first step imports (about 2.5 s in every process that trains); the Agg backend:
+# every figure's
+WARM_MODULES = ["srlcli.cli", *(f"srlcli.{name.replace('-', '_')}" for name in COMMANDS), "srlcli.multirun", "hydra",
+                "torch._dynamo", "matplotlib.backends.backend_agg"]
 
 
 def _run_warm(args: list[str], cwd: str, out: str, err: str) -> None:

@@ -110,6 +110,7 @@ def test_a_sweep_into_a_folder_with_records_adds_to_them_and_never_rewrites_one(
     assert sorted(summary["seed"]) == [0, 1, 2, 3]  # the summary holds every record of the folder
     report = pd.read_csv(sweep / "report" / "report.csv")
     assert report["seeds"].tolist() == [4]
+    assert not list(tmp_path.rglob("*.lock")), list(tmp_path.rglob("*.lock"))  # the multirun's and its stages'
 
 
 @pytest.mark.slow
@@ -130,6 +131,7 @@ def test_two_sweeps_at_once_into_one_folder_never_mix(srl, tmp_path):
     assert sorted(r["seed"] for r in records) == [0, 1]  # nothing of the second
     assert len(json.loads((sweep / "sweep.json").read_text())["invocations"]) == 1
     assert sorted(pd.read_csv(sweep / "summary.csv")["seed"]) == [0, 1]
+    assert not (sweep / ".sweep.lock").exists()  # the holder's, gone when it ended; the refused one made none
 
 
 @pytest.mark.slow

@@ -19,6 +19,7 @@ import fcntl
 import gzip
 import io
 import json
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -244,21 +245,28 @@ def sweep_lock(sweep_dir: Path) -> Iterator[None]:
     """Holds ``<sweep>/.sweep.lock`` for a multirun's life: a second multirun into the folder meanwhile is
     refused with ArtefactError (a POSIX advisory lock: released when the holder exits, even if killed)."""
     sweep_dir = Path(sweep_dir)
-    try:
-        sweep_dir.mkdir(parents=True, exist_ok=True)
-        handle = open(sweep_dir / SWEEP_FILES["lock"], "a")
-    except OSError as exc:
-        raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
-                            "hydra.sweep.dir=<a writable folder>") from None
-    with handle:
+    path = sweep_dir / SWEEP_FILES["lock"]
+    while True:  # the lock file goes when the multirun ends: locked, it must still be the file at the path
+        try:
+            sweep_dir.mkdir(parents=True, exist_ok=True)
+            handle = open(path, "a")
+        except OSError as exc:
+            raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
+                                "hydra.sweep.dir=<a writable folder>") from None
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
+            handle.close()
             raise ArtefactError(f"another srl sweep is writing into {sweep_dir} right now; wait for it to end, or "
                                 "give this one hydra.sweep.dir=<another folder>") from None
+        if path.exists() and os.stat(path).st_ino == os.fstat(handle.fileno()).st_ino:
+            break
+        handle.close()  # its holder removed it as this one opened it: lock the file there now
+    with handle:
         try:
             yield
         finally:
+            path.unlink(missing_ok=True)  # removed while held, so no newcomer locks the file that goes
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
