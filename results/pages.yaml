@@ -10,6 +10,8 @@ pages:
   - page: docs/results/recommended.md
     report: ["archive=[results/recommended]", "out=docs/results/recommended",
              "markdown=docs/results/recommended.md"]
+  - page: docs/results/rq1.md
+    report: ["archive=[results/rq1]", "out=docs/results/rq1", "markdown=docs/results/rq1.md"]
 # Pages whose runs were made before the archive existed, on machines whose outputs/ are gone: kept as they were
 # measured, each saying so at its top; no number on them can be re-derived.
 lost:
