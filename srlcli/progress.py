@@ -31,28 +31,31 @@ class _RateColumn(TextColumn):
 
 class PlainProgress:
     """The bar's stand-in when stderr is not a terminal (a log, a pipe): whole plain lines with the rate and the
-    time left, one each time ``every`` more steps are completed and one at the end, never cut to a terminal's
-    width."""
+    time left, one each time ``every`` more steps are completed, one at least every ``SECONDS`` while steps
+    complete, and one at the end, never cut to a terminal's width."""
+
+    SECONDS = 60.0  # a long step (an epoch, a slow episode) still shows the job alive in its log this often
 
     def __init__(self, description: str, total: int, unit: str, every: int):
         self.description, self.total, self.unit = description, total, unit
         self.every = max(1, every or total // 10)
         self.completed, self.status, self.start = 0, "", time.perf_counter()
-        self.printed = 0
+        self.printed, self.last = 0, self.start
 
     def update(self, task: int, completed: int | None = None, status: str | None = None, **_) -> None:
         if completed is not None:
             self.completed = completed
         if status is not None:
             self.status = status
-        if self.completed // self.every > self.printed // self.every or self.completed >= self.total:
+        due = time.perf_counter() - self.last >= self.SECONDS
+        if self.completed // self.every > self.printed // self.every or self.completed >= self.total or due:
             self.line()
 
     def line(self) -> None:
         if self.printed == self.completed:
             return
-        self.printed = self.completed
-        seconds = time.perf_counter() - self.start
+        self.printed, self.last = self.completed, time.perf_counter()
+        seconds = self.last - self.start
         rate = ""
         if seconds > 0 and self.completed:
             per_second = self.completed / seconds

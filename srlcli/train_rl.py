@@ -324,7 +324,7 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
     ``tracker``; returns seconds spent."""
     start = time.perf_counter()
     label = f"train-rl {c.env.name} {c.state.tag}"
-    with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=1) as bar:
+    with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=max(1, c.rl.episodes // 20)) as bar:
         bar.update(0, completed=loop.episode)
         while loop.episode < c.rl.episodes:
             try:
