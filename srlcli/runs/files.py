@@ -8,6 +8,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import IO
 
 from srlcli.errors import ArtefactError
 
@@ -55,9 +56,7 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
     ``wait`` (a stage's own command), an artefact another process is making is refused at once with
     ArtefactError, since its config may differ. Taking a lock this process already holds is a no-op. A POSIX
     advisory lock: released when the holder exits, even if killed. The lock file is removed when the block
-    ends (a killed holder leaves it, and the next one takes it over); see ``_locked_file`` for why that is safe."""
-    import fcntl
-
+    ends (a killed holder leaves it, and the next one takes it over); see ``open_locked`` for why that is safe."""
     created, lock, handle = _locked_file(artefact, wait)
     if handle is None:  # this process holds it already
         yield
@@ -82,15 +81,31 @@ def file_lock(artefact: Path, wait: bool = True) -> Iterator[None]:
         raise
     finally:
         _HELD.discard(lock)
-        lock.unlink(missing_ok=True)  # while still held: a waiter that opened it finds it gone and takes a new one
-        fcntl.flock(handle, fcntl.LOCK_UN)
-        handle.close()
+        release_lock(handle, lock)
 
 
 def _locked_file(artefact: Path, wait: bool):
     """Returns (the folders made for it, innermost first; the lock file's path; its open handle, locked), the
     handle None when this process holds the lock already. Raises ArtefactError when the folder cannot be made,
-    or, without ``wait``, when another process holds the lock.
+    or, without ``wait``, when another process holds the lock."""
+    lock = (artefact.parent / f".{artefact.name}.lock").resolve()
+    if lock in _HELD:
+        return [], lock, None
+    try:
+        handle, created = open_locked(lock, wait)
+    except BlockingIOError:
+        raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
+                            "or give this run another name (name=... for collect, run=... otherwise)") from None
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
+                            "set out_root=<a writable folder>") from None
+    return created, lock, handle
+
+
+def open_locked(lock: Path, wait: bool) -> tuple[IO, list[Path]]:
+    """Opens the lock file ``lock`` (making its folders) and takes an exclusive POSIX lock on it: (its handle,
+    the folders made for it, innermost first). Without ``wait`` a lock another process holds raises
+    BlockingIOError; a folder that cannot be made or written raises OSError. Let go with ``release_lock``.
 
     A holder removes the lock file before it lets go, so a process that opened the file and waited on it may
     then hold a lock on a file no longer at its path, while a newcomer locks a new file there: two holders.
@@ -100,23 +115,11 @@ def _locked_file(artefact: Path, wait: bool):
 
     created: list[Path] = []
     while True:
-        created += [d for d in (artefact.parent, *artefact.parent.parents) if not d.exists()]
-        lock = artefact.parent / f".{artefact.name}.lock"
-        try:
-            artefact.parent.mkdir(parents=True, exist_ok=True)
-            lock = lock.resolve()
-            if lock in _HELD:
-                return created, lock, None
-            handle = open(lock, "a")
-        except OSError as exc:
-            raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
-                                "set out_root=<a writable folder>") from None
+        created += [d for d in (lock.parent, *lock.parent.parents) if not d.exists()]
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        handle = open(lock, "a")
         try:
             fcntl.flock(handle, fcntl.LOCK_EX if wait else fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
-                                "or give this run another name (name=... for collect, run=... otherwise)") from None
         except BaseException:
             handle.close()
             raise
@@ -126,5 +129,15 @@ def _locked_file(artefact: Path, wait: bool):
         except FileNotFoundError:  # its holder removed it while this process waited
             now = None
         if now is not None and (now.st_dev, now.st_ino) == (held.st_dev, held.st_ino):
-            return created, lock, handle
+            return handle, created
         handle.close()  # closing lets go of the lock on the removed file
+
+
+def release_lock(handle: IO, lock: Path) -> None:
+    """Lets go of a lock ``open_locked`` took, removing its file first: while it is still held, so a waiter
+    that opened it finds it gone and takes a new one."""
+    import fcntl
+
+    lock.unlink(missing_ok=True)
+    fcntl.flock(handle, fcntl.LOCK_UN)
+    handle.close()

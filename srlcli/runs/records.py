@@ -15,11 +15,9 @@ trajectories. ``srl report archive=[...]`` reads it as it reads sweep folders.
 
 from __future__ import annotations
 
-import fcntl
 import gzip
 import io
 import json
-import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,7 +27,7 @@ import pandas as pd
 from omegaconf import DictConfig, open_dict
 
 from srlcli.errors import ArtefactError, SrlError
-from srlcli.runs.files import atomic_write, file_sha256
+from srlcli.runs.files import atomic_write, file_sha256, open_locked, release_lock
 from srlcli.runs.identity import config_identity, identity_digest
 from srlcli.runs.layout import RL_FILES, SRL_FILES, SWEEP_FILES, sweep_job_dirs
 
@@ -246,28 +244,18 @@ def sweep_lock(sweep_dir: Path) -> Iterator[None]:
     refused with ArtefactError (a POSIX advisory lock: released when the holder exits, even if killed)."""
     sweep_dir = Path(sweep_dir)
     path = sweep_dir / SWEEP_FILES["lock"]
-    while True:  # the lock file goes when the multirun ends: locked, it must still be the file at the path
-        try:
-            sweep_dir.mkdir(parents=True, exist_ok=True)
-            handle = open(path, "a")
-        except OSError as exc:
-            raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
-                                "hydra.sweep.dir=<a writable folder>") from None
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            raise ArtefactError(f"another srl sweep is writing into {sweep_dir} right now; wait for it to end, or "
-                                "give this one hydra.sweep.dir=<another folder>") from None
-        if path.exists() and os.stat(path).st_ino == os.fstat(handle.fileno()).st_ino:
-            break
-        handle.close()  # its holder removed it as this one opened it: lock the file there now
-    with handle:
-        try:
-            yield
-        finally:
-            path.unlink(missing_ok=True)  # removed while held, so no newcomer locks the file that goes
-            fcntl.flock(handle, fcntl.LOCK_UN)
+    try:  # its file goes when the multirun ends (open_locked says why that is safe)
+        handle, _ = open_locked(path, wait=False)
+    except BlockingIOError:
+        raise ArtefactError(f"another srl sweep is writing into {sweep_dir} right now; wait for it to end, or "
+                            "give this one hydra.sweep.dir=<another folder>") from None
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
+                            "hydra.sweep.dir=<a writable folder>") from None
+    try:
+        yield
+    finally:
+        release_lock(handle, path)
 
 
 # ---- the archive ----
