@@ -1,8 +1,8 @@
-"""The private fast paths and their plain public twins compute the same: DDPG's Adam step and Polyak update
-(torch's private kernels vs ``opt.step()`` and ``lerp_``) and the partner search's keys (numpy's PCG64 stream
-computed from its private state vs numpy's own draws). A torch or numpy upgrade that changes a private path
-fails here, naming the path; the fast path stays the default, and refuses to run where its private pieces are
-gone rather than fall back quietly.
+"""The private fast paths and their plain public twins compute the same: DDPG's and SAC's Adam steps and Polyak
+updates (torch's private kernels, and SAC's temperature step written out, vs ``opt.step()`` and ``lerp_``) and
+the partner search's keys (numpy's PCG64 stream computed from its private state vs numpy's own draws). A torch or
+numpy upgrade that changes a private path fails here, naming the path; the fast path stays the default, and
+refuses to run where its private pieces are gone rather than fall back quietly.
 
 tests/test_ddpg.py pins the default path's numbers over a whole loop and tests/test_pairing.py the search against
 a frozen reference; these hold the switch ``fast=False`` to the same bits.
@@ -17,6 +17,7 @@ import pytest
 import torch
 
 from srlcli.rl.ddpg import DDPG, FAST_KERNELS, ReplayMemory
+from srlcli.rl.sac import SAC
 from srlcli.srl import pairing
 from srlcli.srl.pairing import PairMemory, find_action_partners, find_partners
 
@@ -159,6 +160,64 @@ def test_ddpgs_fast_path_names_its_switch_when_a_kernel_changed_signature(monkey
 
     monkeypatch.setattr(torch, "_fused_adam_", changed)
     with pytest.raises(RuntimeError, match=r"DDPG\(fast=False\)"):
+        a.update(data[1])
+
+
+# -- SAC: the same kernels, and its temperature's Adam written out, vs Optimizer.step and lerp_ -----------------
+
+
+def sac(**kwargs) -> SAC:
+    torch.manual_seed(0)
+    return SAC(5, [32, 32], (0.0, -0.2), (0.15, 0.2), gamma=0.99, rho=0.9, lr_critic=1e-3, lr_actor=1e-3,
+               lr_alpha=3e-3, alpha_init=1.0, **kwargs)
+
+
+def test_sacs_fast_update_is_the_plain_optimizer_step_and_lerp_bit_for_bit():
+    """Both critics, the actor and the temperature (whose scalar Adam the fast path writes out) over 25 updates:
+    the same losses, weights, optimiser moments and alpha, to the bit."""
+    fast, plain = sac(), sac(fast=False)
+    data = batches(2)
+    logs_fast, logs_plain = train(fast, data), train(plain, data)
+    diverged = ("SAC's fast path (torch._fused_adam_, torch._foreach_lerp_, the temperature's Adam written out) "
+                "diverged from its plain twin SAC(fast=False) (Optimizer.step, Tensor.lerp_)")
+    assert logs_fast == logs_plain, f"{diverged}: losses differ"
+    assert fast.log_alpha.item() == plain.log_alpha.item() != 0.0, f"{diverged}: alpha"
+    got, want = tensors(fast), tensors(plain)
+    assert got.keys() == want.keys() and any(k.startswith("alpha_opt.") for k in want)
+    for name in want:
+        assert torch.equal(got[name], want[name]), f"{diverged} in {name}"
+
+
+def test_sac_takes_the_fast_path_by_default(monkeypatch):
+    assert inspect.signature(SAC).parameters["fast"].default is True and sac().fast
+    calls = {"step": 0, "lerp": 0}
+    adam_step, foreach_lerp = torch.optim.Adam.step, torch._foreach_lerp_
+    monkeypatch.setattr(torch.optim.Adam, "step", lambda self, *a, **k: calls.update(step=calls["step"] + 1)
+                        or adam_step(self, *a, **k))
+    monkeypatch.setattr(torch, "_foreach_lerp_", lambda *a, **k: calls.update(lerp=calls["lerp"] + 1)
+                        or foreach_lerp(*a, **k))
+    data = batches(2, count=3)
+    train(sac(), data)
+    assert calls == {"step": 3, "lerp": 3}  # each of the three optimisers' first step only, which makes its state
+    calls.update(step=0, lerp=0)
+    train(sac(fast=False), data)
+    assert calls == {"step": 9, "lerp": 0}
+
+
+@pytest.mark.parametrize("kernel", FAST_KERNELS)
+def test_sacs_fast_path_refuses_to_start_without_its_private_kernel(monkeypatch, kernel):
+    monkeypatch.delattr(torch, kernel)
+    with pytest.raises(RuntimeError, match=rf"torch\.{kernel}.*SAC\(fast=False\)"):
+        sac()
+    assert not sac(fast=False).fast
+
+
+def test_sacs_written_out_temperature_step_refuses_an_adam_it_does_not_follow():
+    a = sac()
+    data = batches(2, count=2)
+    a.update(data[0])
+    a.alpha_opt.param_groups[0]["amsgrad"] = True  # not what _single_tensor_adam's plain branch computes
+    with pytest.raises(RuntimeError, match=r"single-tensor Adam.*SAC\(fast=False\)"):
         a.update(data[1])
 
 

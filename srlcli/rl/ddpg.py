@@ -179,6 +179,82 @@ class UpdateLog:
 FAST_KERNELS = ("_foreach_add_", "_fused_adam_", "_foreach_lerp_")
 
 
+def check_fast_kernels(fast: bool, learner: str) -> None:
+    """Raises RuntimeError where ``fast`` is asked for and torch lacks one of ``FAST_KERNELS``: no quiet fallback,
+    since the two paths are only known equal where tests/test_fast_paths.py has run on this torch."""
+    missing = [name for name in FAST_KERNELS if not hasattr(torch, name)] if fast else []
+    if missing:
+        raise RuntimeError(f"torch {torch.__version__} has no {', '.join('torch.' + n for n in missing)}: "
+                           f"{learner}'s fast path cannot run; pass {learner}(fast=False) for the plain optimizer "
+                           "step and check tests/test_fast_paths.py")
+
+
+def adam_step(loss: Tensor, opt: torch.optim.Adam, params: list[Tensor], one: Tensor, fast: bool,
+              learner: str) -> None:
+    """Gradients of ``loss`` for ``params`` only, then one step of ``opt`` (a fused Adam over ``params``) on them.
+    ``one``: a float32 scalar 1 on the parameters' device.
+
+    With ``fast`` False: ``opt.step()`` on the gradients put in ``.grad``, torch's public path.
+
+    ``opt.step()`` with fused=True comes down to two calls: add 1 to each parameter's step count, then the fused
+    Adam kernel on the optimiser's own state. Making them here skips Optimizer.step's per-call Python (hooks,
+    profiler labels, regrouping the tensors, a scalar wrapped per step count), which costs as much as the kernel
+    for networks this small; the kernel and its arguments are the same, so are the bits. The gradients go to the
+    kernel straight from autograd.grad, never through ``.grad``. ``opt`` keeps the state (its state_dict and
+    checkpoints are unchanged) and makes its first step itself, which creates it.
+    """
+    grads = torch.autograd.grad(loss, params, one)  # d loss / d loss = 1: no new ones tensor
+    if not fast or not opt.state:
+        for p, g in zip(params, grads, strict=True):
+            p.grad = g
+        opt.step()
+        for p in params:
+            p.grad = None
+        return
+    group, state = opt.param_groups[0], [opt.state[p] for p in params]
+    steps = [s["step"] for s in state]
+    try:
+        torch._foreach_add_(steps, [one] * len(steps))
+        torch._fused_adam_(params, list(grads), [s["exp_avg"] for s in state], [s["exp_avg_sq"] for s in state],
+                           [], steps, amsgrad=group["amsgrad"], lr=group["lr"], beta1=group["betas"][0],
+                           beta2=group["betas"][1], weight_decay=group["weight_decay"], eps=group["eps"],
+                           maximize=group["maximize"], grad_scale=None, found_inf=None)
+    except TypeError as e:  # a private kernel whose signature changed in a torch upgrade
+        raise RuntimeError(f"torch {torch.__version__}'s private Adam kernels changed: {learner}'s fast path "
+                           f"cannot run; pass {learner}(fast=False) for the plain optimizer step") from e
+
+
+def scalar_adam_step(loss: Tensor, opt: torch.optim.Adam, param: Tensor, one: Tensor, fast: bool,
+                     learner: str) -> None:
+    """One step of ``opt``, torch's default (single-tensor, unfused) Adam over the one scalar ``param``, on the
+    gradient of ``loss``. With ``fast`` False: ``opt.step()``.
+
+    For one scalar, Optimizer.step's Python (hooks, grouping, the per-group dispatch) costs ten times the
+    arithmetic. The fast path makes the same tensor operations as torch.optim.adam._single_tensor_adam does for
+    ``opt``'s options (no weight decay, amsgrad, maximize, capturable or differentiable, which ``SAC`` never
+    sets: any other is refused), in the same order and with the same Python-float bias corrections, so the bits
+    are the same; tests/test_fast_paths.py holds them equal. ``opt`` makes its first step itself."""
+    (grad,) = torch.autograd.grad(loss, [param], one)
+    if not fast or not opt.state:
+        param.grad = grad
+        opt.step()
+        param.grad = None
+        return
+    group, state = opt.param_groups[0], opt.state[param]
+    if any(group[k] for k in ("weight_decay", "amsgrad", "maximize", "capturable", "differentiable", "foreach",
+                              "fused")):
+        raise RuntimeError(f"{learner}'s scalar Adam step follows torch's plain single-tensor Adam only; pass "
+                           f"{learner}(fast=False) for an optimiser with other options")
+    beta1, beta2 = group["betas"]
+    with torch.no_grad():
+        state["step"] += 1
+        state["exp_avg"].lerp_(grad, 1 - beta1)
+        state["exp_avg_sq"].mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
+        step = state["step"].item()
+        denom = (state["exp_avg_sq"].sqrt() / (1 - beta2 ** step) ** 0.5).add_(group["eps"])
+        param.addcdiv_(state["exp_avg"], denom, value=-(group["lr"] / (1 - beta1 ** step)))
+
+
 class DDPG:
     """Actor, critic, their targets and optimisers; ``update`` is one minibatch step of both."""
 
@@ -190,11 +266,7 @@ class DDPG:
         ``critics``, ``policy_delay``, ``target_noise`` and ``target_noise_clip``: TD3's changes (module doc);
         1, 1 and 0 are the thesis's DDPG. ``fast``: the Adam step and the Polyak update through torch's private
         kernels (``FAST_KERNELS``); False for the plain public ``opt.step()`` and ``lerp_``, the same bits."""
-        missing = [name for name in FAST_KERNELS if not hasattr(torch, name)] if fast else []
-        if missing:  # no quiet fallback: the two paths are only known equal where the test of both has run
-            raise RuntimeError(f"torch {torch.__version__} has no {', '.join('torch.' + n for n in missing)}: "
-                               "DDPG's fast path cannot run; pass DDPG(fast=False) for the plain optimizer step "
-                               "and check tests/test_fast_paths.py")
+        check_fast_kernels(fast, "DDPG")
         self.fast = fast
         if critics not in (1, 2) or policy_delay < 1 or target_noise < 0 or target_noise_clip < 0:
             raise ValueError(f"critics must be 1 or 2, policy_delay >= 1, target noise and its clip >= 0; got "
@@ -287,36 +359,7 @@ class DDPG:
         return UpdateLog(critic_loss.item(), actor_loss.item())
 
     def _step(self, loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
-        """Gradients of ``loss`` for ``params`` only, then one Adam step on them.
-
-        With ``fast`` False: ``opt.step()`` on the gradients put in ``.grad``, torch's public path.
-
-        ``opt.step()`` with fused=True comes down to two calls: add 1 to each parameter's step count, then the
-        fused Adam kernel on the optimiser's own state. Making them here skips Optimizer.step's per-call Python
-        (hooks, profiler labels, regrouping the tensors, a scalar wrapped per step count), which costs as much
-        as the kernel for networks this small; the kernel and its arguments are the same, so are the bits.
-        The gradients go to the kernel straight from autograd.grad, never through ``.grad``. ``opt`` keeps the
-        state (its state_dict and checkpoints are unchanged) and makes its first step itself, which creates it.
-        """
-        grads = torch.autograd.grad(loss, params, self._one)  # d loss / d loss = 1: no new ones tensor
-        if not self.fast or not opt.state:
-            for p, g in zip(params, grads, strict=True):
-                p.grad = g
-            opt.step()
-            for p in params:
-                p.grad = None
-            return
-        group, state = opt.param_groups[0], [opt.state[p] for p in params]
-        steps = [s["step"] for s in state]
-        try:
-            torch._foreach_add_(steps, [self._one] * len(steps))
-            torch._fused_adam_(params, list(grads), [s["exp_avg"] for s in state],
-                               [s["exp_avg_sq"] for s in state], [], steps, amsgrad=group["amsgrad"], lr=group["lr"],
-                               beta1=group["betas"][0], beta2=group["betas"][1], weight_decay=group["weight_decay"],
-                               eps=group["eps"], maximize=group["maximize"], grad_scale=None, found_inf=None)
-        except TypeError as e:  # a private kernel whose signature changed in a torch upgrade
-            raise RuntimeError(f"torch {torch.__version__}'s private Adam kernels changed: DDPG's fast path cannot "
-                               "run; pass DDPG(fast=False) for the plain optimizer step") from e
+        adam_step(loss, opt, params, self._one, self.fast, "DDPG")
 
     @torch.no_grad()
     def soft_update(self) -> None:

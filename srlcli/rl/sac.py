@@ -8,6 +8,12 @@ alpha * log pi; the policy loss eq. 7 (the reparameterised action, alpha * log p
 loss eq. 18 with the target entropy -dim(A). The caller takes its updates at the end of each episode, as for
 DDPG, and acts with ``act(s, explore=True)``: a sample of the policy (its noise from torch's generator, which
 checkpoints keep); ``explore=False`` is the deterministic policy tanh(mean) used by evaluation episodes.
+
+The critics' and the actor's Adam steps and the Polyak update take DDPG's fast path (``rl.ddpg.adam_step``:
+torch's private fused Adam kernel and foreach lerp called straight), and the temperature's the same arithmetic
+as torch's single-tensor Adam without Optimizer.step's Python (``rl.ddpg.scalar_adam_step``); ``SAC(fast=False)``
+takes the plain public ``opt.step()`` and one ``lerp_`` per parameter, to the same bits
+(tests/test_fast_paths.py).
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from srlcli.rl.ddpg import Critic, UpdateLog, mlp, run_mlp
+from srlcli.rl.ddpg import Critic, UpdateLog, adam_step, check_fast_kernels, mlp, run_mlp, scalar_adam_step
 
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0  # the clamp of the policy's log standard deviation
 
@@ -42,7 +48,7 @@ class GaussianActor(nn.Module):
         mu, _ = run_mlp(self.net, s).chunk(2, dim=1)
         return self.centre + torch.tanh(mu) * self.half_range
 
-    def sample(self, s: Tensor) -> tuple[Tensor, Tensor]:
+    def sample(self, s: Tensor, log_prob: bool = True) -> tuple[Tensor, Tensor | None]:
         """A reparameterised sample of the policy and its log-likelihood: (a [B, A], log pi(a|s) [B]), with
         appendix C's correction for the squash. The likelihood is that of the normalised action tanh(u) in
         [-1, 1]^A, the action space of the paper's benchmarks (and of Stable-Baselines3's SAC), where its target
@@ -54,10 +60,12 @@ class GaussianActor(nn.Module):
         eps = torch.randn(mu.shape).to(mu.device)  # torch's CPU generator: checkpoints keep its state
         u = mu + std * eps
         squashed = torch.tanh(u)
+        if not log_prob:
+            return self.centre + squashed * self.half_range, None
         # log N(u; mu, std) - sum log(d tanh(u) / d u), with d tanh(u) / d u = 1 - tanh(u)^2
-        log_prob = (-0.5 * eps.pow(2) - std.log() - 0.5 * math.log(2 * math.pi)).sum(dim=1)
-        log_prob = log_prob - (2 * (math.log(2.0) - u - F.softplus(-2 * u))).sum(dim=1)
-        return self.centre + squashed * self.half_range, log_prob
+        log_p = (-0.5 * eps.pow(2) - std.log() - 0.5 * math.log(2 * math.pi)).sum(dim=1)
+        log_p = log_p - (2 * (math.log(2.0) - u - F.softplus(-2 * u))).sum(dim=1)
+        return self.centre + squashed * self.half_range, log_p
 
 
 class SAC:
@@ -69,9 +77,11 @@ class SAC:
 
     def __init__(self, state_dim: int, hidden: Sequence[int], low: Sequence[float], high: Sequence[float],
                  gamma: float, rho: float, lr_critic: float, lr_actor: float, lr_alpha: float, alpha_init: float,
-                 target_entropy: float | None = None, device: torch.device | str = "cpu"):
+                 target_entropy: float | None = None, device: torch.device | str = "cpu", fast: bool = True):
         """``rho``: Polyak (tau = 1 - rho; the paper's tau 0.005 is rho 0.995). ``target_entropy``: None for the
-        paper's -dim(A)."""
+        paper's -dim(A). ``fast``: as DDPG's (module doc)."""
+        check_fast_kernels(fast, "SAC")
+        self.fast = fast
         if alpha_init <= 0 or lr_alpha <= 0:
             raise ValueError(f"alpha_init and lr_alpha must be > 0, got {alpha_init}, {lr_alpha}")
         self.gamma, self.rho, self.device = gamma, rho, torch.device(device)
@@ -95,6 +105,7 @@ class SAC:
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr_alpha)
         self._targets = [*self.critic_target.parameters(), *self.critic2_target.parameters()]
         self._sources = [*self.critic.parameters(), *self.critic2.parameters()]
+        self._one = torch.ones((), dtype=torch.float32, device=self.device)  # d loss / d loss; Adam step increment
         self.low = np.asarray(low, np.float32)
         self.high = np.asarray(high, np.float32)
 
@@ -109,7 +120,7 @@ class SAC:
         if noise is not None:
             raise ValueError("SAC explores by sampling its policy: it takes no action noise")
         st = torch.as_tensor(s, dtype=torch.float32, device=self.device).unsqueeze(0)
-        a = self.actor.sample(st)[0] if explore else self.actor(st)
+        a = self.actor.sample(st, log_prob=False)[0] if explore else self.actor(st)
         q = torch.minimum(self.critic(st, a), self.critic2(st, a))
         return np.clip(a[0].cpu().numpy(), self.low, self.high), float(q[0])
 
@@ -123,23 +134,27 @@ class SAC:
             q2 = torch.minimum(self.critic_target(s2, a2), self.critic2_target(s2, a2)) - alpha * log_p2
             y = r + self.gamma * (1.0 - terminal) * q2
         critic_loss = F.mse_loss(self.critic(s, a), y) + F.mse_loss(self.critic2(s, a), y)
-        _step(critic_loss, self.critic_opt, self._critic_params)
+        adam_step(critic_loss, self.critic_opt, self._critic_params, self._one, self.fast, "SAC")
 
         a_new, log_p = self.actor.sample(s)
         q_new = torch.minimum(self.critic(s, a_new), self.critic2(s, a_new))
         actor_loss = (alpha * log_p - q_new).mean()
-        _step(actor_loss, self.actor_opt, self._actor_params)  # the critics' weights get no gradient
+        adam_step(actor_loss, self.actor_opt, self._actor_params, self._one, self.fast, "SAC")  # critics: none
 
         # eq. 18, J(alpha) = E[-alpha (log pi + H)], with log alpha as the variable (alpha stays positive)
         alpha_loss = -self.log_alpha * (log_p.detach().mean() + self.target_entropy)
-        _step(alpha_loss, self.alpha_opt, [self.log_alpha])
+        scalar_adam_step(alpha_loss, self.alpha_opt, self.log_alpha, self._one, self.fast, "SAC")
 
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
 
     @torch.no_grad()
     def soft_update(self) -> None:
-        """theta' <- rho * theta' + (1 - rho) * theta, for both target critics."""
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target critics (one lerp over all; with ``fast``
+        False one public ``lerp_`` per parameter, the same bits)."""
+        if self.fast:
+            torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
+            return
         for target, source in zip(self._targets, self._sources, strict=True):
             target.lerp_(source, 1.0 - self.rho)
 
@@ -156,11 +171,3 @@ class SAC:
             else:
                 getattr(self, name).load_state_dict(value)
 
-
-def _step(loss: Tensor, opt: torch.optim.Optimizer, params: list[Tensor]) -> None:
-    """One optimiser step on the gradients of ``loss`` for ``params`` alone (no other tensor gets one)."""
-    for p, g in zip(params, torch.autograd.grad(loss, params), strict=True):
-        p.grad = g
-    opt.step()
-    for p in params:
-        p.grad = None
