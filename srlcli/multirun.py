@@ -37,6 +37,7 @@ from srlcli.runs import (
     sweep_job_dirs,
 )
 from srlcli.runs.records import (
+    each_run_once,
     job_label,
     next_job_number,
     read_invocations,
@@ -51,10 +52,11 @@ from srlcli.stages import run_stage
 
 
 def write_summary(sweep_dir: Path) -> pd.DataFrame | None:
-    """Gathers every job.json under ``sweep_dir`` into summary.csv, summary.md and summary.png."""
+    """Gathers every job.json under ``sweep_dir`` into summary.csv, summary.md and summary.png, each finished run
+    once (a rerun into the folder records the runs it found done a second time)."""
     from srlcli.plots.summary import summary_figure
 
-    records = read_job_records(sweep_dir)
+    records = each_run_once(read_job_records(sweep_dir))
     if not records:
         return None
     rows = []

@@ -97,17 +97,19 @@ def test_a_sweep_into_a_folder_with_records_adds_to_them_and_never_rewrites_one(
     assert first.returncode == 0, first.stderr
     before = _records(sweep)
     assert sorted(before) == ["0", "1"]
-    second = srl("sweep", "-m", *TINY, "seed=2,3", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    # seed 1 again: its job finds the run done and records it a second time
+    second = srl("sweep", "-m", *TINY, "seed=1,2,3", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert second.returncode == 0, second.stderr
     after = _records(sweep)
-    assert sorted(after) == ["0", "1", "2", "3"]
+    assert sorted(after) == ["0", "1", "2", "3", "4"]
     assert {k: after[k] for k in before} == before  # byte for byte
-    assert [json.loads(after[k])["seed"] for k in sorted(after)] == [0, 1, 2, 3]
+    assert [json.loads(after[k])["seed"] for k in sorted(after)] == [0, 1, 1, 2, 3]
     invocations = json.loads((sweep / "sweep.json").read_text())["invocations"]
-    assert [(i["first_job"], i["last_job"]) for i in invocations] == [(0, 1), (2, 3)]
-    assert invocations[1]["command"].endswith(f"seed=2,3 hydra.sweep.dir={sweep}")  # as the user typed it
+    assert [(i["first_job"], i["last_job"]) for i in invocations] == [(0, 1), (2, 4)]
+    assert invocations[1]["command"].endswith(f"seed=1,2,3 hydra.sweep.dir={sweep}")  # as the user typed it
     summary = pd.read_csv(sweep / "summary.csv")
-    assert sorted(summary["seed"]) == [0, 1, 2, 3]  # the summary holds every record of the folder
+    assert sorted(summary["seed"]) == [0, 1, 2, 3]  # every run of the folder's records, each once
+    assert "| 4 | " in (sweep / "summary.md").read_text()
     report = pd.read_csv(sweep / "report" / "report.csv")
     assert report["seeds"].tolist() == [4]
     assert not list(tmp_path.rglob("*.lock")), list(tmp_path.rglob("*.lock"))  # the multirun's and its stages'

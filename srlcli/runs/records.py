@@ -116,6 +116,21 @@ def run_key(record: dict[str, Any]) -> str:
     return f"{record['identity']}-v{record['provenance'].get('numerics_version')}-{seeds_suffix(record)}"
 
 
+def each_run_once(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``records`` with each finished run once (its first record, by ``run_key``): a multirun rerun into its own
+    folder records the runs it found done again. Records of jobs that did not finish are all kept."""
+    seen: set[str] = set()
+    out = []
+    for r in records:
+        if r.get("status") == "ok":
+            key = run_key(r)
+            if key in seen:
+                continue
+            seen.add(key)
+        out.append(r)
+    return out
+
+
 def run_artefacts(rl_run_dir: Path | None, srl_run_dir: Path | None) -> dict[str, dict[str, str]]:
     """The files a record was made from, each with its path and SHA-256: the RL run's episodes.csv and
     metrics.json, the SRL run's losses.csv and metrics.json, where they exist."""
