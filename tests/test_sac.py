@@ -98,17 +98,17 @@ def test_rl_sac_is_the_papers_defaults_beside_the_thesiss_ddpg():
     assert compose_config("train_rl", ["state=gt"]).run == "gt-target0-seed0"
 
 
-@pytest.mark.parametrize("room, curriculum", [("small_square", 300), ("u_shape", 300), ("detour", 300),
-                                              ("t_maze", 0)])
-def test_rl_recommended_is_one_setting_for_every_room(room, curriculum):
+@pytest.mark.parametrize("room", ["small_square", "u_shape", "detour", "t_maze"])
+def test_rl_recommended_is_one_setting_for_every_room(room):
     # SAC at the paper's defaults on the path distance, collisions charged as time-outs, a gated reverse
-    # curriculum where the room has one target to walk back from (t_maze draws its target per episode)
+    # curriculum over 300 episodes in every room (t_maze, which draws its target per episode, walks back from each
+    # episode's target)
     cfg = to_object(compose_config("train_rl", ["state=gt", "rl=recommended", f"env={room}"]), TrainRlConfig)
     validate_train_rl(cfg)
     rl = cfg.rl
     assert (rl.algorithm, rl.lr_actor, rl.batch_size, rl.episodes) == ("sac", 3e-4, 256, 500)
     assert (rl.reward.distance, rl.reward.collision, rl.evaluation.every) == ("path", "timeout", 50)
-    assert (rl.start_curriculum, rl.curriculum_gate) == (curriculum, 0.8 if curriculum else 0.0)
+    assert (rl.start_curriculum, rl.curriculum_gate) == (300, 0.8)
     assert compose_config("train_rl", ["state=gt", "rl=recommended", f"env={room}"]).run == \
         "gt-recommended-target0-seed0"
 

@@ -4,8 +4,8 @@
 #   - Soft Actor-Critic at the paper's defaults (conf/rl/sac.yaml: two critics, entropy tuned towards -dim(A));
 #   - eq. 4.3's form on the path distance (rl/reward.py: the step reward falls all along the way round walls);
 #   - a collision charged as the time-out it cuts short (so crashing is never cheaper than searching);
-#   - a gated reverse start curriculum (rl/curriculum.py) over the first 300 episodes in rooms with one target
-#     (a room that draws its target per episode has no one path to walk back along: there it is off);
+#   - a gated reverse start curriculum (rl/curriculum.py) over the first 300 episodes (where the room draws its
+#     target per episode, each of those episodes draws its target first and walks back from that one);
 #   - 500 episodes, an evaluation (10 deterministic episodes from the room's start) every 50.
 # The headline stays the thesis's: target hits in the last 100 episodes, the last 200 of which start at the
 # room's own start whatever the curriculum did.
@@ -15,8 +15,8 @@ defaults:
 
 name: recommended
 episodes: 500
-start_curriculum: ${one_target_only:${env.target_draw},300}
-curriculum_gate: ${one_target_only:${env.target_draw},0.8}
+start_curriculum: 300
+curriculum_gate: 0.8
 evaluation:
   every: 50
 reward:

@@ -14,6 +14,10 @@ is cut into LEVELS stages, level l starting at l / LEVELS of the fixed start's p
 begins once the last WINDOW episodes of this one hit the target at a rate of at least g. After the last level
 the episodes start at the room's own start, and from episode K + 1 on they do in any case. The level is a
 function of the episodes' outcomes so far, so a resumed run continues where it stopped.
+
+In a room that draws its target per episode (``target_draw: episode``) each curriculum episode first draws its
+target, uniformly from the room's targets with the loop's generator, and starts along the path to that one; the
+level is shared by the targets. After the curriculum the room draws its targets itself again.
 """
 
 from __future__ import annotations
@@ -46,14 +50,17 @@ class StartCurriculum:
             raise ValueError(f"a curriculum's gate is a hit rate in [0, 1], got {gate}")
         self.episodes, self.gate = episodes, gate
         self.path = paths
-        target = tuple(float(v) for v in room.targets[room.target])
-        field = self.path.field(target)
-        reachable = self.path.reachable(target)
-        self.start_distance = self.path(room.start.x, room.start.y, target)
-        self.positions = self.path.cell_positions(reachable)
-        self.distances = field[reachable]
-        self.headings = self.path.downhill(target)
+        # the targets its episodes walk back from: the room's one, or each that it draws per episode
+        self.draws_target = room.target_draw == "episode"
+        self.targets = list(range(len(room.targets))) if self.draws_target else [room.target]
+        self._walks = {i: _Walk(room, paths, tuple(float(v) for v in room.targets[i])) for i in self.targets}
         self.min_distance = room.target_radius_m + 0.1  # never inside the target circle
+
+    @property
+    def start_distance(self) -> float:
+        """The path distance from the room's start to its target (the mean over its targets where it draws one
+        per episode)."""
+        return float(np.mean([w.start_distance for w in self._walks.values()]))
 
     def goal_distance(self, episode: int) -> float:
         """The path distance episode ``episode`` of the curriculum starts at (at most the start's)."""
@@ -70,11 +77,23 @@ class StartCurriculum:
                 break
         return level
 
-    def start(self, episode: int, rng: np.random.Generator,
-              outcomes: list[str] | None = None) -> tuple[float, float, float] | None:
-        """``outcomes``: the outcomes of the episodes before ``episode``, which a gated curriculum needs."""
+    def target(self, episode: int, rng: np.random.Generator) -> int | None:
+        """The target episode ``episode`` walks back from, drawn with ``rng``, in a room that draws its target per
+        episode and while the curriculum lasts (None otherwise, with no draw: the room picks its own)."""
+        if not self.draws_target or episode > self.episodes:
+            return None
+        return int(self.targets[rng.integers(len(self.targets))])
+
+    def start(self, episode: int, rng: np.random.Generator, outcomes: list[str] | None = None,
+              target: int | None = None) -> tuple[float, float, float] | None:
+        """``outcomes``: the outcomes of the episodes before ``episode``, which a gated curriculum needs.
+        ``target``: the episode's target (``target(episode, rng)``) in a room that draws one per episode."""
         if episode > self.episodes:
             return None
+        if self.draws_target == (target is None):
+            raise ValueError("a room that draws its target per episode walks back from the episode's target "
+                             "(target=curriculum.target(episode, rng)); a room with one target takes none")
+        walk = self._walks[self.targets[0] if target is None else target]
         if self.gate:
             if outcomes is None or len(outcomes) != episode - 1:
                 raise ValueError(f"a gated curriculum needs the outcomes of the {episode - 1} episodes before "
@@ -82,25 +101,40 @@ class StartCurriculum:
             level = self.level(outcomes)
             if level > LEVELS:
                 return None
-            goal = max(self.start_distance * level / LEVELS, self.min_distance + BAND_M)
+            goal = max(walk.start_distance * level / LEVELS, self.min_distance + BAND_M)
         else:
-            goal = self.goal_distance(episode)
-        near = np.flatnonzero((self.distances <= goal) & (self.distances >= max(goal - BAND_M, self.min_distance)))
+            goal = max(walk.start_distance * episode / self.episodes, self.min_distance + BAND_M)
+        near = np.flatnonzero((walk.distances <= goal) & (walk.distances >= max(goal - BAND_M, self.min_distance)))
         if not len(near):  # a room too narrow for the band here: the cell closest to the goal distance
-            near = np.array([int(np.argmin(np.abs(self.distances - goal)))])
+            near = np.array([int(np.argmin(np.abs(walk.distances - goal)))])
         i = int(near[rng.integers(len(near))])
-        theta = float(self.headings[i]) + float(rng.uniform(-HEADING_NOISE_RAD, HEADING_NOISE_RAD))
+        theta = float(walk.headings[i]) + float(rng.uniform(-HEADING_NOISE_RAD, HEADING_NOISE_RAD))
         theta = math.atan2(math.sin(theta), math.cos(theta))
-        return float(self.positions[i, 0]), float(self.positions[i, 1]), theta
+        return float(walk.positions[i, 0]), float(walk.positions[i, 1]), theta
+
+
+class _Walk:
+    """One target's side of a curriculum: the reachable cells, their path distances to it and the heading down
+    the path from each, and the room's start's path distance."""
+
+    def __init__(self, room: EnvConfig, paths: PathDistance, target: tuple[float, float]):
+        field = paths.field(target)
+        reachable = paths.reachable(target)
+        self.start_distance = paths(room.start.x, room.start.y, target)
+        self.positions = paths.cell_positions(reachable)
+        self.distances = field[reachable]
+        self.headings = paths.downhill(target)
 
 
 def shortest_drive_steps(room: EnvConfig, paths: PathDistance) -> float:
     """The control steps the shortest path from the room's own start to its target takes at full speed
-    (``env.action.v_max_mps`` for ``env.control_dt_s`` a step); ``paths``: the room's ``robot_paths``. The crash
-    check (``analysis.metrics.crash_optimum``) compares a curriculum run's last episodes with it, since the
-    curriculum's first episodes begin next to the target and are short by design."""
-    target = tuple(float(v) for v in room.targets[room.target])
-    return paths(room.start.x, room.start.y, target) / (room.action.v_max_mps * room.control_dt_s)
+    (``env.action.v_max_mps`` for ``env.control_dt_s`` a step; the mean over the targets of a room that draws one
+    per episode); ``paths``: the room's ``robot_paths``. The crash check (``analysis.metrics.crash_optimum``)
+    compares a curriculum run's last episodes with it, since the curriculum's first episodes begin next to the
+    target and are short by design."""
+    chosen = range(len(room.targets)) if room.target_draw == "episode" else [room.target]
+    distance = np.mean([paths(room.start.x, room.start.y, tuple(float(v) for v in room.targets[i])) for i in chosen])
+    return float(distance) / (room.action.v_max_mps * room.control_dt_s)
 
 
 def crash_baseline_steps(room: EnvConfig, start_curriculum: int, clearance_m: float,

@@ -142,9 +142,12 @@ class RlLoop:
         env, agent, rl = self.env, self.agent, self.rl
         # a start curriculum's pose for the first episodes (its draws only where one is set: the defaults' random
         # streams stay as they were)
-        pose = None if self.curriculum is None else \
-            self.curriculum.start(self.episode + 1, self.rng, [log.outcome for log in self.logs])
-        obs, info = env.reset(options={"start": pose} if pose is not None else None)
+        options = None
+        if self.curriculum is not None:  # in a room that draws its target per episode, the target first
+            target = self.curriculum.target(self.episode + 1, self.rng)
+            pose = self.curriculum.start(self.episode + 1, self.rng, [log.outcome for log in self.logs], target)
+            options = {"start": pose, "target": target} if pose is not None else None
+        obs, info = env.reset(options=options)
         self.state.reset()  # a recurrent encoder starts the episode from its zero hidden state
         self.noise.reset()
         self.noise.sigma = sigma = self.sigma()

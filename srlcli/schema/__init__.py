@@ -122,18 +122,9 @@ def digest(*values: Any) -> str:
     return hashlib.sha256(json.dumps(plain, sort_keys=True).encode()).hexdigest()[:8]
 
 
-def one_target_only(target_draw: str | None, value: Any) -> Any:
-    """``value`` in a room with one target, 0 in a room that draws its target per episode: a start curriculum
-    walks back along the path to one target (``${one_target_only:${env.target_draw},300}``,
-    conf/rl/recommended.yaml)."""
-    return 0 if target_draw == "episode" else value
-
-
 # Registered on import: a sweep job in another process (joblib) resolves its config without the CLI's set-up.
 if not OmegaConf.has_resolver("digest"):
     OmegaConf.register_new_resolver("digest", digest)
-if not OmegaConf.has_resolver("one_target_only"):
-    OmegaConf.register_new_resolver("one_target_only", one_target_only)
 register_resolvers()  # the run names the configs interpolate (${srl_run:...}, ${rl_run:...})
 
 

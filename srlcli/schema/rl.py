@@ -319,13 +319,9 @@ def validate_train_rl(cfg: TrainRlConfig) -> None:
     validate_state(cfg.state)
     if cfg.env.gym is not None:
         _validate_task_options(cfg)
-    else:
-        if cfg.state.ground_truth is not None:
-            _check_ground_truth(list(cfg.state.ground_truth), list(ROOM_GROUND_TRUTH[cfg.state.heading]),
-                                "the room's", f" (state.heading={cfg.state.heading})")
-        check(cfg.env.target_draw is None or cfg.rl.start_curriculum == 0, "rl.start_curriculum",
-              cfg.rl.start_curriculum, f"room '{cfg.env.name}' draws its target per episode and a start "
-              "curriculum walks back along the path to one target: use 0")
+    elif cfg.state.ground_truth is not None:
+        _check_ground_truth(list(cfg.state.ground_truth), list(ROOM_GROUND_TRUTH[cfg.state.heading]),
+                            "the room's", f" (state.heading={cfg.state.heading})")
     if cfg.state.source == StateSource.srl:
         validate_encoder_fits(cfg.encoder, cfg.env)
     check(cfg.seed >= 0, "seed", cfg.seed, "must be >= 0")
