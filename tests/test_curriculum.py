@@ -170,3 +170,48 @@ def test_the_curriculum_is_part_of_a_runs_identity_and_named_by_its_job_variant(
     assert config_identity(compose_config("train_rl", gated), ())["rl"]["curriculum_gate"] == 0.8
     variant = job_variant(to_object(compose_config("sweep", gated), SweepConfig))
     assert variant == "start_curriculum=150 curriculum_gate=0.8"
+
+
+def test_in_a_room_that_draws_its_target_each_curriculum_episode_walks_back_from_its_own_target():
+    """t_maze: the curriculum draws the episode's target from the loop's generator, both arms in turn, and
+    starts along the path to that one; a room with one target draws nothing for it."""
+    room = load_room("t_maze")
+    path = PathDistance(room, CLEARANCE + PATH_MARGIN_M)
+    curriculum = StartCurriculum(room, 10, robot_paths(room, CLEARANCE))
+    rng = np.random.default_rng(0)
+    drawn = []
+    for episode in range(1, 11):
+        target = curriculum.target(episode, rng)
+        drawn.append(target)
+        x, y, _ = curriculum.start(episode, rng, target=target)
+        own, other = (tuple(room.targets[i]) for i in (target, 1 - target))
+        full = path(room.start.x, room.start.y, own)
+        goal = max(full * episode / 10, room.target_radius_m + 0.1 + BAND_M)
+        assert goal - BAND_M - 0.03 <= path(x, y, own) <= goal + 0.03  # along its own target's path
+        if episode <= 3:  # early on, in that target's arm: far from the other one
+            assert path(x, y, other) > full
+    assert set(drawn) == {0, 1}
+    assert curriculum.target(11, rng) is None and curriculum.start(11, rng) is None
+    with pytest.raises(ValueError, match="episode's target"):
+        curriculum.start(1, rng)  # a drawing room's start needs the episode's target
+    single = StartCurriculum(load_room("u_shape"), 10, robot_paths(load_room("u_shape"), CLEARANCE))
+    before = rng.bit_generator.state
+    assert single.target(1, rng) is None and rng.bit_generator.state == before  # the draws stay as they were
+    with pytest.raises(ValueError, match="one target takes none"):
+        single.start(1, rng, target=0)
+
+
+@pytest.mark.slow
+def test_train_rl_in_the_memory_room_starts_its_curriculum_episodes_in_the_drawn_targets_arm(srl, tmp_path):
+    room = load_room("t_maze")
+    proc = srl("train-rl", "state=gt", "env=t_maze", "rl.episodes=8", "rl.start_curriculum=4", "env.max_steps=30",
+               "rl.batch_size=16", "rl.evaluation.episodes=0", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    traj = np.load(tmp_path / "outputs/t_maze/rl/gt-target0-seed0/trajectories.npz")
+    first = np.r_[True, np.diff(traj["episode"]) != 0]
+    poses, targets = traj["pose"][first], traj["target"][first]
+    assert len(poses) == 8
+    start = np.array([room.start.x, room.start.y, room.start.theta_rad])
+    for pose, target in zip(poses[:2], targets[:2], strict=True):  # near the episode's own target, in its arm
+        assert np.linalg.norm(pose[:2] - target) < 1.5 and np.sign(pose[0]) == np.sign(target[0])
+    assert np.allclose(poses[4:], start, atol=1e-6)  # then the room's own start
