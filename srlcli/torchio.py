@@ -10,7 +10,7 @@ from typing import Any
 import torch
 
 from srlcli.errors import ArtefactError
-from srlcli.runs import atomic_write
+from srlcli.files import atomic_write
 
 
 def weights_sha256(state_dict: dict[str, torch.Tensor]) -> str:

@@ -1,4 +1,4 @@
-"""An artefact's lock (srlcli/runs/files.py ``file_lock``): processes that make the same artefact exclude each
+"""An artefact's lock (srlcli/files.py ``file_lock``): processes that make the same artefact exclude each
 other, and no lock file is left beside the artefact once its maker is done."""
 
 from __future__ import annotations

@@ -99,13 +99,13 @@ def test_no_module_is_loaded_by_name(path: Path):
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.relative_to(PACKAGE_DIR).as_posix())
 def test_no_module_keeps_results_in_a_global(path: Path):
     # Failures and results travel in return values (StageResult, records), never in a module-level list or dict.
-    # The one exception is the set of file locks this process holds (srlcli/runs/files.py), which is state of
+    # The one exception is the set of file locks this process holds (srlcli/files.py), which is state of
     # the process, not a result.
     tree = ast.parse(path.read_text())
     buckets = [ast.unparse(t) for node in tree.body if isinstance(node, ast.Assign | ast.AnnAssign)
                and node.value is not None and ast.unparse(node.value) in ("[]", "{}", "set()", "list()", "dict()")
                for t in (node.targets if isinstance(node, ast.Assign) else [node.target])]
-    allowed = {"runs/files.py": {"_HELD"}}.get(path.relative_to(PACKAGE_DIR).as_posix(), set())
+    allowed = {"files.py": {"_HELD"}}.get(path.relative_to(PACKAGE_DIR).as_posix(), set())
     assert set(buckets) <= allowed, f"{path.name} keeps module-level mutable state: {buckets}"
 
 

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from srlcli.errors import ArtefactError
-from srlcli.runs.files import atomic_write
+from srlcli.files import atomic_write
 
 SCHEMA_VERSION = 1
 

@@ -4,8 +4,8 @@
 by name: it loads encoders). The stages ask this package; nothing else builds or reads a run's name.
 """
 
+from srlcli.files import atomic_write, ensure_writable_dir, file_lock, file_sha256
 from srlcli.runs.existing import Decision, Found, decide
-from srlcli.runs.files import atomic_write, ensure_writable_dir, file_lock, file_sha256
 from srlcli.runs.identity import (
     config_diff,
     config_identity,

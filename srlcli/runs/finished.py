@@ -18,10 +18,10 @@ from omegaconf import OmegaConf
 
 from srlcli.data.dataset import load_dataset
 from srlcli.errors import ArtefactError
+from srlcli.files import file_sha256
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.state import training_statistics
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir, srl_run_name
-from srlcli.runs.files import file_sha256
 from srlcli.runs.records import read_episodes
 from srlcli.schema import CompareConfig, EvaluateConfig, LearnedStateRlConfig, ground_truth_names
 from srlcli.srl.checkpoint import load_encoder, read_checkpoint

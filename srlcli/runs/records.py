@@ -27,7 +27,7 @@ import pandas as pd
 from omegaconf import DictConfig, open_dict
 
 from srlcli.errors import ArtefactError, SrlError
-from srlcli.runs.files import atomic_write, file_sha256, open_locked, release_lock
+from srlcli.files import atomic_write, file_sha256, open_locked, release_lock
 from srlcli.runs.identity import config_identity, identity_digest
 from srlcli.runs.layout import RL_FILES, SRL_FILES, SWEEP_FILES, sweep_job_dirs
 

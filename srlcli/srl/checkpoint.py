@@ -10,7 +10,7 @@ import torch
 from torch import nn
 
 from srlcli.errors import ArtefactError
-from srlcli.runs.files import file_sha256
+from srlcli.files import file_sha256
 from srlcli.runtime import stream_dtype
 from srlcli.schema import EnvConfig, RobotConfig, observed_shapes
 from srlcli.srl.encoders import ObservationSpec, build_encoder

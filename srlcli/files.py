@@ -1,4 +1,5 @@
-"""Writing a run's files safely: atomic replacement, a folder proven writable, a lock per artefact, a checksum."""
+"""Writing files safely: atomic replacement, a folder proven writable, a lock per artefact, a checksum. Below every
+stage and library that writes (runs, datasets, checkpoints): it needs nothing of the project but its errors."""
 
 from __future__ import annotations
 
