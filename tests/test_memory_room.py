@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from srlcli.config import load_room
 from srlcli.data.dataset import load_dataset
 from srlcli.data.episodes import steps_in_episode
 from srlcli.errors import ConfigError
@@ -115,7 +116,14 @@ def test_a_broken_memory_room_is_refused(room, robot, overrides, needle):
     assert needle in str(error.value)
 
 
-def test_a_start_curriculum_is_refused_where_the_target_is_drawn(srl, tmp_path):
-    proc = srl("train-rl", "env=t_maze", "state=gt", "rl.episodes=200", "rl.start_curriculum=50", cwd=tmp_path)
-    assert proc.returncode == 2
-    assert "draws its target per episode" in proc.stderr and "\n" not in proc.stderr.strip()
+def test_a_start_curriculum_runs_where_the_target_is_drawn(srl, tmp_path):
+    """Once refused (a curriculum walked back from one target); now each curriculum episode walks back from its
+    own drawn target (tests/test_curriculum.py follows the starts into the arms)."""
+    proc = srl("train-rl", "env=t_maze", "state=gt", "rl.episodes=4", "rl.start_curriculum=2", "env.max_steps=10",
+               "rl.batch_size=4", "rl.evaluation.episodes=0", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    traj = np.load(tmp_path / "outputs/t_maze/rl/gt-target0-seed0/trajectories.npz")
+    first = traj["pose"][np.r_[True, np.diff(traj["episode"]) != 0]]
+    start = load_room("t_maze").start
+    at_start = np.isclose(first[:, :2], [start.x, start.y], atol=1e-6).all(axis=1)
+    assert at_start.tolist() == [False, False, True, True]
