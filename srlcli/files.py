@@ -92,15 +92,21 @@ def _locked_file(artefact: Path, wait: bool):
     lock = (artefact.parent / f".{artefact.name}.lock").resolve()
     if lock in _HELD:
         return [], lock, None
-    try:
-        handle, created = open_locked(lock, wait)
-    except BlockingIOError:
-        raise ArtefactError(f"another srl process is making {artefact} right now; wait for it to finish, "
-                            "or give this run another name (name=... for collect, run=... otherwise)") from None
-    except OSError as exc:
-        raise ArtefactError(f"cannot write to output folder {artefact.parent}: {exc.strerror or exc}; "
-                            "set out_root=<a writable folder>") from None
+    handle, created = take_lock(lock, wait, f"another srl process is making {artefact} right now; wait for it "
+                                "to finish, or give this run another name (name=... for collect, run=... otherwise)",
+                                f"output folder {artefact.parent}", "set out_root=<a writable folder>")
     return created, lock, handle
+
+
+def take_lock(lock: Path, wait: bool, busy: str, folder: str, fix: str) -> tuple[IO, list[Path]]:
+    """``open_locked``, its failures as ArtefactError: ``busy`` where another process holds the lock (without
+    ``wait``), "cannot write to ``folder``: <why>; ``fix``" where its folder cannot be made or written."""
+    try:
+        return open_locked(lock, wait)
+    except BlockingIOError:
+        raise ArtefactError(busy) from None
+    except OSError as exc:
+        raise ArtefactError(f"cannot write to {folder}: {exc.strerror or exc}; {fix}") from None
 
 
 def open_locked(lock: Path, wait: bool) -> tuple[IO, list[Path]]:

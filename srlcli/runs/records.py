@@ -27,7 +27,7 @@ import pandas as pd
 from omegaconf import DictConfig, open_dict
 
 from srlcli.errors import ArtefactError, SrlError
-from srlcli.files import atomic_write, file_sha256, open_locked, release_lock
+from srlcli.files import atomic_write, file_sha256, release_lock, take_lock
 from srlcli.runs.identity import config_identity, identity_digest
 from srlcli.runs.layout import RL_FILES, SRL_FILES, SWEEP_FILES, sweep_job_dirs
 
@@ -259,14 +259,10 @@ def sweep_lock(sweep_dir: Path) -> Iterator[None]:
     refused with ArtefactError (a POSIX advisory lock: released when the holder exits, even if killed)."""
     sweep_dir = Path(sweep_dir)
     path = sweep_dir / SWEEP_FILES["lock"]
-    try:  # its file goes when the multirun ends (open_locked says why that is safe)
-        handle, _ = open_locked(path, wait=False)
-    except BlockingIOError:
-        raise ArtefactError(f"another srl sweep is writing into {sweep_dir} right now; wait for it to end, or "
-                            "give this one hydra.sweep.dir=<another folder>") from None
-    except OSError as exc:
-        raise ArtefactError(f"cannot write to the sweep folder {sweep_dir}: {exc.strerror or exc}; set "
-                            "hydra.sweep.dir=<a writable folder>") from None
+    # its file goes when the multirun ends (open_locked says why that is safe)
+    handle, _ = take_lock(path, False, f"another srl sweep is writing into {sweep_dir} right now; wait for it to "
+                          "end, or give this one hydra.sweep.dir=<another folder>", f"the sweep folder {sweep_dir}",
+                          "set hydra.sweep.dir=<a writable folder>")
     try:
         yield
     finally:
