@@ -200,18 +200,3 @@ def test_in_a_room_that_draws_its_target_each_curriculum_episode_walks_back_from
     with pytest.raises(ValueError, match="one target takes none"):
         single.start(1, rng, target=0)
 
-
-@pytest.mark.slow
-def test_train_rl_in_the_memory_room_starts_its_curriculum_episodes_in_the_drawn_targets_arm(srl, tmp_path):
-    room = load_room("t_maze")
-    proc = srl("train-rl", "state=gt", "env=t_maze", "rl.episodes=8", "rl.start_curriculum=4", "env.max_steps=30",
-               "rl.batch_size=16", "rl.evaluation.episodes=0", cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    traj = np.load(tmp_path / "outputs/t_maze/rl/gt-target0-seed0/trajectories.npz")
-    first = np.r_[True, np.diff(traj["episode"]) != 0]
-    poses, targets = traj["pose"][first], traj["target"][first]
-    assert len(poses) == 8
-    start = np.array([room.start.x, room.start.y, room.start.theta_rad])
-    for pose, target in zip(poses[:2], targets[:2], strict=True):  # near the episode's own target, in its arm
-        assert np.linalg.norm(pose[:2] - target) < 1.5 and np.sign(pose[0]) == np.sign(target[0])
-    assert np.allclose(poses[4:], start, atol=1e-6)  # then the room's own start

@@ -123,7 +123,11 @@ def test_a_start_curriculum_runs_where_the_target_is_drawn(srl, tmp_path):
                "rl.batch_size=4", "rl.evaluation.episodes=0", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     traj = np.load(tmp_path / "outputs/t_maze/rl/gt-target0-seed0/trajectories.npz")
-    first = traj["pose"][np.r_[True, np.diff(traj["episode"]) != 0]]
+    first = np.r_[True, np.diff(traj["episode"]) != 0]
+    poses, targets = traj["pose"][first], traj["target"][first]
     start = load_room("t_maze").start
-    at_start = np.isclose(first[:, :2], [start.x, start.y], atol=1e-6).all(axis=1)
+    at_start = np.isclose(poses[:, :2], [start.x, start.y], atol=1e-6).all(axis=1)
     assert at_start.tolist() == [False, False, True, True]
+    # the first, half the path from its target: in the drawn target's arm (the arms begin 0.6 m off the axis)
+    assert np.linalg.norm(poses[0, :2] - targets[0]) < 1.5 and abs(poses[0, 0]) > 0.6
+    assert np.sign(poses[0, 0]) == np.sign(targets[0, 0])
