@@ -51,11 +51,14 @@ def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
 
 
 def _overrides() -> list[str] | None:
-    """This calibration's overrides (the job's own inside a multirun); None outside a Hydra app (tests, Python)."""
+    """This calibration's overrides (the job's own inside a multirun), after the search path it was given (a
+    room of the user's own is found there, so the commands the page names need it too); None outside a Hydra
+    app (tests, Python)."""
     try:
-        return list(HydraConfig.get().overrides.task)
+        overrides = HydraConfig.get().overrides
     except ValueError:
         return None
+    return [*(o for o in overrides.hydra if o.startswith("hydra.searchpath=")), *overrides.task]
 
 
 def _command() -> str:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -111,6 +113,17 @@ def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, 
     assert (tmp_path / "outputs/small_square/calibrate/radius/calibration.csv").exists()
     bad = srl("calibrate", "seeds=[]", cwd=tmp_path)
     assert bad.returncode == 2 and "name at least one seed" in bad.stderr and "\n" not in bad.stderr.strip()
+    # a room of the user's own, on a search path: the page's command and its suggestion keep the search path
+    rooms = tmp_path / "rooms/env"
+    rooms.mkdir(parents=True)
+    room = (Path(__file__).parents[1] / "conf/env/small_square.yaml").read_text()
+    (rooms / "my_square.yaml").write_text(room.replace("name: small_square", "name: my_square"))
+    search = f"hydra.searchpath=[file://{tmp_path / 'rooms'}]"
+    mine = srl("calibrate", search, "env=my_square", "seeds=[0]", *TINY, cwd=tmp_path)
+    assert mine.returncode == 0, mine.stderr
+    md = (tmp_path / "outputs/my_square/calibrate/default/calibration.md").read_text()
+    assert f"Made by `srl calibrate {search} env=my_square seeds=[0] {' '.join(TINY)}`" in md
+    assert f"`srl calibrate {search} env=my_square seeds=[0] env.max_steps=20 rl=recommended name=recommended`" in md
 
 
 def test_the_readme_and_the_help_name_the_verdicts_the_code_gives():
