@@ -296,7 +296,11 @@ def test_the_partner_search_takes_the_fast_draw_by_default(monkeypatch):
         assert inspect.signature(search).parameters["fast"].default is True
     calls = []
     fast_draw = pairing._draw_pcg64
-    monkeypatch.setattr(pairing, "_draw_pcg64", lambda *args: calls.append(1) or fast_draw(*args))
+    # the once-a-process check of numpy's stream draws through _draw_pcg64 too: made first, so that only the two
+    # searches below are counted whichever test of this worker process ran one before
+    pairing._check_pcg64_stream()
+    monkeypatch.setattr(pairing, "_draw_pcg64",
+                        lambda *args, **kwargs: calls.append(1) or fast_draw(*args, **kwargs))
     mem = memory(n=1500)
     anchors = mem.candidates[:64]
     find_partners(mem, anchors, "action", np.random.default_rng(0))
