@@ -56,16 +56,6 @@ class StartCurriculum:
         self._walks = {i: _Walk(room, paths, tuple(float(v) for v in room.targets[i])) for i in self.targets}
         self.min_distance = room.target_radius_m + 0.1  # never inside the target circle
 
-    @property
-    def start_distance(self) -> float:
-        """The path distance from the room's start to its target (the mean over its targets where it draws one
-        per episode)."""
-        return float(np.mean([w.start_distance for w in self._walks.values()]))
-
-    def goal_distance(self, episode: int) -> float:
-        """The path distance episode ``episode`` of the curriculum starts at (at most the start's)."""
-        return max(self.start_distance * episode / self.episodes, self.min_distance + BAND_M)
-
     def level(self, outcomes: list[str]) -> int:
         """A gated curriculum's level (1 to LEVELS, or LEVELS + 1 when done) after episodes with ``outcomes``."""
         level, hits = 1, []
@@ -98,12 +88,13 @@ class StartCurriculum:
             if outcomes is None or len(outcomes) != episode - 1:
                 raise ValueError(f"a gated curriculum needs the outcomes of the {episode - 1} episodes before "
                                  f"episode {episode}")
-            level = self.level(outcomes)
-            if level > LEVELS:
+            step, steps = self.level(outcomes), LEVELS
+            if step > LEVELS:
                 return None
-            goal = max(walk.start_distance * level / LEVELS, self.min_distance + BAND_M)
         else:
-            goal = max(walk.start_distance * episode / self.episodes, self.min_distance + BAND_M)
+            step, steps = episode, self.episodes
+        # the path distance it starts at: step / steps of the start's, never inside the target's band
+        goal = max(walk.start_distance * step / steps, self.min_distance + BAND_M)
         near = np.flatnonzero((walk.distances <= goal) & (walk.distances >= max(goal - BAND_M, self.min_distance)))
         if not len(near):  # a room too narrow for the band here: the cell closest to the goal distance
             near = np.array([int(np.argmin(np.abs(walk.distances - goal)))])

@@ -224,6 +224,17 @@ def adam_step(loss: Tensor, opt: torch.optim.Adam, params: list[Tensor], one: Te
                            f"cannot run; pass {learner}(fast=False) for the plain optimizer step") from e
 
 
+
+@torch.no_grad()
+def polyak(targets: list[Tensor], sources: list[Tensor], rho: float, fast: bool) -> None:
+    """theta' <- rho * theta' + (1 - rho) * theta for each target parameter: one private foreach lerp over all,
+    or with ``fast`` False one public ``lerp_`` per parameter, the same bits."""
+    if fast:
+        torch._foreach_lerp_(targets, sources, 1.0 - rho)
+        return
+    for target, source in zip(targets, sources, strict=True):
+        target.lerp_(source, 1.0 - rho)
+
 def scalar_adam_step(loss: Tensor, opt: torch.optim.Adam, param: Tensor, one: Tensor, fast: bool,
                      learner: str) -> None:
     """One step of ``opt``, torch's default (single-tensor, unfused) Adam over the one scalar ``param``, on the
@@ -361,15 +372,9 @@ class DDPG:
     def _step(self, loss: Tensor, opt: torch.optim.Adam, params: list[Tensor]) -> None:
         adam_step(loss, opt, params, self._one, self.fast, "DDPG")
 
-    @torch.no_grad()
     def soft_update(self) -> None:
-        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks (one lerp over all; with ``fast``
-        False one public ``lerp_`` per parameter, the same bits)."""
-        if self.fast:
-            torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
-            return
-        for target, source in zip(self._targets, self._sources, strict=True):
-            target.lerp_(source, 1.0 - self.rho)
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target networks."""
+        polyak(self._targets, self._sources, self.rho, self.fast)
 
     def state_dict(self) -> dict[str, Any]:
         names = ["actor", "critic", "actor_target", "critic_target", "critic_opt", "actor_opt"]

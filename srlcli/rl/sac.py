@@ -27,7 +27,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from srlcli.rl.ddpg import Critic, UpdateLog, adam_step, check_fast_kernels, mlp, run_mlp, scalar_adam_step
+from srlcli.rl.ddpg import Critic, UpdateLog, adam_step, check_fast_kernels, mlp, polyak, run_mlp, scalar_adam_step
 
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0  # the clamp of the policy's log standard deviation
 
@@ -148,15 +148,9 @@ class SAC:
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
 
-    @torch.no_grad()
     def soft_update(self) -> None:
-        """theta' <- rho * theta' + (1 - rho) * theta, for both target critics (one lerp over all; with ``fast``
-        False one public ``lerp_`` per parameter, the same bits)."""
-        if self.fast:
-            torch._foreach_lerp_(self._targets, self._sources, 1.0 - self.rho)
-            return
-        for target, source in zip(self._targets, self._sources, strict=True):
-            target.lerp_(source, 1.0 - self.rho)
+        """theta' <- rho * theta' + (1 - rho) * theta, for both target critics."""
+        polyak(self._targets, self._sources, self.rho, self.fast)
 
     def state_dict(self) -> dict[str, Any]:
         names = ("actor", "critic", "critic2", "critic_target", "critic2_target", "critic_opt", "actor_opt",
