@@ -32,15 +32,16 @@ class _RateColumn(TextColumn):
 class PlainProgress:
     """The bar's stand-in when stderr is not a terminal (a log, a pipe): whole plain lines with the rate and the
     time left, one each time ``every`` more steps are completed, one at least every ``SECONDS`` while steps
-    complete, and one at the end, never cut to a terminal's width."""
+    complete, and one at the end, never cut to a terminal's width. ``done`` steps were completed before it started
+    (a resumed run): the rate and the time left count only the steps since."""
 
     SECONDS = 60.0  # a long step (an epoch, a slow episode) still shows the job alive in its log this often
 
-    def __init__(self, description: str, total: int, unit: str, every: int):
+    def __init__(self, description: str, total: int, unit: str, every: int, done: int = 0):
         self.description, self.total, self.unit = description, total, unit
         self.every = max(1, every or total // 10)
-        self.completed, self.status, self.start = 0, "", time.perf_counter()
-        self.printed, self.last = 0, self.start
+        self.done, self.completed, self.status, self.start = done, done, "", time.perf_counter()
+        self.printed, self.last = done, self.start
 
     def update(self, task: int, completed: int | None = None, status: str | None = None, **_) -> None:
         if completed is not None:
@@ -57,8 +58,8 @@ class PlainProgress:
         self.printed, self.last = self.completed, time.perf_counter()
         seconds = self.last - self.start
         rate = ""
-        if seconds > 0 and self.completed:
-            per_second = self.completed / seconds
+        if seconds > 0 and self.completed > self.done:
+            per_second = (self.completed - self.done) / seconds
             rate = f", {per_second:,.1f} {self.unit}/s"
             if self.completed < self.total:  # the rate so far, on what is left
                 rate += f", eta {(self.total - self.completed) / per_second:.0f} s"
@@ -67,11 +68,13 @@ class PlainProgress:
 
 
 @contextmanager
-def progress_bar(description: str, total: int, unit: str = "it", plain_every: int = 0) -> Iterator[Progress]:
-    """Yields a started rich Progress with one task (id 0) of ``total`` steps, shown on stderr; where stderr
-    is not a terminal, a PlainProgress printing a line every ``plain_every`` steps (0: every tenth)."""
+def progress_bar(description: str, total: int, unit: str = "it", plain_every: int = 0,
+                 done: int = 0) -> Iterator[Progress]:
+    """Yields a started rich Progress with one task (id 0) of ``total`` steps, ``done`` of them completed before
+    (a resumed run; its rate counts the steps since), shown on stderr; where stderr is not a terminal, a
+    PlainProgress printing a line every ``plain_every`` steps (0: every tenth)."""
     if not Console(stderr=True).is_terminal:
-        plain = PlainProgress(description, total, unit, plain_every)
+        plain = PlainProgress(description, total, unit, plain_every, done)
         yield plain  # type: ignore[misc]
         return
     bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -79,7 +82,7 @@ def progress_bar(description: str, total: int, unit: str = "it", plain_every: in
                    TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
                    console=Console(stderr=True), transient=False)
     with bar:
-        bar.add_task(description, total=total, status="")
+        bar.add_task(description, total=total, completed=done, status="")
         try:
             yield bar
         except BaseException:

@@ -324,8 +324,8 @@ def _train(c: TrainRlConfig, loop: RlLoop, files: dict[str, Path], identity: dic
     ``tracker``; returns seconds spent."""
     start = time.perf_counter()
     label = f"train-rl {c.env.name} {c.state.tag}"
-    with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=max(1, c.rl.episodes // 20)) as bar:
-        bar.update(0, completed=loop.episode)
+    with progress_bar(label, c.rl.episodes, unit="episodes", plain_every=max(1, c.rl.episodes // 20),
+                      done=loop.episode) as bar:
         while loop.episode < c.rl.episodes:
             try:
                 log = loop.run_episode()

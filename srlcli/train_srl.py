@@ -258,14 +258,12 @@ def _fit(c: TrainSrlConfig, plan: _Plan, encoder: nn.Module, data: SrlData, writ
     steps = data.steps_per_epoch(plan.trained.batch_size)
     start = time.perf_counter()
     with progress_bar(f"train-srl {c.priors.name} ({plan.precision.name})", c.priors.epochs * steps, unit="steps",
-                      plain_every=steps) as bar:
+                      plain_every=steps, done=resume["epoch"] * steps if resume is not None else 0) as bar:
         def on_step(epoch: int, step: int, running: dict[str, float]) -> None:
             short = " ".join(f"{k.split('_')[0][:5]} {v:.3g}" for k, v in running.items() if k != "total")
             bar.update(0, completed=(epoch - 1) * steps + step,
                        status=f"epoch {epoch}/{c.priors.epochs} loss {running['total']:.4g} ({short})")
 
-        if resume is not None:
-            bar.update(0, completed=resume["epoch"] * steps)
         try:
             train_encoder(encoder, data, c.priors, c.seed, on_epoch=writer.on_epoch, on_step=on_step,
                           on_state=writer.on_state, resume=resume)

@@ -23,6 +23,17 @@ def test_a_slow_step_still_shows_the_job_alive(capsys, monkeypatch):
     assert len(capsys.readouterr().err.splitlines()) == 3  # one a step: each came after a minute of silence
 
 
+def test_a_resumed_run_counts_its_rate_and_time_left_from_the_steps_since_it_resumed(capsys, monkeypatch):
+    now = [0.0]
+    monkeypatch.setattr("srlcli.progress.time.perf_counter", lambda: now[0])
+    bar = PlainProgress("train-srl", 2240, "steps", 112, done=1904)  # resumed after 17 epochs of 112 steps
+    for n in range(1905, 2017):
+        now[0] += 2.0  # every step takes 2 s
+        bar.update(0, completed=n)
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line.startswith("train-srl: 2016/2240 steps (224 s, 0.5 steps/s, eta 448 s)"), line
+
+
 def test_train_rl_off_a_terminal_prints_one_line_a_twentieth_of_its_episodes(srl, tmp_path):
     proc = srl("train-rl", "rl.episodes=60", "env.max_steps=10", "rl.batch_size=8", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
