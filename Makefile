@@ -39,7 +39,12 @@ run: $(STAMP)
 # `SRL_TEST_SUBPROCESS=1 make test` starts the installed `srl` for every run instead.
 # tests/test_slurm.py runs a sweep through a one-node Slurm it starts as root from Debian's slurm-wlm and munge
 # (bash .ci/run installs them); where they are missing, or not as root, make test leaves it out and says so.
+# TEST_ENV: each worker, and every `srl` a test runs, computes on one torch thread (two workers of two threads
+# each oversubscribe two cores), and glibc keeps the big blocks freed every training step instead of handing them
+# back to the kernel and faulting them in again. Neither changes a result; on 6 of the heaviest test files
+# (train_srl, precision, pipeline, methods, ddpg, sac) they took 257 s -> 219 s (threads) -> 182 s (both).
 TEST_WORKERS ?= 2
+TEST_ENV ?= OMP_NUM_THREADS=1 MALLOC_MMAP_THRESHOLD_=1073741824 MALLOC_TRIM_THRESHOLD_=1073741824
 SLURM_HERE := $(shell PATH="$$PATH:/usr/sbin:/sbin"; for d in munged slurmctld slurmd sbatch; do \
 	command -v $$d >/dev/null || exit; done; [ "$$(id -u)" = 0 ] && echo yes)
 SLURM_MISSING := make test: tests/test_slurm.py not run: it needs Slurm (slurmctld, slurmd, munged; apt-get install \
@@ -49,7 +54,7 @@ test:      SLURM_NOTE := $(if $(SLURM_HERE),,$(SLURM_MISSING))
 test-fast: TEST_SELECT := -m "not slow"
 test test-fast: $(STAMP) $(RLIABLE)/.installed
 	@$(if $(SLURM_NOTE),echo "$(SLURM_NOTE)",:)
-	@rc=0; $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
+	@rc=0; $(TEST_ENV) $(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup $(TEST_SELECT) $(PYTEST_ARGS) || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; exit $$rc
 
 # Every results page made again from the archive (results/pages.yaml); `srl pages check=true` compares.
