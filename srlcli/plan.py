@@ -1,5 +1,7 @@
 """`srl sweep -m ... plan=true`: the jobs a matrix would run, what of each is already made, and what it would cost,
-without running anything.
+without running anything. With ``archive=[results/<name>,...]`` a job whose run the archive already holds (the same
+identity, seeds and numerics version) is marked archived and costs nothing: what a matrix spread over sessions and
+machines has left to run.
 
 Each job is composed as the multirun would compose it; a stage counts as made when its finished artefact is on
 disk (the stage itself still checks that its config matches). The cost of a stage to run comes from the job
@@ -19,10 +21,13 @@ from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig
 
+from srlcli import NUMERICS_VERSION
 from srlcli.config import compose_config
+from srlcli.errors import ConfigError
 from srlcli.multirun import multirun_config
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
-from srlcli.runs.records import read_job_records
+from srlcli.runs.jobs import describe_job
+from srlcli.runs.records import archive_name, job_identity, read_archive_entry, read_job_records
 from srlcli.schema import StateSource, SweepConfig, to_object
 from srlcli.sweep import stage_config, stages_for
 
@@ -83,9 +88,33 @@ def _artefact(stage: str, cfg: DictConfig) -> Path:
     return folder / ("metrics.json" if stage == "evaluate" else "figures")
 
 
+def _archive_folders(args: list[str]) -> list[Path]:
+    """The folders of ``archive=[a,b]`` (or ``archive=a``) among ``args``, each refused unless it exists."""
+    given = [a.split("=", 1)[1] for a in args if a.startswith("archive=")]
+    folders = [Path(f.strip()) for v in given for f in v.strip("[]").split(",") if f.strip()]
+    for folder in folders:
+        if not folder.is_dir():
+            raise ConfigError(f"archive={folder}: no such folder; give an archive collection such as results/rq1")
+    return folders
+
+
+def _archived(cfg: DictConfig, c: SweepConfig, folders: list[Path]) -> Path | None:
+    """The archive entry of this job's run (its identity, seeds and this numerics version) in ``folders``."""
+    stages = stages_for(c)
+    record = {**describe_job(c), "identity": job_identity(cfg, stages, c.state.source == StateSource.gt)[1]}
+    for folder in folders:
+        path = folder / archive_name(record)
+        entry = read_archive_entry(path) if path.exists() else None
+        if entry is not None and entry["record"]["provenance"].get("numerics_version") == NUMERICS_VERSION:
+            return path
+    return None
+
+
 def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
-    """The jobs of `srl sweep -m <args>` (without plan=true) and what they would cost: (jobs, totals)."""
-    overrides = [a for a in args if not a.startswith("-") and a != "plan=true"]
+    """The jobs of `srl sweep -m <args>` (without plan=true; ``archive=[...]`` names archive folders whose runs
+    count as made) and what they would cost: (jobs, totals)."""
+    folders = _archive_folders(args)
+    overrides = [a for a in args if not a.startswith(("-", "archive=")) and a != "plan=true"]
     hydra_cfg = multirun_config(overrides)
     # as Hydra's basic sweeper does: an experiment's hydra.sweeper.params, then the command line's overrides
     params = [f"{k}={v}" for k, v in (hydra_cfg.hydra.sweeper.get("params") or {}).items()]
@@ -98,6 +127,9 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
         cfg = compose_config("sweep", job)
         c = to_object(cfg, SweepConfig)
         c0 = c0 or c
+        if folders and (entry := _archived(cfg, c, folders)) is not None:
+            jobs.append((PlannedJob(job, [f"archived ({entry.parent.name})"], [], 0.0), c))
+            continue
         made, to_run = [], []
         for stage in stages_for(c):
             path = _artefact(stage, cfg)
@@ -118,8 +150,10 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     n = hydra_cfg.hydra.launcher.get("n_jobs", 1)
     parallel = (os.cpu_count() or 1) if n in (None, -1) else int(n)  # joblib's n_jobs; 1 for the basic launcher
     core = sum(j.seconds for j in costed)
-    return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, len(costed) or 1)),
-                    "parallel": parallel, "records": n_records, "measured": sorted(rates),
+    left = sum(1 for j in costed if j.to_run)
+    archived = sum(1 for j in costed if j.made[:1] and j.made[0].startswith("archived"))
+    return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, left or 1)),
+                    "parallel": parallel, "archived": archived, "records": n_records, "measured": sorted(rates),
                     "gt": c0 is not None and c0.state.source == StateSource.gt}
 
 
@@ -139,6 +173,9 @@ def print_plan(args: list[str]) -> None:
                       f"{job.seconds / 60:.1f}")
     console = stderr_console()
     console.print(table)
+    if any(a.startswith("archive=") for a in args):
+        console.print(f"archived: {totals['archived']} of {len(jobs)} jobs (numerics version {NUMERICS_VERSION}); "
+                      f"{len(jobs) - totals['archived']} left to run")
     basis = (f"rates measured in {totals['records']} job records under the out_root's multirun/ "
              f"({', '.join(totals['measured'])}; reference rates for the rest)" if totals["measured"]
              else "reference rates of a 2-core CPU (no earlier job records to measure this machine by)")

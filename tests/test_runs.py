@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from conftest import refused
 
 from srlcli import NUMERICS_VERSION
 from srlcli.config import compose_config
@@ -196,6 +197,34 @@ def test_a_bad_job_record_is_refused_in_one_line_naming_it(srl, tiny_sweep, tmp_
     assert "\n" not in proc.stderr.strip() and "Traceback" not in proc.stderr
     proc = srl("archive", "sweeps=[outputs/multirun/s]", "name=x", cwd=work)
     assert proc.returncode == 2 and says in proc.stderr and not (work / "results").exists()
+
+
+@pytest.mark.slow
+def test_a_plan_marks_the_jobs_whose_runs_the_archive_holds_and_costs_only_the_rest(srl, tiny_sweep, tmp_path):
+    import shutil
+
+    work = tmp_path / "w"
+    shutil.copytree(tiny_sweep, work)
+    assert srl("archive", "sweeps=[outputs/multirun/s]", "name=tiny", cwd=work).returncode == 0
+    shutil.rmtree(work / "outputs")  # a fresh machine: the archive is all there is
+    proc = srl("sweep", "-m", *TINY, "seed=0,1,2", "plan=true", "archive=[results/tiny]", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    assert "archived: 2 of 3 jobs (numerics version" in proc.stderr and "1 left to run" in proc.stderr
+    rows = [line for line in proc.stderr.splitlines() if line.startswith("│")]
+    assert sum("archived (tiny)" in line for line in rows) == 2
+    assert any("train_rl" in line.split("│")[4] for line in rows)  # seed 2's run is the one to make
+    # another config of the same seeds is not the archive's: every job is left to run
+    other = srl("sweep", "-m", *TINY, "seed=0,1", "rl.gamma=0.9", "plan=true", "archive=[results/tiny]", cwd=work)
+    assert other.returncode == 0 and "archived: 0 of 2 jobs" in other.stderr
+    # an entry of another numerics version does not count
+    entry = next((work / "results/tiny").glob("*seed0.json.gz"))
+    data = json.loads(gzip.decompress(entry.read_bytes()))
+    data["record"]["provenance"]["numerics_version"] = NUMERICS_VERSION - 1
+    entry.write_bytes(gzip.compress(json.dumps(data).encode()))
+    older = srl("sweep", "-m", *TINY, "seed=0,1,2", "plan=true", "archive=[results/tiny]", cwd=work)
+    assert older.returncode == 0 and "archived: 1 of 3 jobs" in older.stderr
+    refused(srl("sweep", "-m", *TINY, "plan=true", "archive=[results/none]", cwd=work), "archive=results/none")
+    assert not (work / "outputs").exists()  # a plan runs nothing
 
 
 @pytest.mark.slow
