@@ -71,6 +71,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_rl.py
 	$(PY) bench/bench_sb3.py
 	$(PY) bench/bench_sweep.py
+	$(PY) bench/bench_allocator.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check srlcli tests bench

@@ -146,9 +146,11 @@ def run_command(name: str, args: Sequence[str]) -> int:
     from omegaconf.errors import OmegaConfBaseException
 
     from srlcli.paths import conf_dir
+    from srlcli.runtime import keep_freed_memory
     from srlcli.schema import register_schemas
 
     command = COMMANDS[name]
+    keep_freed_memory()
     register_schemas()
     if name == "sweep" and "plan=true" in args:  # the matrix listed and costed, nothing run
         return _plan(list(args))

@@ -1,7 +1,9 @@
-"""The one seeding helper and the one device helper."""
+"""The one seeding helper, the one device helper, and the process's threads and allocator."""
 
 from __future__ import annotations
 
+import ctypes
+import os
 import random
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +38,29 @@ def set_threads(threads: int) -> None:
         raise ConfigError(f"threads={threads} is out of range: must be >= 0 (0: torch's default)")
     if threads:
         torch.set_num_threads(threads)
+
+
+# glibc's mallopt parameters (malloc.h) and the block size below which srl keeps freed memory in the process
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+KEPT_BYTES = 1 << 30
+_USERS_ALLOCATOR = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
+
+
+def keep_freed_memory() -> bool:
+    """Where the C library is glibc: blocks up to 1 GiB come from the heap, not from their own mappings, and freed
+    memory stays in the process (mallopt M_MMAP_THRESHOLD and M_TRIM_THRESHOLD, what MALLOC_MMAP_THRESHOLD_ and
+    MALLOC_TRIM_THRESHOLD_ set at a process's start). A training step frees and takes again the same big blocks;
+    with glibc's defaults each is handed back to the kernel and faulted in again, thousands of page faults a step.
+    No number changes, only where the bytes live. Returns whether it was set: not where the user chose the
+    allocator's settings (``SRL_ALLOCATOR=system`` keeps glibc's defaults; MALLOC_*_ or GLIBC_TUNABLES set
+    their own), nor off glibc."""
+    if any(os.environ.get(name) for name in _USERS_ALLOCATOR):
+        return False
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # no C library to load, or not glibc (macOS, musl without mallopt)
+        return False
+    return bool(mallopt(_M_MMAP_THRESHOLD, KEPT_BYTES)) and bool(mallopt(_M_TRIM_THRESHOLD, KEPT_BYTES))
 
 
 PRECISIONS = ("auto", "fp32", "bf16")

@@ -30,7 +30,7 @@ from srlcli.progress import stderr_console
 from srlcli.runs import dataset_path, file_lock, provenance, rl_run_dir, srl_run_dir
 from srlcli.runs.jobs import describe_job, headline_metrics, job_variant
 from srlcli.runs.records import job_identity, job_label, reason, run_artefacts, write_job_record
-from srlcli.runtime import set_threads
+from srlcli.runtime import keep_freed_memory, set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 from srlcli.stages import run_stage
 from srlcli.tracking import check_tracker
@@ -132,6 +132,7 @@ def run(cfg: DictConfig) -> StageResult:
     # One thread per job by default: two jobs fill two cores, and the results do not depend on the launcher
     # (torch's reductions give other last bits with another thread count).
     set_threads(c.threads)
+    keep_freed_memory()  # again in a launcher's own worker process (joblib, Slurm): srl's main() ran elsewhere
     if c.threads:  # OpenMP/BLAS pools too (t-SNE, PCA): parallel jobs must not each take every core
         threadpool_limits(limits=c.threads)
     job_dir = _job_dir()
