@@ -58,7 +58,7 @@ def keep_freed_memory() -> bool:
         return False
     try:
         mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):  # no C library to load, or not glibc (macOS, musl without mallopt)
+    except (OSError, AttributeError, TypeError):  # no C library to load (Windows), or no mallopt (macOS)
         return False
     return bool(mallopt(_M_MMAP_THRESHOLD, KEPT_BYTES)) and bool(mallopt(_M_TRIM_THRESHOLD, KEPT_BYTES))
 
