@@ -151,10 +151,28 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     parallel = (os.cpu_count() or 1) if n in (None, -1) else int(n)  # joblib's n_jobs; 1 for the basic launcher
     core = sum(j.seconds for j in costed)
     left = sum(1 for j in costed if j.to_run)
-    archived = sum(1 for j in costed if j.made[:1] and j.made[0].startswith("archived"))
+    archived = sum(1 for j in costed if _archived_job(j))
     return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, left or 1)),
                     "parallel": parallel, "archived": archived, "records": n_records, "measured": sorted(rates),
                     "gt": c0 is not None and c0.state.source == StateSource.gt}
+
+
+def _archived_job(job: PlannedJob) -> bool:
+    return bool(job.made) and job.made[0].startswith("archived")
+
+
+def left_commands(jobs: list[PlannedJob], args: list[str]) -> list[str]:
+    """The `srl sweep -m` commands that run the jobs the archive lacks: one for each group of jobs that differ
+    only in their learner seed (one encoder and its learner runs), with the Hydra settings given in ``args``."""
+    hydra_args = [a for a in args if a.startswith("hydra")]
+    groups: dict[tuple[str, ...], list[str]] = {}
+    for job in jobs:
+        if _archived_job(job):
+            continue
+        key = tuple(o for o in job.overrides if not o.startswith("rl.seed="))
+        groups.setdefault(key, []).extend(o.split("=", 1)[1] for o in job.overrides if o.startswith("rl.seed="))
+    return [" ".join(["srl sweep -m", *key, *([f"rl.seed={','.join(seeds)}"] if seeds else []), *hydra_args])
+            for key, seeds in groups.items()]
 
 
 def print_plan(args: list[str]) -> None:
@@ -176,6 +194,11 @@ def print_plan(args: list[str]) -> None:
     if any(a.startswith("archive=") for a in args):
         console.print(f"archived: {totals['archived']} of {len(jobs)} jobs (numerics version {NUMERICS_VERSION}); "
                       f"{len(jobs) - totals['archived']} left to run")
+        commands = left_commands(jobs, args)
+        if commands:
+            console.print(f"the jobs left, in {len(commands)} multirun(s), one encoder and its learner runs each:")
+            for command in commands:
+                console.print(f"  {escape(command)}")
     basis = (f"rates measured in {totals['records']} job records under the out_root's multirun/ "
              f"({', '.join(totals['measured'])}; reference rates for the rest)" if totals["measured"]
              else "reference rates of a 2-core CPU (no earlier job records to measure this machine by)")

@@ -213,6 +213,14 @@ def test_a_plan_marks_the_jobs_whose_runs_the_archive_holds_and_costs_only_the_r
     rows = [line for line in proc.stderr.splitlines() if line.startswith("│")]
     assert sum("archived (tiny)" in line for line in rows) == 2
     assert any("train_rl" in line.split("│")[4] for line in rows)  # seed 2's run is the one to make
+    # the command it prints for what is left runs just that job; archived, the matrix is whole
+    left = [line.strip() for line in proc.stderr.splitlines() if line.strip().startswith("srl sweep -m")]
+    assert len(left) == 1 and left[0].split()[3:] == [*TINY, "seed=2"], left
+    assert srl(*left[0].split()[1:], "hydra.sweep.dir=outputs/multirun/left", cwd=work).returncode == 0
+    assert srl("archive", "sweeps=[outputs/multirun/left]", "name=tiny", cwd=work).returncode == 0
+    shutil.rmtree(work / "outputs")
+    whole = srl("sweep", "-m", *TINY, "seed=0,1,2", "plan=true", "archive=[results/tiny]", cwd=work)
+    assert "archived: 3 of 3 jobs" in whole.stderr and "srl sweep -m" not in whole.stderr
     # another config of the same seeds is not the archive's: every job is left to run
     other = srl("sweep", "-m", *TINY, "seed=0,1", "rl.gamma=0.9", "plan=true", "archive=[results/tiny]", cwd=work)
     assert other.returncode == 0 and "archived: 0 of 2 jobs" in other.stderr
@@ -222,7 +230,7 @@ def test_a_plan_marks_the_jobs_whose_runs_the_archive_holds_and_costs_only_the_r
     data["record"]["provenance"]["numerics_version"] = NUMERICS_VERSION - 1
     entry.write_bytes(gzip.compress(json.dumps(data).encode()))
     older = srl("sweep", "-m", *TINY, "seed=0,1,2", "plan=true", "archive=[results/tiny]", cwd=work)
-    assert older.returncode == 0 and "archived: 1 of 3 jobs" in older.stderr
+    assert older.returncode == 0 and "archived: 2 of 3 jobs" in older.stderr  # seeds 1 and 2
     refused(srl("sweep", "-m", *TINY, "plan=true", "archive=[results/none]", cwd=work), "archive=results/none")
     assert not (work / "outputs").exists()  # a plan runs nothing
 
