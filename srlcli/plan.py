@@ -43,6 +43,7 @@ class PlannedJob:
     made: list[str]  # stages whose artefact is already on disk
     to_run: list[str]
     seconds: float  # the estimated core-seconds of the stages to run
+    seed_key: str = "rl.seed"  # the seed one multirun of the jobs left runs over: a ground-truth run's is its seed
 
 
 def _units(stage: str, c: SweepConfig) -> float:
@@ -146,7 +147,8 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     for job, c in jobs:
         rate = {**REFERENCE, **rates}
         seconds = sum(rate[s] * _units(s, c) for s in job.to_run)
-        costed.append(PlannedJob(job.overrides, job.made, job.to_run, seconds))
+        costed.append(PlannedJob(job.overrides, job.made, job.to_run, seconds,
+                                 "seed" if c.state.source == StateSource.gt else "rl.seed"))
     n = hydra_cfg.hydra.launcher.get("n_jobs", 1)
     parallel = (os.cpu_count() or 1) if n in (None, -1) else int(n)  # joblib's n_jobs; 1 for the basic launcher
     core = sum(j.seconds for j in costed)
@@ -163,16 +165,18 @@ def _archived_job(job: PlannedJob) -> bool:
 
 def left_commands(jobs: list[PlannedJob], args: list[str]) -> list[str]:
     """The `srl sweep -m` commands that run the jobs the archive lacks: one for each group of jobs that differ
-    only in their learner seed (one encoder and its learner runs), with the Hydra settings given in ``args``."""
+    only in their learner seed (one encoder and its learner runs; a ground-truth run's seed is its learner's),
+    with the Hydra settings given in ``args``."""
     hydra_args = [a for a in args if a.startswith("hydra")]
-    groups: dict[tuple[str, ...], list[str]] = {}
+    groups: dict[tuple[str, tuple[str, ...]], list[str]] = {}
     for job in jobs:
         if _archived_job(job):
             continue
-        key = tuple(o for o in job.overrides if not o.startswith("rl.seed="))
-        groups.setdefault(key, []).extend(o.split("=", 1)[1] for o in job.overrides if o.startswith("rl.seed="))
-    return [" ".join(["srl sweep -m", *key, *([f"rl.seed={','.join(seeds)}"] if seeds else []), *hydra_args])
-            for key, seeds in groups.items()]
+        prefix = f"{job.seed_key}="
+        key = (job.seed_key, tuple(o for o in job.overrides if not o.startswith(prefix)))
+        groups.setdefault(key, []).extend(o.split("=", 1)[1] for o in job.overrides if o.startswith(prefix))
+    return [" ".join(["srl sweep -m", *rest, *([f"{seed_key}={','.join(seeds)}"] if seeds else []), *hydra_args])
+            for (seed_key, rest), seeds in groups.items()]
 
 
 def print_plan(args: list[str]) -> None:
@@ -196,7 +200,8 @@ def print_plan(args: list[str]) -> None:
                       f"{len(jobs) - totals['archived']} left to run")
         commands = left_commands(jobs, args)
         if commands:
-            console.print(f"the jobs left, in {len(commands)} multirun(s), one encoder and its learner runs each:")
+            console.print(f"the jobs left, in {len(commands)} multirun(s), one encoder and its learner runs each "
+                          "(the ground truth's seeds in one):")
             for command in commands:
                 console.print(f"  {escape(command)}")
     basis = (f"rates measured in {totals['records']} job records under the out_root's multirun/ "

@@ -279,9 +279,16 @@ def test_the_shipped_cluster_launcher_configs_compose(srl, tmp_path):
 
 @pytest.mark.slow
 def test_experiment_configs_set_the_thesis_matrices(srl, tmp_path):
+    from srlcli.config import compose_config
+
     rq1 = ok(srl("sweep", "+experiment=rq1", "--cfg", "hydra", cwd=tmp_path)).stdout
     assert "priors: set1,set2,set3,set4" in rq1 and "env: small_square,l_shape,large_square" in rq1
     assert "dir: ${out_root}/multirun/rq1" in rq1  # each experiment in its own folder, for srl report
+    recommended = ok(srl("sweep", "+experiment=rq1_recommended", "--cfg", "hydra", cwd=tmp_path)).stdout
+    assert "priors: set3,set4" in recommended and "env: small_square,l_shape,large_square" in recommended
+    assert "seed: 0,1,2,3,4" in recommended and "dir: ${out_root}/multirun/rq1_recommended" in recommended
+    learner = compose_config("sweep", ["+experiment=rq1_recommended"]).rl
+    assert (learner.name, learner.algorithm) == ("recommended", "sac")  # sets 3 and 4 under the recommended learner
     gt = ok(srl("sweep", "+experiment=ground_truth", "--cfg", "job", cwd=tmp_path)).stdout
     assert "source: gt" in gt
     rq2 = ok(srl("sweep", "+experiment=rq2_large_square", "--cfg", "hydra", cwd=tmp_path)).stdout
