@@ -12,7 +12,8 @@ import pandas as pd
 import pytest
 from conftest import ok
 
-# A fresh interpreter: the allocator's settings are the process's, and the test's own process may have its own
+# A fresh interpreter: the allocator's settings are the process's, and the test's own process may have its own.
+# It reads the resident size from /proc (Linux, where glibc is the C library).
 PROBE = """
 import numpy as np
 from srlcli.runtime import keep_freed_memory
@@ -27,7 +28,6 @@ del block
 print(kept, round(before - resident_mib()))
 """
 USERS = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
-pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc; glibc's allocator")
 
 
 def _probe(**env: str) -> tuple[str, int]:
