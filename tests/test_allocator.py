@@ -1,6 +1,6 @@
 """srl keeps freed memory in the process where the C library is glibc (srlcli.runtime.keep_freed_memory): a
 freed big block stays mapped instead of going back to the kernel, unless the user chose the allocator's
-settings, and no number of a run changes."""
+settings. That no number changes: tests/test_train_srl.py::test_same_seed_gives_same_losses_and_states."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import os
 import subprocess
 import sys
 
-import pandas as pd
 import pytest
-from conftest import ok
+
+from srlcli.runtime import keep_freed_memory
 
 # A fresh interpreter: the allocator's settings are the process's, and the test's own process may have its own.
 # It reads the resident size from /proc (Linux, where glibc is the C library).
@@ -37,31 +37,15 @@ def _probe(**env: str) -> tuple[str, int]:
     return out[0], int(out[1])
 
 
-@pytest.mark.slow  # three fresh interpreters importing torch
-def test_a_freed_big_block_stays_in_the_process_unless_the_user_chose_the_allocator():
+@pytest.mark.slow  # two fresh interpreters importing torch
+def test_a_freed_big_block_stays_in_the_process_unless_the_user_chose_the_allocator(monkeypatch):
     kept, returned = _probe()
     assert kept == "True" and returned == 0  # the 64 MiB stay resident, for the next step to take again
     kept, returned = _probe(SRL_ALLOCATOR="system")
     assert kept == "False" and returned >= 60  # glibc's defaults: unmapped at once
-    kept, _ = _probe(MALLOC_TRIM_THRESHOLD_="131072")  # the user's own setting is left as it is
-    assert kept == "False"
-
-
-@pytest.mark.slow
-def test_a_run_gives_the_same_numbers_with_glibcs_own_settings(srl, tmp_path, monkeypatch):
     for name in USERS:
         monkeypatch.delenv(name, raising=False)
-    tables = {}
-    for allocator, env in (("srl", {}), ("system", {"SRL_ALLOCATOR": "system"})):
-        cwd = tmp_path / allocator
-        cwd.mkdir()
-        # a fresh `srl` process each (an env given): a dataset, a set-3 encoder and DDPG on its state
-        ok(srl("sweep", "collect.samples=300", "collect.preview_frames=2", "priors.epochs=2", "priors.batch_size=64",
-               "rl.episodes=3", "env.max_steps=20", "rl.batch_size=16", "stages=[collect,train_srl,train_rl]",
-               cwd=cwd, env=env))
-        room = cwd / "outputs/small_square"
-        tables[allocator] = [pd.read_csv(room / "srl/set3-early_fusion-seed0/losses.csv"),
-                             pd.read_csv(room / "rl/set3-early_fusion-target0-seed0/episodes.csv")]
-    for ours, glibcs in zip(tables["srl"], tables["system"], strict=True):
-        pd.testing.assert_frame_equal(ours.drop(columns="seconds", errors="ignore"),
-                                      glibcs.drop(columns="seconds", errors="ignore"))
+    for name in USERS:  # the user's own settings, each alone, are left as they are
+        monkeypatch.setenv(name, "system" if name == "SRL_ALLOCATOR" else "131072")
+        assert keep_freed_memory() is False
+        monkeypatch.delenv(name)

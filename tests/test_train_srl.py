@@ -134,9 +134,13 @@ def test_train_srl_writes_checkpoint_losses_states_and_figure(srl, dataset_works
 
 
 @pytest.mark.slow
-def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace):
-    for run in ("a", "b"):
-        assert srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace).returncode == 0
+def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace, monkeypatch):
+    # two fresh `srl` processes (an env given), the second with glibc's own allocator settings: srl's (freed
+    # memory kept in the process, srlcli.runtime.keep_freed_memory) move where bytes live, never a number
+    for name in ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES", "SRL_ALLOCATOR"):
+        monkeypatch.delenv(name, raising=False)
+    for run, env in (("a", {}), ("b", {"SRL_ALLOCATOR": "system"})):
+        assert srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace, env=env).returncode == 0
     base = dataset_workspace / "outputs/small_square/srl"
     a, b = pd.read_csv(base / "a/losses.csv"), pd.read_csv(base / "b/losses.csv")
     pd.testing.assert_frame_equal(a.drop(columns="seconds"), b.drop(columns="seconds"))
