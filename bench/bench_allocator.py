@@ -27,12 +27,13 @@ import pandas as pd
 from rich.console import Console
 from rich.table import Table
 
+from srlcli.runtime import ALLOCATOR_SETTINGS
+
 SRL = str(Path(sys.executable).parent / "srl")
-USERS = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
 
 
 def _env(allocator: str) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if k not in USERS} | {"OMP_NUM_THREADS": "1"}
+    env = {k: v for k, v in os.environ.items() if k not in ALLOCATOR_SETTINGS} | {"OMP_NUM_THREADS": "1"}
     return env | {"SRL_ALLOCATOR": "system"} if allocator == "system" else env
 
 

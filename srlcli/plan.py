@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 import statistics
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,7 @@ class PlannedJob:
     made: list[str]  # stages whose artefact is already on disk
     to_run: list[str]
     seconds: float  # the estimated core-seconds of the stages to run
+    archived: str = ""  # the archive collection that holds the job's run, if one does
     seed_key: str = "rl.seed"  # the seed one multirun of the jobs left runs over: a ground-truth run's is its seed
 
 
@@ -91,8 +92,8 @@ def _artefact(stage: str, cfg: DictConfig) -> Path:
 
 def _archive_folders(args: list[str]) -> list[Path]:
     """The folders of ``archive=[a,b]`` (or ``archive=a``) among ``args``, each refused unless it exists."""
-    given = [a.split("=", 1)[1] for a in args if a.startswith("archive=")]
-    folders = [Path(f.strip()) for v in given for f in v.strip("[]").split(",") if f.strip()]
+    given = [OverridesParser.create().parse_override(a).value() for a in args if a.startswith("archive=")]
+    folders = [Path(f) for v in given for f in (v if isinstance(v, list) else [v])]
     for folder in folders:
         if not folder.is_dir():
             raise ConfigError(f"archive={folder}: no such folder; give an archive collection such as results/rq1")
@@ -129,7 +130,7 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
         c = to_object(cfg, SweepConfig)
         c0 = c0 or c
         if folders and (entry := _archived(cfg, c, folders)) is not None:
-            jobs.append((PlannedJob(job, [f"archived ({entry.parent.name})"], [], 0.0), c))
+            jobs.append((PlannedJob(job, [], [], 0.0, archived=entry.parent.name), c))
             continue
         made, to_run = [], []
         for stage in stages_for(c):
@@ -147,20 +148,15 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
     for job, c in jobs:
         rate = {**REFERENCE, **rates}
         seconds = sum(rate[s] * _units(s, c) for s in job.to_run)
-        costed.append(PlannedJob(job.overrides, job.made, job.to_run, seconds,
-                                 "seed" if c.state.source == StateSource.gt else "rl.seed"))
+        costed.append(replace(job, seconds=seconds, seed_key="seed" if c.state.source == StateSource.gt else "rl.seed"))
     n = hydra_cfg.hydra.launcher.get("n_jobs", 1)
     parallel = (os.cpu_count() or 1) if n in (None, -1) else int(n)  # joblib's n_jobs; 1 for the basic launcher
     core = sum(j.seconds for j in costed)
     left = sum(1 for j in costed if j.to_run)
-    archived = sum(1 for j in costed if _archived_job(j))
+    archived = sum(1 for j in costed if j.archived)
     return costed, {"core_seconds": core, "wall_seconds": core / max(1, min(parallel, left or 1)),
                     "parallel": parallel, "archived": archived, "records": n_records, "measured": sorted(rates),
                     "gt": c0 is not None and c0.state.source == StateSource.gt}
-
-
-def _archived_job(job: PlannedJob) -> bool:
-    return bool(job.made) and job.made[0].startswith("archived")
 
 
 def left_commands(jobs: list[PlannedJob], args: list[str]) -> list[str]:
@@ -170,7 +166,7 @@ def left_commands(jobs: list[PlannedJob], args: list[str]) -> list[str]:
     hydra_args = [a for a in args if a.startswith("hydra")]
     groups: dict[tuple[str, tuple[str, ...]], list[str]] = {}
     for job in jobs:
-        if _archived_job(job):
+        if job.archived:
             continue
         prefix = f"{job.seed_key}="
         key = (job.seed_key, tuple(o for o in job.overrides if not o.startswith(prefix)))
@@ -191,7 +187,8 @@ def print_plan(args: list[str]) -> None:
     for column in ("job", "overrides", "made (reused)", "to run", "est. min"):
         table.add_column(column, justify="right" if column in ("job", "est. min") else "left", overflow="fold")
     for n, job in enumerate(jobs):
-        table.add_row(str(n), escape(" ".join(job.overrides)), ", ".join(job.made) or "-", ", ".join(job.to_run) or "-",
+        made = f"archived ({job.archived})" if job.archived else ", ".join(job.made) or "-"
+        table.add_row(str(n), escape(" ".join(job.overrides)), made, ", ".join(job.to_run) or "-",
                       f"{job.seconds / 60:.1f}")
     console = stderr_console()
     console.print(table)

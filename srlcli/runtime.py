@@ -40,10 +40,11 @@ def set_threads(threads: int) -> None:
         torch.set_num_threads(threads)
 
 
-# glibc's mallopt parameters (malloc.h) and the block size below which srl keeps freed memory in the process
+# glibc's mallopt parameters (malloc.h), the block size below which srl keeps freed memory in the process, and
+# the environment variables by which a user chooses the allocator's settings instead
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 KEPT_BYTES = 1 << 30
-_USERS_ALLOCATOR = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
+ALLOCATOR_SETTINGS = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
 
 
 def keep_freed_memory() -> bool:
@@ -54,7 +55,7 @@ def keep_freed_memory() -> bool:
     No number changes, only where the bytes live. Returns whether it was set: not where the user chose the
     allocator's settings (``SRL_ALLOCATOR=system`` keeps glibc's defaults; MALLOC_*_ or GLIBC_TUNABLES set
     their own), nor off glibc."""
-    if any(os.environ.get(name) for name in _USERS_ALLOCATOR):
+    if any(os.environ.get(name) for name in ALLOCATOR_SETTINGS):
         return False
     try:
         mallopt = ctypes.CDLL(None).mallopt

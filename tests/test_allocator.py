@@ -10,13 +10,13 @@ import sys
 
 import pytest
 
-from srlcli.runtime import keep_freed_memory
+from srlcli.runtime import ALLOCATOR_SETTINGS, keep_freed_memory
 
 # A fresh interpreter: the allocator's settings are the process's, and the test's own process may have its own.
 # It reads the resident size from /proc (Linux, where glibc is the C library).
 PROBE = """
 import numpy as np
-from srlcli.runtime import keep_freed_memory
+from srlcli.runtime import ALLOCATOR_SETTINGS, keep_freed_memory
 
 def resident_mib():
     return int(open("/proc/self/statm").read().split()[1]) * 4096 / 2**20
@@ -27,11 +27,10 @@ before = resident_mib()
 del block
 print(kept, round(before - resident_mib()))
 """
-USERS = ("SRL_ALLOCATOR", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
 
 
 def _probe(**env: str) -> tuple[str, int]:
-    clean = {k: v for k, v in os.environ.items() if k not in USERS}
+    clean = {k: v for k, v in os.environ.items() if k not in ALLOCATOR_SETTINGS}
     out = subprocess.run([sys.executable, "-c", PROBE], env={**clean, **env}, capture_output=True, text=True,
                          check=True).stdout.split()
     return out[0], int(out[1])
@@ -43,9 +42,9 @@ def test_a_freed_big_block_stays_in_the_process_unless_the_user_chose_the_alloca
     assert kept == "True" and returned == 0  # the 64 MiB stay resident, for the next step to take again
     kept, returned = _probe(SRL_ALLOCATOR="system")
     assert kept == "False" and returned >= 60  # glibc's defaults: unmapped at once
-    for name in USERS:
+    for name in ALLOCATOR_SETTINGS:
         monkeypatch.delenv(name, raising=False)
-    for name in USERS:  # the user's own settings, each alone, are left as they are
+    for name in ALLOCATOR_SETTINGS:  # the user's own settings, each alone, are left as they are
         monkeypatch.setenv(name, "system" if name == "SRL_ALLOCATOR" else "131072")
         assert keep_freed_memory() is False
         monkeypatch.delenv(name)

@@ -18,6 +18,7 @@ import torch
 from srlcli.config import compose_config
 from srlcli.data.dataset import load_dataset
 from srlcli.errors import SrlError
+from srlcli.runtime import ALLOCATOR_SETTINGS
 from srlcli.schema import PriorSetConfig, to_object
 from srlcli.srl.checkpoint import load_encoder, save_encoder
 from srlcli.srl.encoders import ObservationSpec, build_encoder
@@ -137,7 +138,7 @@ def test_train_srl_writes_checkpoint_losses_states_and_figure(srl, dataset_works
 def test_same_seed_gives_same_losses_and_states(srl, dataset_workspace, monkeypatch):
     # two fresh `srl` processes (an env given), the second with glibc's own allocator settings: srl's (freed
     # memory kept in the process, srlcli.runtime.keep_freed_memory) move where bytes live, never a number
-    for name in ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES", "SRL_ALLOCATOR"):
+    for name in ALLOCATOR_SETTINGS:
         monkeypatch.delenv(name, raising=False)
     for run, env in (("a", {}), ("b", {"SRL_ALLOCATOR": "system"})):
         assert srl("train-srl", *FAST, f"run={run}", cwd=dataset_workspace, env=env).returncode == 0

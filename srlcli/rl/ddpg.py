@@ -224,7 +224,6 @@ def adam_step(loss: Tensor, opt: torch.optim.Adam, params: list[Tensor], one: Te
                            f"cannot run; pass {learner}(fast=False) for the plain optimizer step") from e
 
 
-
 @torch.no_grad()
 def polyak(targets: list[Tensor], sources: list[Tensor], rho: float, fast: bool) -> None:
     """theta' <- rho * theta' + (1 - rho) * theta for each target parameter: one private foreach lerp over all,
@@ -234,6 +233,7 @@ def polyak(targets: list[Tensor], sources: list[Tensor], rho: float, fast: bool)
         return
     for target, source in zip(targets, sources, strict=True):
         target.lerp_(source, 1.0 - rho)
+
 
 def scalar_adam_step(loss: Tensor, opt: torch.optim.Adam, param: Tensor, one: Tensor, fast: bool,
                      learner: str) -> None:
