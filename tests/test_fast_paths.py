@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import torch
 
-from srlcli.rl.ddpg import DDPG, FAST_KERNELS, ReplayMemory
+from srlcli.rl.ddpg import DDPG, FAST_KERNELS, ReplayMemory, mlp, run_mlp
 from srlcli.rl.sac import SAC
 from srlcli.srl import pairing
 from srlcli.srl.pairing import PairMemory, find_action_partners, find_partners
@@ -161,6 +161,25 @@ def test_ddpgs_fast_path_names_its_switch_when_a_kernel_changed_signature(monkey
     monkeypatch.setattr(torch, "_fused_adam_", changed)
     with pytest.raises(RuntimeError, match=r"DDPG\(fast=False\)"):
         a.update(data[1])
+
+
+# -- the networks' forward pass: run_mlp's kept (weight, bias) pairs vs nn.Sequential's own call --------------
+
+
+@pytest.mark.parametrize("sizes", [[7, 64, 64, 3], [5, 2]])
+def test_run_mlp_is_the_sequentials_own_forward_after_a_move_and_a_state_dict_load(sizes):
+    """run_mlp runs the pairs mlp kept at construction: after .to() and load_state_dict (both change the
+    parameters in place) they must still be the net's weights, so its output stays nn.Sequential's to the bit."""
+    torch.manual_seed(0)
+    net, other = mlp(sizes), mlp(sizes)
+    x = torch.randn(9, sizes[0])
+    assert torch.equal(run_mlp(net, x), net(x))
+    net = net.to(torch.float32).to("cpu")
+    net.load_state_dict(other.state_dict())
+    assert torch.equal(run_mlp(net, x), other(x)) and torch.equal(run_mlp(net, x), net(x))
+    with torch.no_grad():
+        net[0].weight.add_(1.0)  # a step on the net's own parameter
+    assert torch.equal(run_mlp(net, x), net(x)) and not torch.equal(run_mlp(net, x), other(x))
 
 
 # -- SAC: the same kernels, and its temperature's Adam written out, vs Optimizer.step and lerp_ -----------------

@@ -30,23 +30,29 @@ from torch import Tensor, nn
 
 
 def mlp(sizes: Sequence[int]) -> nn.Sequential:
-    """Linear layers of ``sizes`` with ReLU between them (none after the last)."""
+    """Linear layers of ``sizes`` with ReLU between them (none after the last). The net also keeps its layers'
+    (weight, bias) pairs in order as ``linears``, for ``run_mlp``: the same Parameter objects, which moving the
+    net to a device and loading a state dict change in place."""
     layers: list[nn.Module] = []
     for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
         layers.append(nn.Linear(n_in, n_out))
         if i < len(sizes) - 2:
             layers.append(nn.ReLU())
-    return nn.Sequential(*layers)
+    net = nn.Sequential(*layers)
+    net.linears = tuple((layer.weight, layer.bias) for layer in layers if isinstance(layer, nn.Linear))
+    return net
 
 
 def run_mlp(net: nn.Sequential, x: Tensor) -> Tensor:
     """``net(x)`` for an ``mlp``, layer by layer through F.linear and relu: the same kernels, so the same bits,
     without nn.Module's call machinery around every layer (several microseconds each, as much as a one-row
-    layer computes). The ReLU runs in place on the linear's fresh output (which autograd does not keep): one
-    activation less to allocate and pull through the cache per layer."""
-    for layer in net:
-        x = F.linear(x, layer.weight, layer.bias) if isinstance(layer, nn.Linear) else torch.relu_(x)
-    return x
+    layer computes) nor its attribute lookups (the pairs of ``net.linears``). The ReLU runs in place on the
+    linear's fresh output (which autograd does not keep): one activation less to allocate and pull through the
+    cache per layer."""
+    *hidden, (weight, bias) = net.linears
+    for w, b in hidden:
+        x = torch.relu_(F.linear(x, w, b))
+    return F.linear(x, weight, bias)
 
 
 class Actor(nn.Module):
@@ -235,17 +241,15 @@ def polyak(targets: list[Tensor], sources: list[Tensor], rho: float, fast: bool)
         target.lerp_(source, 1.0 - rho)
 
 
-def scalar_adam_step(loss: Tensor, opt: torch.optim.Adam, param: Tensor, one: Tensor, fast: bool,
-                     learner: str) -> None:
-    """One step of ``opt``, torch's default (single-tensor, unfused) Adam over the one scalar ``param``, on the
-    gradient of ``loss``. With ``fast`` False: ``opt.step()``.
+def scalar_adam_step(grad: Tensor, opt: torch.optim.Adam, param: Tensor, fast: bool, learner: str) -> None:
+    """One step of ``opt``, torch's default (single-tensor, unfused) Adam over the one scalar ``param``, on its
+    gradient ``grad``. With ``fast`` False: ``opt.step()``.
 
     For one scalar, Optimizer.step's Python (hooks, grouping, the per-group dispatch) costs ten times the
     arithmetic. The fast path makes the same tensor operations as torch.optim.adam._single_tensor_adam does for
     ``opt``'s options (no weight decay, amsgrad, maximize, capturable or differentiable, which ``SAC`` never
     sets: any other is refused), in the same order and with the same Python-float bias corrections, so the bits
     are the same; tests/test_fast_paths.py holds them equal. ``opt`` makes its first step itself."""
-    (grad,) = torch.autograd.grad(loss, [param], one)
     if not fast or not opt.state:
         param.grad = grad
         opt.step()

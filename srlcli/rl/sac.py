@@ -11,9 +11,9 @@ checkpoints keep); ``explore=False`` is the deterministic policy tanh(mean) used
 
 The critics' and the actor's Adam steps and the Polyak update take DDPG's fast path (``rl.ddpg.adam_step``:
 torch's private fused Adam kernel and foreach lerp called straight), and the temperature's the same arithmetic
-as torch's single-tensor Adam without Optimizer.step's Python (``rl.ddpg.scalar_adam_step``); ``SAC(fast=False)``
-takes the plain public ``opt.step()`` and one ``lerp_`` per parameter, to the same bits
-(tests/test_fast_paths.py).
+as torch's single-tensor Adam without Optimizer.step's Python (``rl.ddpg.scalar_adam_step``) on its gradient
+written down instead of taken by autograd; ``SAC(fast=False)`` takes autograd's gradient, the plain public
+``opt.step()`` and one ``lerp_`` per parameter, to the same bits (tests/test_fast_paths.py).
 """
 
 from __future__ import annotations
@@ -141,9 +141,14 @@ class SAC:
         actor_loss = (alpha * log_p - q_new).mean()
         adam_step(actor_loss, self.actor_opt, self._actor_params, self._one, self.fast, "SAC")  # critics: none
 
-        # eq. 18, J(alpha) = E[-alpha (log pi + H)], with log alpha as the variable (alpha stays positive)
-        alpha_loss = -self.log_alpha * (log_p.detach().mean() + self.target_entropy)
-        scalar_adam_step(alpha_loss, self.alpha_opt, self.log_alpha, self._one, self.fast, "SAC")
+        # eq. 18, J(alpha) = E[-alpha (log pi + H)], with log alpha as the variable (alpha stays positive): its
+        # gradient -(E[log pi] + H), written down on the fast path, autograd's on the plain one (the same bits)
+        entropy_gap = log_p.detach().mean() + self.target_entropy
+        if self.fast:
+            alpha_grad = -entropy_gap
+        else:
+            (alpha_grad,) = torch.autograd.grad(-self.log_alpha * entropy_gap, [self.log_alpha])
+        scalar_adam_step(alpha_grad, self.alpha_opt, self.log_alpha, self.fast, "SAC")
 
         self.soft_update()
         return UpdateLog(critic_loss.item(), actor_loss.item())
