@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
+from rich.markup import escape
 
 from srlcli.analysis.calibration import SUGGESTIONS, overall_verdict, seed_score, seed_verdict
 from srlcli.config import compose_stage
@@ -150,6 +151,6 @@ def run(cfg: DictConfig) -> StageResult:
         console.print(f"calibrate {c.env.name}: seed {seed}: {r['verdict']} ({r['hits_last100']} hits in the last "
                       f"100)")
     console.print(f"calibrate {c.env.name}: [bold]{overall}[/] (IQM {estimate.point:.1f} [{estimate.low:.1f}, "
-                  f"{estimate.high:.1f}], n = {n})" + (f"; {suggestion}" if suggestion else "")
-                  + f"; wrote [bold]{out}[/]")
+                  f"{estimate.high:.1f}], n = {n})" + (f"; {escape(suggestion)}" if suggestion else "")
+                  + f"; wrote [bold]{escape(str(out))}[/]")  # a command's [..] is text, not markup
     return StageResult("calibrate", run=out, metrics={"overall": overall, "iqm": estimate, "seeds": results})

@@ -124,6 +124,9 @@ def test_calibrate_runs_ground_truth_ddpg_per_seed_and_writes_its_verdicts(srl, 
     md = (tmp_path / "outputs/my_square/calibrate/default/calibration.md").read_text()
     assert f"Made by `srl calibrate {search} env=my_square seeds=[0] {' '.join(TINY)}`" in md
     assert f"`srl calibrate {search} env=my_square seeds=[0] env.max_steps=20 rl=recommended name=recommended`" in md
+    # and so does the terminal's line (the search path's [..] printed as text, not taken for markup)
+    assert f"`srl calibrate {search} env=my_square seeds=[0] env.max_steps=20 rl=recommended name=recommended`" in (
+        " ".join(mine.stderr.split()))
 
 
 def test_the_readme_and_the_help_name_the_verdicts_the_code_gives():
