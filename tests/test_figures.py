@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -70,6 +71,22 @@ def test_room_maps(room, data, tmp_path, captured, name):
     assert [fig.get_suptitle() for fig in captured] == ["reward", "visited", "q"]
     assert [colorbar_labels(fig) for fig in captured] == [["reward"], ["episode"], ["Q-value"]]
     assert captured[0].axes[0].get_xlabel() == "x [m]" and captured[0].axes[0].get_ylabel() == "y [m]"
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    header = path.read_bytes()[16:24]
+    return int.from_bytes(header[:4], "big"), int.from_bytes(header[4:], "big")
+
+
+def test_a_room_map_takes_the_rooms_proportions(room, data, tmp_path):
+    """A room twice as wide as deep gets a low map, not a square one with a band of white above the room."""
+    square = room("small_square")
+    wide = dataclasses.replace(square, walls=[dataclasses.replace(w, start=[2 * w.start[0], w.start[1]],
+                                                                  end=[2 * w.end[0], w.end[1]]) for w in square.walls])
+    for env, name in ((square, "square.png"), (wide, "wide.png")):
+        figures.visited_positions(data["pose"], data["episode"], env, "visited", tmp_path / name)
+    (sw, sh), (ww, wh) = png_size(tmp_path / "square.png"), png_size(tmp_path / "wide.png")
+    assert 0.8 < sh / sw < 1.2 and wh / ww < 0.7, ((sw, sh), (ww, wh))
 
 
 def test_state_projection(data, tmp_path, captured):
