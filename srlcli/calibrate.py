@@ -32,7 +32,7 @@ from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
 from srlcli.stages import run_stage
 
-RECOMMENDED = "recommended"  # conf/rl/recommended.yaml: the learner setting that solved every room it was tried in
+RECOMMENDED = "recommended"  # conf/rl/recommended.yaml: the learner setting that solved the shipped rooms
 
 
 def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
