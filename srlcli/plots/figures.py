@@ -15,15 +15,16 @@ from sklearn.manifold import TSNE
 
 from srlcli.analysis.representation import principal_components
 from srlcli.plots import save_figure
-from srlcli.plots.room import draw_room, room_size
-from srlcli.schema import EnvConfig
+from srlcli.plots.room import draw_room
+from srlcli.schema import EnvConfig, wall_extent
 
 
 def _room_map(pose: np.ndarray, values: np.ndarray, room: EnvConfig, label: str, title: str, path: Path,
               cmap: str = "viridis") -> None:
     """Writes a top-down map of ``room`` with the positions pose[:, :2] coloured by ``values`` (colorbar ``label``).
     The figure takes the room's proportions (a wide room gets a low figure, not a band of white above it)."""
-    width, depth = room_size(room)
+    (x_min, x_max), (y_min, y_max) = wall_extent(room)
+    width, depth = x_max - x_min, y_max - y_min
     fig = Figure(figsize=(7.0, min(max(5.2 * depth / width + 1.3, 3.0), 9.0)))
     ax = fig.add_subplot()
     points = ax.scatter(pose[:, 0], pose[:, 1], c=values, s=4, cmap=cmap, alpha=0.7, zorder=2)

@@ -11,13 +11,6 @@ from matplotlib.transforms import Affine2D
 from srlcli.schema import EnvConfig
 
 
-def room_size(room: EnvConfig) -> tuple[float, float]:
-    """The room's width and depth in metres: the extent of its walls' ends."""
-    xs = [x for wall in room.walls for x in (wall.start[0], wall.end[0])]
-    ys = [y for wall in room.walls for y in (wall.start[1], wall.end[1])]
-    return max(xs) - min(xs), max(ys) - min(ys)
-
-
 def draw_room(ax: Axes, room: EnvConfig, show_targets: bool = True) -> None:
     """Draws the room's walls, blocks, cues, start (arrow) and targets (circles of the target radius) on ``ax``."""
     for wall in room.walls:

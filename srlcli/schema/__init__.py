@@ -93,6 +93,7 @@ from srlcli.schema.world import (
     observed_shapes,
     validate_env,
     validate_robot,
+    wall_extent,
 )
 
 __all__ = [
@@ -111,7 +112,7 @@ __all__ = [
     "validate_encoder",
     "validate_env", "validate_evaluate", "validate_logger", "validate_plot", "validate_priors", "validate_report",
     "validate_robot",
-    "train_rl_schema", "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl",
+    "train_rl_schema", "validate_state", "validate_sweep", "validate_train_rl", "validate_train_srl", "wall_extent",
 ]
 
 

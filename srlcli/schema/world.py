@@ -167,6 +167,13 @@ class EnvConfig:
     sequence_length: int | None = None
 
 
+def wall_extent(env: EnvConfig) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((x_min, x_max), (y_min, y_max)) of a room's walls' centre lines."""
+    xs = [c for w in env.walls for c in (w.start[0], w.end[0])]
+    ys = [c for w in env.walls for c in (w.start[1], w.end[1])]
+    return (min(xs), max(xs)), (min(ys), max(ys))
+
+
 def ground_truth_names(env: EnvConfig) -> tuple[str, ...]:
     """The names of the ground truth a dataset stores as "pose": (x, y, theta) in a room, a gym task's own."""
     return tuple(env.gym.ground_truth) if env.gym is not None else ("x", "y", "theta")

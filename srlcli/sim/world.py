@@ -10,7 +10,7 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from srlcli.paths import asset_path
-from srlcli.schema import BlockConfig, CueConfig, DriveMode, EnvConfig, RobotConfig, WallConfig
+from srlcli.schema import BlockConfig, CueConfig, DriveMode, EnvConfig, RobotConfig, WallConfig, wall_extent
 from srlcli.sim import quiet_stdout
 from srlcli.sim.kinematics import unicycle_step, wheel_speeds
 from srlcli.sim.sensors import ROBOT_GROUP, ROOM_GROUP, Camera, Lidar
@@ -120,9 +120,7 @@ class World:
 
     def extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """Returns ((x_min, x_max), (y_min, y_max)) of the walls' centre lines."""
-        xs = [c for w in self.room.walls for c in (w.start[0], w.end[0])]
-        ys = [c for w in self.room.walls for c in (w.start[1], w.end[1])]
-        return (min(xs), max(xs)), (min(ys), max(ys))
+        return wall_extent(self.room)
 
     # -- moving the robot --------------------------------------------------------------------------------
     def reset_robot(self, pose: Pose) -> None:
