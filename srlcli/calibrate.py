@@ -27,6 +27,7 @@ from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
 from srlcli.rl.curriculum import crash_baseline_steps
+from srlcli.rl.reward import robot_paths
 from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
@@ -43,7 +44,9 @@ def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
 
 def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
     """The straight-line and the shortest collision-free path distance from the start to the room's target (to
-    the farthest of its targets along the path where it draws one per episode)."""
+    the farthest of its targets along the path where it draws one per episode). Raises ConfigError where no path
+    joins the start to a target."""
+    robot_paths(c.env, c.robot.collision_distance_m)  # refuses a room whose start no path joins to its target
     start = (c.env.start.x, c.env.start.y)
     targets = c.env.targets if c.env.target_draw == "episode" else [c.env.targets[c.env.target]]
     paths = PathDistance(c.env, c.robot.collision_distance_m)
@@ -82,6 +85,7 @@ def run(cfg: DictConfig) -> StageResult:
     Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
+    straight, path = start_to_target(c)  # before anything is written: a room with no way through is refused
     console = stderr_console()
     out = calibrate_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
@@ -111,7 +115,6 @@ def run(cfg: DictConfig) -> StageResult:
     with atomic_write(out / CALIBRATE_FILES["rows"]) as tmp:
         rows.to_csv(tmp, index=False, float_format="%.4g")
     suggestion = SUGGESTIONS.get(overall, "")
-    straight, path = start_to_target(c)
     geometry = (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest "
                 "collision-free path.")
     if path > 1.2 * straight and overall != "solved":

@@ -21,6 +21,7 @@ from srlcli.progress import progress_bar, stderr_console
 from srlcli.rl.curriculum import crash_baseline_steps
 from srlcli.rl.loop import OnlineSrl, RlDivergedError, RlLoop
 from srlcli.rl.online import SrlMemory
+from srlcli.rl.reward import PATH_MARGIN_M, needs_paths, path_margin, robot_paths
 from srlcli.rl.state import EncoderRecord, StateSpec, build_state
 from srlcli.runs import (
     RL_FILES,
@@ -128,6 +129,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     seed_everything(seed)  # the learner's: the encoder (state=srl) was chosen by the run's seed and is read whole
     encoders = _read_encoders(cfg, c, device, identity) if c.state.source == StateSource.srl else _Encoders()
 
+    _check_paths(c, console)
     found = _existing_run(c, files, identity, run_dir)
     if found == "done":
         console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
@@ -168,6 +170,18 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     _report(c, console, run_dir, loop, episodes, seconds, rollout, retraining)
     return StageResult("train_rl", run=run_dir, metrics={"hits_last100": sum(log.outcome == "target" for log in last),
                                                          "episodes": loop.episode})
+
+
+def _check_paths(c: TrainRlConfig, console) -> None:
+    """Where the learner's options follow paths round walls: refuses a room whose start no path joins to its
+    target before anything is written, and says so where the path keeps less than the full margin from walls."""
+    if c.env.gym is not None or not needs_paths(c.rl):
+        return
+    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
+    if margin < PATH_MARGIN_M:
+        console.print(f"train-rl {c.env.name}: the path distance keeps {margin:g} m beyond "
+                      f"robot.collision_distance_m from walls and blocks, not {PATH_MARGIN_M:g} m: the full margin "
+                      "closes a passage between the start and the target")
 
 
 def _identity(cfg: DictConfig, c: TrainRlConfig, seed: int, rollout: str, retraining: str) -> dict[str, Any]:

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from srlcli.config import load_learner, load_robot, load_room
-from srlcli.rl.reward import PATH_MARGIN_M, RewardForLearning
+from srlcli.errors import ConfigError
+from srlcli.rl.reward import PATH_MARGIN_M, RewardForLearning, path_margin, robot_paths
+from srlcli.schema import BlockConfig
 from srlcli.sim.geodesic import PathDistance
 
 CLEARANCE = load_robot().collision_distance_m
@@ -140,3 +143,81 @@ def test_a_target_the_robot_cannot_reach_is_refused_before_anything_runs():
     with pytest.raises(ConfigError, match=r"targets\[0\]=\(1.197, 0\) is 0.00 m from env.walls\[1\]"):
         validate_env(load_room("small_square", ["targets=[[1.197,0.0]]"]), load_robot())
     validate_env(load_room("small_square", ["targets=[[1.15,0.0]]"]), load_robot())  # 0.05 m from it: reachable
+
+
+# The small square (inner faces at +-1.2 m) cut in two by a partition at x = 0 with one gap, from y = low to
+# y = high; start (-0.6, -0.6) and target (0.6, -0.6) lie on either side, 1.2 m apart, far below the gap.
+GAP_ROOM_START, GAP_ROOM_TARGET = (-0.6, -0.6), (0.6, -0.6)
+
+
+def _gap_room(low: float, high: float):
+    room = load_room("small_square")
+    room.start.x, room.start.y = GAP_ROOM_START
+    room.targets = [list(GAP_ROOM_TARGET)]
+    room.blocks = [BlockConfig(center=[0.0, (low - 1.25) / 2], size_m=[0.1, low + 1.25, 1.0], color=[0.5, 0.5, 0.5]),
+                   BlockConfig(center=[0.0, (high + 1.25) / 2], size_m=[0.1, 1.25 - high, 1.0],
+                               color=[0.5, 0.5, 0.5])]
+    return room
+
+
+def _gap_room_yaml(low: float, high: float) -> str:
+    """``_gap_room`` as a room file of the user's own (``gap_room``)."""
+    room = (Path(__file__).parents[1] / "conf/env/small_square.yaml").read_text()
+    room = room.replace("name: small_square", "name: gap_room").replace("start: {x: -0.6, y: -0.6}", "")
+    room = room[:room.index("targets:")]
+    block = "  - {{center: [0.0, {}], size_m: [0.1, {}, 1.0], color: [0.5, 0.5, 0.5]}}\n"
+    return room + (f"start: {{x: {GAP_ROOM_START[0]}, y: {GAP_ROOM_START[1]}}}\n"
+                   f"targets:\n  - [{GAP_ROOM_TARGET[0]}, {GAP_ROOM_TARGET[1]}]\nblocks:\n"
+                   + block.format((low - 1.25) / 2, low + 1.25) + block.format((high + 1.25) / 2, 1.25 - high))
+
+
+def test_where_the_paths_margin_closes_the_only_passage_the_path_keeps_a_narrower_one_and_goes_through_it():
+    room = _gap_room(0.2, 1.0)  # a 0.8 m gap: the robot fits (2 x 0.26 m), the full margin's path not (2 x 0.46)
+    assert not PathDistance(room, CLEARANCE + PATH_MARGIN_M).joined(*GAP_ROOM_START, GAP_ROOM_TARGET)
+    paths = robot_paths(room, CLEARANCE)
+    assert path_margin(paths, CLEARANCE) == pytest.approx(0.1)  # the largest that leaves 0.8 m open (2 x 0.36)
+    assert paths.joined(*GAP_ROOM_START, GAP_ROOM_TARGET)
+    d = paths(*GAP_ROOM_START, GAP_ROOM_TARGET)
+    # through the gap: every way crosses x = 0 at y >= 0.2 plus the clearance; a polyline through the gap's middle
+    # that keeps 0.4 m from the partition bounds it above (plus the grid's 3%); the straight line is 1.2 m
+    lower = _polyline(GAP_ROOM_START, (0.0, 0.2 + paths.clearance_m), GAP_ROOM_TARGET)
+    upper = _polyline(GAP_ROOM_START, (-0.45, 0.2), (-0.4, 0.6), (0.4, 0.6), (0.45, 0.2), GAP_ROOM_TARGET)
+    assert lower <= d <= 1.03 * upper
+    assert d > 2 * math.dist(GAP_ROOM_START, GAP_ROOM_TARGET)
+
+
+def test_a_room_whose_only_passage_is_narrower_than_the_robot_is_refused_by_the_path_options():
+    room = _gap_room(0.4, 0.8)  # 0.4 m: less than twice the collision distance
+    with pytest.raises(ConfigError, match=r"no way from the room's start \(-0.6, -0.6\) to its target \(0.6, -0.6\)"):
+        robot_paths(room, CLEARANCE)
+
+
+@pytest.mark.parametrize("name", ["small_square", "l_shape", "l_shape_original", "large_square", "u_shape",
+                                  "detour", "t_maze", "square_obstacle", "large_square_cones"])
+def test_every_shipped_rooms_path_keeps_the_full_margin(name):
+    # so the runs of the shipped rooms follow the path they always did
+    room = load_room(name)
+    for target in range(len(room.targets)):
+        assert path_margin(robot_paths(load_room(name, [f"target={target}"]), CLEARANCE), CLEARANCE) == PATH_MARGIN_M
+
+
+@pytest.mark.slow
+def test_train_rl_and_calibrate_refuse_a_room_with_no_way_through_before_writing_anything(srl, tmp_path):
+    rooms = tmp_path / "rooms/env"
+    rooms.mkdir(parents=True)
+    (rooms / "gap_room.yaml").write_text(_gap_room_yaml(0.4, 0.8))
+    search = f"hydra.searchpath=[file://{tmp_path / 'rooms'}]"
+    for command in (("train-rl", "state=gt", "rl.reward.distance=path"), ("calibrate", "seeds=[0]")):
+        proc = srl(*command, search, "env=gap_room", cwd=tmp_path)
+        assert proc.returncode == 2, proc.stderr
+        line = proc.stderr.strip()
+        assert "\n" not in line and "no way from the room's start (-0.6, -0.6) to its target (0.6, -0.6)" in line
+        assert "widen the passage" in line
+        assert not (tmp_path / "outputs").exists() or not any(p.is_file() for p in (tmp_path / "outputs").rglob("*"))
+    # the same room with a 0.8 m gap runs, on the narrower path, and says so
+    (rooms / "gap_room.yaml").write_text(_gap_room_yaml(0.2, 1.0))
+    proc = srl("train-rl", "state=gt", "rl.reward.distance=path", search, "env=gap_room", "rl.episodes=2",
+               "env.max_steps=5", "rl.batch_size=4", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "the path distance keeps 0.1 m beyond robot.collision_distance_m from walls and blocks, not 0.2 m" \
+        in proc.stderr

@@ -24,11 +24,12 @@ from srlcli.noise import OrnsteinUhlenbeckNoise
 from srlcli.rl.curriculum import StartCurriculum
 from srlcli.rl.ddpg import DDPG, ReplayMemory, linear_sigma
 from srlcli.rl.online import SrlMemory, retrain_encoder
-from srlcli.rl.reward import RewardForLearning, robot_paths
+from srlcli.rl.reward import RewardForLearning, needs_paths, robot_paths
 from srlcli.rl.sac import SAC
 from srlcli.rl.state import StateProvider
 from srlcli.schema import OUTCOMES, DdpgConfig, OnlineSrlConfig, PriorSetConfig
 from srlcli.sim.env import NavigationEnv
+from srlcli.sim.geodesic import PathDistance
 from srlcli.sim.gym_task import PixelTask
 
 TRAJECTORY_FIELDS = ("episode", "step", "pose", "target", "q", "action", "reward")  # target: the active one, [2]
@@ -109,12 +110,13 @@ class RlLoop:
         self.samples = isinstance(self.agent, SAC)  # exploration by the policy's own sampling, not OU noise
         self.replay = ReplayMemory(rl.replay_size, state_dim, len(low))
         self.learning_reward = self.curriculum = None  # a gym task's DDPG learns from the task's own reward
+        self.paths: PathDistance | None = None  # the room's robot_paths, where an option needs them
         if not task:
             clearance = env.robot_cfg.collision_distance_m
             # one path field for the path rewards and the start curriculum, where either is on
-            paths = robot_paths(env.room, clearance) if rl.reward.distance == "path" or rl.start_curriculum else None
-            self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, paths)
-            self.curriculum = StartCurriculum(env.room, rl.start_curriculum, paths, rl.curriculum_gate) \
+            self.paths = robot_paths(env.room, clearance) if needs_paths(rl) else None
+            self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, self.paths)
+            self.curriculum = StartCurriculum(env.room, rl.start_curriculum, self.paths, rl.curriculum_gate) \
                 if rl.start_curriculum else None
         self.rng = np.random.default_rng(seed)
         n = rl.noise
@@ -246,7 +248,7 @@ class RlLoop:
         """A pose drawn on the evaluation stream: a reachable free cell of the room and a uniform heading."""
         if self.free_starts is None:
             target = self.env.room.targets[self.env.room.target]
-            paths = robot_paths(self.env.room, self.env.robot_cfg.collision_distance_m)
+            paths = self.paths or robot_paths(self.env.room, self.env.robot_cfg.collision_distance_m)
             cells = paths.cell_positions(paths.reachable(target))
             far = np.hypot(*(cells - np.asarray(target)).T) > self.env.room.target_radius_m  # not already there
             self.free_starts = cells[far]

@@ -21,19 +21,55 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from srlcli.schema import COLLISION_OPTIONS, DISTANCE_OPTIONS, EnvConfig, RlRewardConfig
+from srlcli.errors import ConfigError
+from srlcli.schema import COLLISION_OPTIONS, DISTANCE_OPTIONS, DdpgConfig, EnvConfig, RlRewardConfig
 from srlcli.sim.env import distance_reward
 from srlcli.sim.geodesic import PathDistance
 
 # The path distance keeps this much more than the collision distance from walls and blocks: a robot that follows
 # the shortest path exactly would graze the corners it turns round (its turning radius at full speed is v/w = 1 m).
 PATH_MARGIN_M = 0.2
+# Where that margin closes a passage on the way from the room's start to a target (a passage between twice the
+# collision distance and twice the clearance wide: the robot fits, the path would not), the largest of these that
+# leaves the way open. Every shipped room keeps the full margin.
+NARROWER_MARGINS_M = (0.15, 0.1, 0.05, 0.0)
 
 
 def robot_paths(room: EnvConfig, collision_distance_m: float) -> PathDistance:
     """The path distance the robot's options use (path rewards, the start curriculum): around walls and blocks
-    with the collision distance plus PATH_MARGIN_M to spare."""
-    return PathDistance(room, collision_distance_m + PATH_MARGIN_M)
+    with the collision distance plus PATH_MARGIN_M to spare, or plus the largest of NARROWER_MARGINS_M where the
+    full margin would cut the room's start off from its target (from one of them, where it draws one per
+    episode); ``path_margin`` says which it took. Raises ConfigError where even the collision distance alone cuts
+    them apart: no way from the start to that target."""
+    start = (room.start.x, room.start.y)
+    chosen = room.targets if room.target_draw == "episode" else [room.targets[room.target]]
+    targets = [(float(t[0]), float(t[1])) for t in chosen]
+    for margin in (PATH_MARGIN_M, *NARROWER_MARGINS_M):
+        paths = PathDistance(room, collision_distance_m + margin)
+        cut = [t for t in targets if not _joined(paths, start, t)]
+        if not cut:
+            return paths
+    raise ConfigError(f"env: no way from the room's start ({start[0]:g}, {start[1]:g}) to its target ({cut[0][0]:g}, "
+                     f"{cut[0][1]:g}) keeps robot.collision_distance_m={collision_distance_m:g} from every wall and "
+                     f"block: widen the passage between them, or move the start or the target")
+
+
+def needs_paths(rl: DdpgConfig) -> bool:
+    """Whether a room's learner uses ``robot_paths``: a path reward or a start curriculum."""
+    return rl.reward.distance == "path" or bool(rl.start_curriculum)
+
+
+def path_margin(paths: PathDistance, collision_distance_m: float) -> float:
+    """The margin beyond the collision distance that ``robot_paths`` gave ``paths``."""
+    return round(paths.clearance_m - collision_distance_m, 6)
+
+
+def _joined(paths: PathDistance, start: tuple[float, float], target: tuple[float, float]) -> bool:
+    """Whether ``paths`` joins the start to the target (False where the target stands in its blocked band)."""
+    try:
+        return paths.joined(*start, target)
+    except ValueError:
+        return False
 
 
 def target_distance(info: dict[str, Any]) -> float:

@@ -36,7 +36,7 @@ class PathDistance:
         points += [c for b in room.blocks if b.collision for c in _block_corners(b)]
         lo = np.min(np.asarray(points, dtype=float), axis=0) - cell_m
         hi = np.max(np.asarray(points, dtype=float), axis=0) + cell_m
-        self.origin, self.cell = lo, cell_m
+        self.origin, self.cell, self.clearance_m = lo, cell_m, clearance_m
         nx, ny = (np.ceil((hi - lo) / cell_m).astype(int) + 1).tolist()
         xs, ys = np.meshgrid(lo[0] + cell_m * np.arange(nx), lo[1] + cell_m * np.arange(ny), indexing="ij")
         clearance = np.full(xs.shape, np.inf)
@@ -76,6 +76,17 @@ class PathDistance:
             better = rate > best_rate
             best_rate[better], heading[better] = rate[better], math.atan2(dj, di)
         return heading
+
+    def joined(self, x: float, y: float, target: tuple[float, float]) -> bool:
+        """Whether a path at this clearance joins (x, y) to ``target``: the free cell nearest to (x, y) (the
+        position's own where it is free, else the nearest across the blocked band it stands in) is one a path from
+        the target reaches. False where a passage narrower than twice the clearance cuts the two apart."""
+        free = np.argwhere(self.free)
+        if not len(free):
+            return False
+        here = (np.array([x, y]) - self.origin) / self.cell
+        i, j = free[int(np.argmin(np.hypot(free[:, 0] - here[0], free[:, 1] - here[1])))]
+        return bool(self.reachable(target)[i, j])
 
     def cell_positions(self, mask: np.ndarray) -> np.ndarray:
         """The (x, y) of the cells where ``mask`` holds, [n, 2]."""
