@@ -27,7 +27,7 @@ from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
 from srlcli.rl.curriculum import crash_baseline_steps
-from srlcli.rl.reward import robot_paths
+from srlcli.rl.reward import PATH_MARGIN_M, path_margin, robot_paths
 from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
 from srlcli.sim.geodesic import PathDistance
@@ -44,9 +44,7 @@ def train_rl_config(cfg: DictConfig, seed: int, runs_root: Path) -> DictConfig:
 
 def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
     """The straight-line and the shortest collision-free path distance from the start to the room's target (to
-    the farthest of its targets along the path where it draws one per episode). Raises ConfigError where no path
-    joins the start to a target."""
-    robot_paths(c.env, c.robot.collision_distance_m)  # refuses a room whose start no path joins to its target
+    the farthest of its targets along the path where it draws one per episode)."""
     start = (c.env.start.x, c.env.start.y)
     targets = c.env.targets if c.env.target_draw == "episode" else [c.env.targets[c.env.target]]
     paths = PathDistance(c.env, c.robot.collision_distance_m)
@@ -85,7 +83,9 @@ def run(cfg: DictConfig) -> StageResult:
     Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
-    straight, path = start_to_target(c)  # before anything is written: a room with no way through is refused
+    # before anything is written: a room whose start no path joins to its target is refused
+    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
+    straight, path = start_to_target(c)
     console = stderr_console()
     out = calibrate_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
@@ -116,7 +116,10 @@ def run(cfg: DictConfig) -> StageResult:
         rows.to_csv(tmp, index=False, float_format="%.4g")
     suggestion = SUGGESTIONS.get(overall, "")
     geometry = (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest "
-                "collision-free path.")
+                "collision-free path." + (
+                    f" The learner's path options keep {margin:g} m beyond the collision distance from walls and "
+                    f"blocks here, not {PATH_MARGIN_M:g} m: the full margin closes a passage between them."
+                    if margin < PATH_MARGIN_M else ""))
     if path > 1.2 * straight and overall != "solved":
         suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
                        "straight), so eq. 4.3's step reward pulls toward the wall's near side")

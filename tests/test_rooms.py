@@ -221,3 +221,8 @@ def test_train_rl_and_calibrate_refuse_a_room_with_no_way_through_before_writing
     assert proc.returncode == 0, proc.stderr
     assert "the path distance keeps 0.1 m beyond robot.collision_distance_m from walls and blocks, not 0.2 m" \
         in proc.stderr
+    proc = srl("calibrate", "seeds=[0]", search, "env=gap_room", "rl.episodes=2", "env.max_steps=5",
+               "rl.batch_size=4", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    page = (tmp_path / "outputs/gap_room/calibrate/default/calibration.md").read_text()
+    assert "The learner's path options keep 0.1 m beyond the collision distance from walls and blocks here" in page
