@@ -52,6 +52,17 @@ def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
     return math.dist(start, target), paths(*start, target)
 
 
+def _geometry(c: CalibrateConfig) -> tuple[str, float, float]:
+    """The page's sentence on the way from start to target, and its straight and path lengths (``start_to_target``).
+    Raises ConfigError where no path joins the start to the target (``robot_paths``)."""
+    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
+    straight, path = start_to_target(c)
+    return (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest collision-free "
+            "path." + (f" The learner's path options keep {margin:g} m beyond the collision distance from walls and "
+                       f"blocks here, not {PATH_MARGIN_M:g} m: the full margin closes a passage between them."
+                       if margin < PATH_MARGIN_M else ""), straight, path)
+
+
 def _overrides() -> list[str] | None:
     """This calibration's overrides (the job's own inside a multirun), after the search path it was given (a
     room of the user's own is found there, so the commands the page names need it too); None outside a Hydra
@@ -83,9 +94,7 @@ def run(cfg: DictConfig) -> StageResult:
     Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
-    # before anything is written: a room whose start no path joins to its target is refused
-    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
-    straight, path = start_to_target(c)
+    geometry, straight, path = _geometry(c)  # before anything is written: a room no path crosses is refused
     console = stderr_console()
     out = calibrate_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
@@ -115,11 +124,6 @@ def run(cfg: DictConfig) -> StageResult:
     with atomic_write(out / CALIBRATE_FILES["rows"]) as tmp:
         rows.to_csv(tmp, index=False, float_format="%.4g")
     suggestion = SUGGESTIONS.get(overall, "")
-    geometry = (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest "
-                "collision-free path." + (
-                    f" The learner's path options keep {margin:g} m beyond the collision distance from walls and "
-                    f"blocks here, not {PATH_MARGIN_M:g} m: the full margin closes a passage between them."
-                    if margin < PATH_MARGIN_M else ""))
     if path > 1.2 * straight and overall != "solved":
         suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
                        "straight), so eq. 4.3's step reward pulls toward the wall's near side")

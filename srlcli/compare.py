@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from srlcli.analysis.metrics import gtc, near_wall, pc_correlation, rl_metrics
+from srlcli.analysis.metrics import gtc, near_wall, pc_correlation
+from srlcli.analysis.outcomes import rl_metrics
 from srlcli.errors import ArtefactError
 from srlcli.outcome import StageResult
 from srlcli.plots.compare import rewards_and_hits, side_by_side_pca, side_by_side_tsne

@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from srlcli.analysis.metrics import crash_warning, near_wall, representation_metrics, rl_metrics, target_probe
+from srlcli.analysis.metrics import near_wall, representation_metrics, target_probe
+from srlcli.analysis.outcomes import crash_warning, rl_metrics
 from srlcli.outcome import StageResult
 from srlcli.progress import stderr_console
 from srlcli.runs import atomic_write, rl_run_dir, srl_run_dir

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from srlcli.analysis.metrics import crash_optimum
+from srlcli.analysis.outcomes import crash_optimum
 from srlcli.analysis.seeds import (
     distinguish,
     improvement_rows,

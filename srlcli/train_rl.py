@@ -13,7 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from torch import nn
 
 from srlcli import __version__
-from srlcli.analysis.metrics import crash_optimum, crash_warning
+from srlcli.analysis.outcomes import crash_optimum, crash_warning
 from srlcli.errors import ArtefactError
 from srlcli.outcome import StageResult
 from srlcli.plots.rewards import episode_rewards

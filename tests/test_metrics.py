@@ -15,9 +15,9 @@ from srlcli.analysis.metrics import (
     previous_action_r2,
     representation_metrics,
     reward_smoothness,
-    rl_metrics,
     target_probe,
 )
+from srlcli.analysis.outcomes import rl_metrics
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +123,7 @@ def _episodes(outcomes: list[str], steps: list[int]) -> pd.DataFrame:
 
 
 def test_the_crash_optimum_is_collisions_that_come_ever_sooner():
-    from srlcli.analysis.metrics import crash_optimum, crash_warning
+    from srlcli.analysis.outcomes import crash_optimum, crash_warning
 
     # the L-shape's failure: a search of about 40 steps collapses into collisions after about 7
     crashing = _episodes(["collision", "timeout", "collision", "target"] * 25 + ["collision"] * 46 + ["timeout"] * 4,
@@ -144,7 +144,7 @@ def test_the_crash_optimum_is_collisions_that_come_ever_sooner():
 
 
 def test_under_a_start_curriculum_the_crash_check_compares_with_the_shortest_drive_not_the_first_episodes():
-    from srlcli.analysis.metrics import crash_optimum, crash_warning
+    from srlcli.analysis.outcomes import crash_optimum, crash_warning
 
     # a curriculum's first episodes start next to the target (hits after 5 steps); from the room's start the
     # policy then crashes after 7 steps, where the shortest drive to the target takes 27.5 (u_shape: 5.5 m at

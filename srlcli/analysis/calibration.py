@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from srlcli.analysis.metrics import crash_optimum
+from srlcli.analysis.outcomes import crash_optimum
 from srlcli.analysis.statistics import Estimate, iqm_interval
 
 VERDICTS = ("solved", "learning to crash", "timing out", "still improving", "unreliable", "not learned")

@@ -10,8 +10,6 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
-from sklearn.decomposition import PCA
-from sklearn.manifold import TSNE
 
 from srlcli.analysis.representation import principal_components
 from srlcli.plots import save_figure
@@ -94,6 +92,8 @@ def tsne_embedding(states: np.ndarray, samples: int = 3000, seed: int = 0) -> tu
     n = min(samples, len(states))
     if n < 2:
         raise ValueError(f"t-SNE needs at least 2 samples, got {n}")
+    from sklearn.manifold import TSNE  # scikit-learn loads for the figures that need it, not for a room's map
+
     picks = np.sort(np.random.default_rng(seed).choice(len(states), size=n, replace=False))
     tsne = TSNE(n_components=2, init="pca", perplexity=min(30.0, n - 1.0), random_state=seed)
     return picks, tsne.fit_transform(states[picks].astype(np.float64))
@@ -141,6 +141,8 @@ def near_wall_projection(states: np.ndarray, reward: np.ndarray, near_wall: np.n
         raise ValueError("no near-wall samples to plot")
     if mask.sum() < 2 or states.shape[1] < 2:
         raise ValueError(f"need at least 2 near-wall samples of d >= 2 states, got {mask.sum()} of {states.shape}")
+    from sklearn.decomposition import PCA  # as in tsne_embedding: only the figures that need it load it
+
     pca = PCA(n_components=2).fit(states[mask].astype(np.float64))
     pcs, ratios = pca.transform(states.astype(np.float64)), pca.explained_variance_ratio_
     norm = Normalize(float(reward.min()), float(reward.max()))

@@ -120,7 +120,7 @@ class _Walk:
 def shortest_drive_steps(room: EnvConfig, paths: PathDistance) -> float:
     """The control steps the shortest path from the room's own start to its target takes at full speed
     (``env.action.v_max_mps`` for ``env.control_dt_s`` a step; the mean over the targets of a room that draws one
-    per episode); ``paths``: the room's ``robot_paths``. The crash check (``analysis.metrics.crash_optimum``)
+    per episode); ``paths``: the room's ``robot_paths``. The crash check (``analysis.outcomes.crash_optimum``)
     compares a curriculum run's last episodes with it, since the curriculum's first episodes begin next to the
     target and are short by design."""
     chosen = range(len(room.targets)) if room.target_draw == "episode" else [room.target]

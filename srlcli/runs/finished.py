@@ -89,7 +89,7 @@ def _rows(path: Path) -> int | str:
 
 
 def crash_baseline(c: EvaluateConfig, files: dict[str, Path]) -> float | None:
-    """The crash check's baseline (``analysis.metrics.crash_optimum``) for an RL run whose config.yaml names a
+    """The crash check's baseline (``analysis.outcomes.crash_optimum``) for an RL run whose config.yaml names a
     start curriculum: the steps of the shortest drive from the room's start (``rl.curriculum``)."""
     rl = read_run_config(files["config"]).get("rl") or {}
     return crash_baseline_steps(c.env, int(rl.get("start_curriculum") or 0), c.robot.collision_distance_m)

@@ -14,7 +14,6 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import torch
 import torch.nn.functional as F
-from sklearn.decomposition import PCA
 from torch import Tensor, nn
 
 from srlcli.errors import SrlError
@@ -174,6 +173,8 @@ def fit_pca(encoder: PcaEncoder, observations: Callable[[Tensor], dict[str, Tens
     """Fits ``encoder``'s mean and components to the PCA of the raw observations of samples 0..n-1
     (``observations(index)`` gives them), with sklearn's randomized solver seeded with ``seed``; returns the
     variance the projection leaves out, per observation value (the PCA's mean squared reconstruction error)."""
+    from sklearn.decomposition import PCA  # loaded where a PCA is fitted, not where a fitted one is read (train-rl)
+
     device = encoder.mean.device
     x = torch.cat([encoder.flatten(observations(torch.arange(a, min(n, a + batch_size), device=device))).cpu()
                    for a in range(0, n, batch_size)]).numpy()
