@@ -226,3 +226,28 @@ def test_train_rl_and_calibrate_refuse_a_room_with_no_way_through_before_writing
     assert proc.returncode == 0, proc.stderr
     page = (tmp_path / "outputs/gap_room/calibrate/default/calibration.md").read_text()
     assert "The learner's path options keep 0.1 m beyond the collision distance from walls and blocks here" in page
+
+
+DOCS_ROOMS = Path(__file__).parents[1] / "docs/rooms"
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (DOCS_ROOMS / "env").glob("*.yaml")))
+def test_the_rooms_of_other_shapes_in_docs_build_and_put_a_wall_in_the_way(name):
+    from srlcli.config import compose_config
+    from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
+    from srlcli.sim.env import NavigationEnv
+
+    c = to_object(compose_config("calibrate", [f"hydra.searchpath=[file://{DOCS_ROOMS}]", f"env={name}"]),
+                  CalibrateConfig)
+    validate_calibrate(c)  # a start clear of walls and blocks, targets the robot can reach
+    assert c.env.name == name
+    env = NavigationEnv(c.env, c.robot)
+    try:
+        obs, _ = env.reset(seed=0)
+        assert obs["lidar"].min() >= c.robot.collision_distance_m
+    finally:
+        env.close()
+    paths = robot_paths(c.env, c.robot.collision_distance_m)
+    assert path_margin(paths, c.robot.collision_distance_m) == PATH_MARGIN_M
+    start, target = (c.env.start.x, c.env.start.y), tuple(c.env.targets[0])
+    assert paths(*start, target) > 1.15 * math.dist(start, target)  # the way goes round a wall
