@@ -1,6 +1,7 @@
 # A room of another shape than the shipped ones (conf/env/), to try a learner setting on: a 6 x 3.6 m hall with
 # two 2.5 m baffles from opposite walls at x = -1 and x = 1, so the way from start to target is a slalom (up
-# through the top gap, down through the bottom one): 4.8 m in a straight line, 8.4 m along the path.
+# through the top gap, down through the bottom one): 4.8 m in a straight line, 7.5 m along
+# the shortest collision-free path (srl calibrate prints both).
 #   srl calibrate hydra.searchpath=[file://$PWD/docs/rooms] env=slalom
 name: slalom
 description: "hall with two baffles from opposite walls (a slalom)"

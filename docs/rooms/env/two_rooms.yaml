@@ -1,7 +1,7 @@
 # A room of another shape than the shipped ones (conf/env/), to try a learner setting on: a 6 x 3 m hall cut in
 # two by a wall with one 1.45 m door at its north end; the start is in the west room's south-west, the target in
 # the east room's south-east, so the way goes up to the door, through it and down again: 4.4 m in a straight
-# line, 5.3 m along the path.
+# line, 5.0 m along the shortest collision-free path (srl calibrate prints both).
 #   srl calibrate hydra.searchpath=[file://$PWD/docs/rooms] env=two_rooms
 name: two_rooms
 description: "two rooms joined by one door at the north end of the wall between them"
