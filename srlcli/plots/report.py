@@ -7,13 +7,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.transforms import ScaledTranslation
 
 from srlcli.plots import save_figure
 
 
 def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: Path) -> None:
-    """One panel per room and target, one line per state source: its IQM of target hits in the last 100
-    episodes with its interval, every seed as a dot, the thesis's number as a star, the solved bar dashed."""
+    """One panel per room and target, one line per state source (labelled with its n: seeds, or encoders x
+    learner runs): its IQM of target hits in the last 100 episodes with its interval, every run as a dot, the
+    thesis's number as a star, the solved bar dashed."""
     rows = rows[rows["seeds"] > 0]
     rooms = list(dict.fromkeys(zip(rows["env"], rows["target"], strict=True)))
     if not rooms:
@@ -32,12 +34,13 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         for i, seeds in enumerate(g["hits"]):
             values = [float(v) for v in str(seeds).split()]
             ax.scatter(values, np.full(len(values), y[i] - 0.22), s=12, color="0.45", zorder=3,
-                       label="one seed" if i == 0 else None)
+                       label="one run" if i == 0 else None)
         known = g["thesis_hits"].notna().to_numpy()
         if known.any():
             ax.scatter(g.loc[known, "thesis_hits"], y[known], marker="*", s=150, color="C3", zorder=4, label="thesis")
         ax.axvline(solved_hits, ls="--", color="0.5", lw=1, label=f"{solved_hits} hits: solved")
-        ax.set_yticks(y, [f"{src} ({n} seeds)" for src, n in zip(g["source"], g["seeds"], strict=True)], fontsize=8)
+        ax.set_yticks(y, [f"{src} ({_runs(r)})" for src, (_, r) in zip(g["source"], g.iterrows(), strict=True)],
+                      fontsize=8)
         ax.set_ylim(-0.7, len(g) - 0.4)
         ax.set_title(f"{env}, target {target}", fontsize=10, loc="left")
         ax.grid(alpha=0.3, axis="x")
@@ -47,10 +50,17 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(label, handle)
+    below = axes[-1].transAxes + ScaledTranslation(0, -40 / 72, fig.dpi_scale_trans)  # 40 pt under the last panel
     axes[-1].legend(list(legend.values()), list(legend), fontsize=7, loc="upper center", ncol=len(legend),
-                    bbox_to_anchor=(0.5, -1.4 / (sizes[-1] + 1)))  # clear of the x label
+                    bbox_to_anchor=(0.5, 0.0), bbox_transform=below)  # clear of the x label at any panel height
     fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved; star: the thesis)")
     save_figure(fig, path)
+
+
+def _runs(row: pd.Series) -> str:
+    """What a row's n counts: its seeds, or its encoders times the learner runs of each."""
+    runs = str(row.get("learner_runs", "1"))
+    return f"{row['encoders']} x {runs} runs" if runs != "1" else f"{row['seeds']} seeds"
 
 
 def probe_figure(probes: pd.DataFrame, path: Path) -> None:
