@@ -1,8 +1,8 @@
 """Metrics of an RL run from its episode table (episodes.csv): target hits and rewards over the last episodes,
 when the run was solved, and whether it learned to crash (thesis 4.3, 5).
 
-Pure functions on tables, apart from analysis/metrics.py so that a stage that reads only these (train-rl,
-calibrate, report) does not load scikit-learn.
+Pure functions on tables, apart from analysis/metrics.py so that a stage that reads only these (train-rl and
+report) does not load scikit-learn.
 """
 
 from __future__ import annotations
