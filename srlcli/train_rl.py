@@ -52,6 +52,7 @@ from srlcli.schema import (
     train_rl_schema,
     validate_train_rl,
 )
+from srlcli.sim.geodesic import PathDistance
 from srlcli.sim.registration import open_env
 from srlcli.srl.checkpoint import load_fitting_encoder, save_encoder
 from srlcli.srl.encoders import ARCHITECTURES, ObservationSpec, build_encoder, encoder_options
@@ -129,7 +130,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
     seed_everything(seed)  # the learner's: the encoder (state=srl) was chosen by the run's seed and is read whole
     encoders = _read_encoders(cfg, c, device, identity) if c.state.source == StateSource.srl else _Encoders()
 
-    _check_paths(c, console)
+    paths = _paths(c, console)
     found = _existing_run(c, files, identity, run_dir)
     if found == "done":
         console.print(f"RL run [bold]{run_dir}[/] already exists with this config; nothing to do")
@@ -150,7 +151,7 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
         online = OnlineSrl(c.state.online, encoders.encoder, memory, c.priors, encoders.length, retraining.dtype)
     env = open_env(c.env, c.robot, camera=state.needs_camera)
     try:
-        loop = RlLoop(env, state, state.dim, c.rl, seed, device, online)
+        loop = RlLoop(env, state, state.dim, c.rl, seed, device, online, paths)
         if isinstance(found, dict):
             loop.load_state_dict(found["loop"])
         with atomic_write(files["config"]) as tmp:
@@ -172,16 +173,19 @@ def _run(cfg: DictConfig, c: TrainRlConfig, run_dir: Path, console, tracker: Tra
                                                          "episodes": loop.episode})
 
 
-def _check_paths(c: TrainRlConfig, console) -> None:
-    """Where the learner's options follow paths round walls: refuses a room whose start no path joins to its
-    target before anything is written, and says so where the path keeps less than the full margin from walls."""
+def _paths(c: TrainRlConfig, console) -> PathDistance | None:
+    """The room's ``robot_paths`` where the learner's options follow paths round walls (None otherwise), made
+    before anything is written so that a room whose start no path joins to its target is refused first; says so
+    where the path keeps less than the full margin from walls."""
     if c.env.gym is not None or not needs_paths(c.rl):
-        return
-    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
+        return None
+    paths = robot_paths(c.env, c.robot.collision_distance_m)
+    margin = path_margin(paths, c.robot.collision_distance_m)
     if margin < PATH_MARGIN_M:
         console.print(f"train-rl {c.env.name}: the path distance keeps {margin:g} m beyond "
                       f"robot.collision_distance_m from walls and blocks, not {PATH_MARGIN_M:g} m: the full margin "
                       "closes a passage between the start and the target")
+    return paths
 
 
 def _identity(cfg: DictConfig, c: TrainRlConfig, seed: int, rollout: str, retraining: str) -> dict[str, Any]:

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 
 from srlcli.config import load_learner, load_robot, load_room
 from srlcli.errors import ConfigError
@@ -162,13 +163,9 @@ def _gap_room(low: float, high: float):
 
 def _gap_room_yaml(low: float, high: float) -> str:
     """``_gap_room`` as a room file of the user's own (``gap_room``)."""
-    room = (Path(__file__).parents[1] / "conf/env/small_square.yaml").read_text()
-    room = room.replace("name: small_square", "name: gap_room").replace("start: {x: -0.6, y: -0.6}", "")
-    room = room[:room.index("targets:")]
-    block = "  - {{center: [0.0, {}], size_m: [0.1, {}, 1.0], color: [0.5, 0.5, 0.5]}}\n"
-    return room + (f"start: {{x: {GAP_ROOM_START[0]}, y: {GAP_ROOM_START[1]}}}\n"
-                   f"targets:\n  - [{GAP_ROOM_TARGET[0]}, {GAP_ROOM_TARGET[1]}]\nblocks:\n"
-                   + block.format((low - 1.25) / 2, low + 1.25) + block.format((high + 1.25) / 2, 1.25 - high))
+    room = _gap_room(low, high)
+    room.name = "gap_room"
+    return OmegaConf.to_yaml(OmegaConf.structured(room))
 
 
 def test_where_the_paths_margin_closes_the_only_passage_the_path_keeps_a_narrower_one_and_goes_through_it():

@@ -95,7 +95,10 @@ class RlLoop:
     """DDPG in one room on one state source; ``run_episode`` plays and learns one episode."""
 
     def __init__(self, env: NavigationEnv | PixelTask, state: StateProvider, state_dim: int,
-                 rl: DdpgConfig, seed: int, device: torch.device, online: OnlineSrl | None = None):
+                 rl: DdpgConfig, seed: int, device: torch.device, online: OnlineSrl | None = None,
+                 paths: PathDistance | None = None):
+        """``paths``: the room's ``robot_paths`` where the caller has them already (made here when an option
+        needs them otherwise)."""
         self.env, self.state, self.rl, self.seed, self.device, self.online = env, state, rl, seed, device, online
         low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
         task = env.room.gym is not None
@@ -114,7 +117,8 @@ class RlLoop:
         if not task:
             clearance = env.robot_cfg.collision_distance_m
             # one path field for the path rewards and the start curriculum, where either is on
-            self.paths = robot_paths(env.room, clearance) if needs_paths(rl) else None
+            if needs_paths(rl):
+                self.paths = paths if paths is not None else robot_paths(env.room, clearance)
             self.learning_reward = RewardForLearning(rl.reward, env.room, rl.gamma, clearance, self.paths)
             self.curriculum = StartCurriculum(env.room, rl.start_curriculum, self.paths, rl.curriculum_gate) \
                 if rl.start_curriculum else None
