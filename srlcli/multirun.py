@@ -37,6 +37,7 @@ from srlcli.runs import (
     sweep_job_dirs,
 )
 from srlcli.runs.records import (
+    ARCHIVED,
     each_run_once,
     job_label,
     next_job_number,
@@ -188,15 +189,17 @@ class SweepSummary(Callback):
         self._note_end(sweep_dir)  # the jobs are done: the report below must not call the sweep running
         frame = write_summary(sweep_dir)
         console = stderr_console()
+        archived = sum(r.get("status") == ARCHIVED for r in read_job_records(sweep_dir, archived=True))
+        skipped = f", {archived} found in the archive and not run" if archived else ""
         if frame is None:
-            console.print(f"sweep: no job records under {sweep_dir}")
+            console.print(f"sweep: no runs under {sweep_dir}" + (f" ({skipped[2:]})" if archived else ""))
         else:
             failed = int((frame["status"] != "ok").sum())
             compare_runs(read_job_records(sweep_dir), sweep_dir, str(config.out_root))
             report_on(sweep_dir, str(config.out_root))
             console.print((sweep_dir / "summary.md").read_text())
             console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
-                          f"({len(frame) - failed} ok, {failed} failed)")
+                          f"({len(frame) - failed} ok, {failed} failed{skipped})")
             if "optuna" in str(config.hydra.sweeper.get("_target_", "")).lower():
                 _study_report(config, sweep_dir, console)
         self._note_end(sweep_dir)  # again: the wall time covers the summary, comparisons and report too
@@ -245,12 +248,12 @@ class HeldMultirun:
         machines count): each with its reason and its log (the launcher's log files where its record names them,
         as a submitit job's does, else its folder); a job folder left without a finished record failed before
         its stages ran."""
-        records = {r["job"]: r for r in read_job_records(self.sweep_dir)}
+        records = {r["job"]: r for r in read_job_records(self.sweep_dir, archived=True)}
         found = []
         for job in sweep_job_dirs(self.sweep_dir):
             n = int(job.name)
             record = records.get(n)
-            if n < self.first_job or (record is not None and record.get("status") == "ok"):
+            if n < self.first_job or (record is not None and record.get("status") in ("ok", ARCHIVED)):
                 continue
             why = (f"job {job_label(record)} failed: {record.get('reason', 'it did not finish')}" if record
                    else f"job {n} left no record")

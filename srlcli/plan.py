@@ -26,8 +26,9 @@ from srlcli.config import compose_config
 from srlcli.errors import ConfigError
 from srlcli.multirun import multirun_config
 from srlcli.runs import RL_FILES, SRL_FILES, dataset_path, rl_run_dir, srl_run_dir
+from srlcli.runs.archive import archived_run
 from srlcli.runs.jobs import describe_job
-from srlcli.runs.records import archive_name, job_identity, read_archive_entry, read_job_records
+from srlcli.runs.records import job_identity, read_job_records
 from srlcli.schema import StateSource, SweepConfig, to_object
 from srlcli.sweep import stage_config, stages_for
 
@@ -101,15 +102,11 @@ def _archive_folders(args: list[str]) -> list[Path]:
 
 
 def _archived(cfg: DictConfig, c: SweepConfig, folders: list[Path]) -> Path | None:
-    """The archive entry of this job's run (its identity, seeds and this numerics version) in ``folders``."""
+    """The archive entry of this job's run (its identity, seeds and this numerics version) in ``folders``, or in
+    the collection the job archives into (archive_to)."""
     stages = stages_for(c)
     record = {**describe_job(c), "identity": job_identity(cfg, stages, c.state.source == StateSource.gt)[1]}
-    for folder in folders:
-        path = folder / archive_name(record)
-        entry = read_archive_entry(path) if path.exists() else None
-        if entry is not None and entry["record"]["provenance"].get("numerics_version") == NUMERICS_VERSION:
-            return path
-    return None
+    return archived_run(folders + ([Path(c.archive_to)] if c.archive_to else []), record)
 
 
 def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
@@ -129,7 +126,7 @@ def plan(args: list[str]) -> tuple[list[PlannedJob], dict[str, Any]]:
         cfg = compose_config("sweep", job)
         c = to_object(cfg, SweepConfig)
         c0 = c0 or c
-        if folders and (entry := _archived(cfg, c, folders)) is not None:
+        if (entry := _archived(cfg, c, folders)) is not None:
             jobs.append((PlannedJob(job, [], [], 0.0, archived=entry.parent.name), c))
             continue
         made, to_run = [], []
@@ -175,6 +172,9 @@ def left_commands(jobs: list[PlannedJob], args: list[str]) -> list[str]:
             for (seed_key, rest), seeds in groups.items()]
 
 
+_NOT_RUN = ("-m", "--multirun", "plan=true")  # of a plan's arguments, those that the command it stands for lacks
+
+
 def print_plan(args: list[str]) -> None:
     """Prints the plan of `srl sweep -m <args>`: one row a job, then the totals and what the estimate rests on."""
     from rich.markup import escape
@@ -192,7 +192,7 @@ def print_plan(args: list[str]) -> None:
                       f"{job.seconds / 60:.1f}")
     console = stderr_console()
     console.print(table)
-    if any(a.startswith("archive=") for a in args):
+    if any(a.startswith(("archive=", "archive_to=")) for a in args):
         console.print(f"archived: {totals['archived']} of {len(jobs)} jobs (numerics version {NUMERICS_VERSION}); "
                       f"{len(jobs) - totals['archived']} left to run")
         commands = left_commands(jobs, args)
@@ -201,6 +201,10 @@ def print_plan(args: list[str]) -> None:
                           "(the ground truth's seeds in one):")
             for command in commands:
                 console.print(f"  {escape(command)}")
+        if commands and any(a.startswith("archive_to=") for a in args):
+            console.print("or all of them at once, each job archived as it ends (stop it at any time and run it "
+                          "again, here or elsewhere, to go on):\n  "
+                          + escape(" ".join(["srl sweep -m", *(a for a in args if a not in _NOT_RUN)])))
     basis = (f"rates measured in {totals['records']} job records under the out_root's multirun/ "
              f"({', '.join(totals['measured'])}; reference rates for the rest)" if totals["measured"]
              else "reference rates of a 2-core CPU (no earlier job records to measure this machine by)")

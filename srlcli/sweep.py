@@ -28,8 +28,9 @@ from srlcli.errors import SrlError, SweepJobFailed
 from srlcli.outcome import StageResult
 from srlcli.progress import stderr_console
 from srlcli.runs import dataset_path, file_lock, provenance, rl_run_dir, srl_run_dir
+from srlcli.runs.archive import archive_collection, archive_job, archived_run
 from srlcli.runs.jobs import describe_job, headline_metrics, job_variant
-from srlcli.runs.records import job_identity, job_label, reason, run_artefacts, write_job_record
+from srlcli.runs.records import ARCHIVED, job_identity, job_label, reason, run_artefacts, write_job_record
 from srlcli.runtime import keep_freed_memory, set_threads
 from srlcli.schema import StateSource, SweepConfig, to_object, validate_sweep
 from srlcli.stages import run_stage
@@ -143,12 +144,22 @@ def run(cfg: DictConfig) -> StageResult:
                               "precision": c.precision}
     if job_dir is not None:
         record["overrides"] = list(HydraConfig.get().overrides.task)
+    collection = archive_collection(c.archive_to, job_dir)
+    if collection is not None and (found := archived_run([collection], record)) is not None:
+        record.update(status=ARCHIVED, archived=str(found), seconds=0.0)  # it runs nothing
+        write_job_record(job_dir, record)
+        stderr_console().print(f"sweep job {job_label(record)}: its run is archived already ({found}); nothing run")
+        return StageResult("sweep", metrics=record)
     start, failure = time.perf_counter(), None
     try:
         _run_stages(cfg, stages, record)
         if c.objective is not None:
             record["objective"] = {"name": c.objective, "value": objective_value(record, c.objective)}
         record["status"] = "ok"
+        record["seconds"] = round(time.perf_counter() - start, 2)
+        if collection is not None:  # as it ends, so that a matrix killed at any time keeps every run it finished
+            stderr_console().print(f"sweep job {job_label(record)}: archived as "
+                                   f"{archive_job(record, job_dir, collection)}")
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=reason(exc))
         if not isinstance(exc, SrlError):
@@ -157,7 +168,7 @@ def run(cfg: DictConfig) -> StageResult:
             record["log"] = log
         failure = SweepJobFailed(f"job {job_label(record)} failed: {record['reason']}")
     finally:
-        record["seconds"] = round(time.perf_counter() - start, 2)
+        record.setdefault("seconds", round(time.perf_counter() - start, 2))
         if job_dir is not None:
             write_job_record(job_dir, record)
     if failure is not None:

@@ -74,7 +74,7 @@ def test_a_jobs_identity_is_its_whole_config_less_what_changes_no_number():
     assert "seed" not in config and "priors" not in config and "encoder" not in config  # gt reads neither
     assert config["stages"] == ["train_rl", "evaluate"]  # figures make no number
     for same in ("seed=3", "out_root=elsewhere", "logger=tensorboard", "plot.tsne_samples=100",
-                 "train_rl.checkpoint_every=5", "priors=set1"):
+                 "train_rl.checkpoint_every=5", "priors=set1", "archive_to=results/rq1"):
         assert identity(same)[1] == digest, same
     for other in ("rl.lr_critic=0.002", "rl.gamma=0.9", "env=l_shape", "threads=2", "rl.reward.shaping=1"):
         assert identity(other)[1] != digest, other
@@ -233,6 +233,47 @@ def test_a_plan_marks_the_jobs_whose_runs_the_archive_holds_and_costs_only_the_r
     assert older.returncode == 0 and "archived: 2 of 3 jobs" in older.stderr  # seeds 1 and 2
     refused(srl("sweep", "-m", *TINY, "plan=true", "archive=[results/none]", cwd=work), "archive=results/none")
     assert not (work / "outputs").exists()  # a plan runs nothing
+
+
+@pytest.mark.slow
+def test_a_sweep_with_archive_to_runs_only_what_the_archive_lacks_and_archives_each_job_as_it_ends(srl, tmp_path):
+    import shutil
+
+    first = srl("sweep", "-m", *TINY, "seed=0,1", "archive_to=results/tiny", "hydra.sweep.dir=outputs/multirun/a",
+                cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    files = sorted((tmp_path / "results/tiny").iterdir())
+    assert [f.name.split("-")[-1] for f in files] == ["seed0.json.gz", "seed1.json.gz"]
+    # each entry is the one `srl archive` makes of the folder once the multirun has ended, but for the multirun's
+    # wall time, which a job cannot know
+    assert srl("archive", "sweeps=[outputs/multirun/a]", "name=tiny", "root=later", cwd=tmp_path).returncode == 0
+    for f in files:
+        mine, later = (json.loads(gzip.decompress(p.read_bytes())) for p in (f, tmp_path / "later/tiny" / f.name))
+        assert mine["sweep"].pop("wall_seconds") is None and later["sweep"].pop("wall_seconds") > 0
+        assert mine == later and mine["sweep"]["folder"] == "outputs/multirun/a"
+    again = srl("archive", "sweeps=[outputs/multirun/a]", "name=tiny", cwd=tmp_path)
+    assert again.returncode == 0 and "0 runs written, 2 already there" in again.stderr
+    # another machine, the archive all there is: the same command with one more seed runs just that seed
+    shutil.rmtree(tmp_path / "outputs")
+    plan = srl("sweep", "-m", *TINY, "seed=0,1,2", "archive_to=results/tiny", "plan=true", cwd=tmp_path)
+    assert "archived: 2 of 3 jobs" in plan.stderr and "or all of them at once" in plan.stderr
+    second = srl("sweep", "-m", *TINY, "seed=0,1,2", "archive_to=results/tiny", "hydra.sweep.dir=outputs/multirun/b",
+                 cwd=tmp_path)
+    assert second.returncode == 0, second.stderr
+    assert "(1 ok, 0 failed, 2 found in the archive and not run)" in second.stderr
+    assert [p.name for p in (tmp_path / "outputs/small_square/rl").iterdir()] == ["gt-target0-seed2"]
+    statuses = [json.loads((tmp_path / f"outputs/multirun/b/{n}/job.json").read_text())["status"] for n in range(3)]
+    assert statuses == ["archived", "archived", "ok"]
+    assert len(list((tmp_path / "results/tiny").iterdir())) == 3
+    # the folder's report counts its one run, the archive's all three; neither counts a job that ran nothing
+    mine = srl("report", "sweeps=[outputs/multirun/b]", "name=b", cwd=tmp_path)
+    assert mine.returncode == 0 and "1 seeds, hits" in mine.stderr and "failed" not in mine.stderr, mine.stderr
+    whole = srl("report", "archive=[results/tiny]", cwd=tmp_path)
+    assert whole.returncode == 0 and "3 seeds, hits" in whole.stderr
+    folder = srl("archive", "sweeps=[outputs/multirun/b]", "name=tiny", cwd=tmp_path)
+    assert "0 runs written, 1 already there" in folder.stderr and "2 jobs found their runs archived" in folder.stderr
+    done = srl("sweep", "-m", *TINY, "seed=0,1,2", "archive_to=results/tiny", "plan=true", cwd=tmp_path)
+    assert "archived: 3 of 3 jobs" in done.stderr and "srl sweep -m" not in done.stderr
 
 
 @pytest.mark.slow

@@ -36,14 +36,18 @@ ARCHIVE_SUFFIX = ".json.gz"
 ARCHIVE_RUN_LIMIT_BYTES = 100_000
 ARCHIVE_TOTAL_LIMIT_BYTES = 50_000_000
 # Keys of a sweep job's config that cannot change a number: where it writes, where it reports, whether it may
-# replace or continue files, what an optimiser reads, Hydra's own node; the seed is recorded beside the identity.
-NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed", "plot")
+# replace or continue files, what an optimiser reads, which archive it reads and adds to, Hydra's own node; the
+# seed is recorded beside the identity.
+NOT_IDENTITY = ("hydra", "logger", "out_root", "overwrite", "resume", "objective", "seed", "plot", "archive_to")
 # Stage keys of a sweep job that say how often to save or how much to draw, not what is computed.
 NOT_IDENTITY_STAGE_KEYS = (("collect", "preview_frames"), ("train_rl", "checkpoint_every"), ("collect", "overwrite"),
                            ("train_srl", "overwrite"), ("train_srl", "resume"), ("train_rl", "overwrite"),
                            ("train_rl", "resume"))
 # Parts of a sweep job's config that a ground-truth run never reads (no dataset, no encoder).
 LEARNED_ONLY = ("priors", "encoder", "collect", "train_srl", "dataset")
+# A job's status where the archive it was given (srl sweep -m ... archive_to=results/<name>) held its run: it
+# ran nothing; beside "ok", "failed" and "running".
+ARCHIVED = "archived"
 REQUIRED = ("env", "target", "state", "seed", "status", "identity", "config", "provenance")
 METRICS_FILE = "metrics.json"
 
@@ -198,14 +202,17 @@ def read_job_record(path: Path) -> dict[str, Any]:
     return under_todays_identity(record)
 
 
-def read_job_records(sweep_dir: Path) -> list[dict[str, Any]]:
+def read_job_records(sweep_dir: Path, archived: bool = False) -> list[dict[str, Any]]:
     """Every job.json of a multirun folder, in job order, each with its job number (``job``) and folder
-    (``sweep``)."""
+    (``sweep``); those of jobs that found their run in the archive and ran nothing (status ``ARCHIVED``) only
+    with ``archived``: they are no runs of this folder, and no failures."""
     records = []
     for job in sweep_job_dirs(sweep_dir):
         path = job / SWEEP_FILES["job"]
         if path.exists():
-            records.append({**read_job_record(path), "job": int(job.name), "sweep": str(sweep_dir)})
+            record = {**read_job_record(path), "job": int(job.name), "sweep": str(sweep_dir)}
+            if archived or record.get("status") != ARCHIVED:
+                records.append(record)
     return records
 
 

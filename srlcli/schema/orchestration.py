@@ -4,6 +4,7 @@ the rest)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from omegaconf import MISSING
@@ -37,6 +38,9 @@ class SweepConfig:
     # A metric of the job's record (gtc_mean, knn_mse, hits_last100, ...) returned as the job's value: what a
     # sweeper that optimises (hydra/sweeper=optuna) reads. None: the job returns its whole record.
     objective: str | None = MISSING
+    # results/<name>: a multirun job whose run that archive collection holds (same identity, seeds and numerics
+    # version) runs nothing, and every other job is archived there as it ends. None: no archive is read or written.
+    archive_to: str | None = MISSING
     collect: dict[str, Any] = field(default_factory=dict)
     train_srl: dict[str, Any] = field(default_factory=dict)
     train_rl: dict[str, Any] = field(default_factory=dict)
@@ -90,6 +94,12 @@ def validate_sweep(cfg: SweepConfig) -> None:
     check_learner_seed(cfg.state.source, cfg.seed, cfg.rl.seed)
     check_precision(cfg.precision)
     validate_logger(cfg.logger)
+    if cfg.archive_to is not None:
+        name = Path(cfg.archive_to).name
+        check(bool(name) and not name.startswith("."), "archive_to", cfg.archive_to,
+              "name an archive collection's folder, e.g. results/rq1")
+        check(cfg.objective is None, "archive_to", cfg.archive_to,
+              "an optimising sweep needs every trial's value: leave archive_to out, or objective")
     if cfg.objective is not None:
         check(cfg.objective in OBJECTIVES, "objective", cfg.objective,
               f"an optimiser reads one of {', '.join(OBJECTIVES)}" + _closest(cfg.objective, OBJECTIVES))
