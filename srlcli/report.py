@@ -51,6 +51,7 @@ from srlcli.runs import (
     sweep_job_dirs,
 )
 from srlcli.runs.records import (
+    ARCHIVED,
     archive_files,
     checked_artefact,
     invocation_of,
@@ -78,12 +79,14 @@ def command_line(c: ReportConfig) -> str:
 @dataclass
 class Loaded:
     """What a report reads: the job records (each with its ``run_key``), one line of facts per multirun, the
-    finished runs' episodes by run key, and the finished runs that have no episodes table."""
+    finished runs' episodes by run key, the finished runs that have no episodes table, and the archive entries
+    that jobs of the sweep folders found their runs in (and ran nothing)."""
 
     records: list[dict[str, Any]] = field(default_factory=list)
     sweeps: list[dict[str, Any]] = field(default_factory=list)
     episodes: dict[str, pd.DataFrame] = field(default_factory=dict)
     missing: list[str] = field(default_factory=list)
+    archived: list[str] = field(default_factory=list)  # the entries that jobs of the sweep folders found archived
 
 
 def _sweep_line(folder: str, invocation: dict[str, Any], found: list[dict[str, Any]], unfinished: int | str) -> dict:
@@ -102,12 +105,14 @@ def _load_sweep(folder: str, into: Loaded) -> None:
     if not jobs:
         raise ArtefactError(f"no sweep at {folder}: it has no job folders <n>/{SWEEP_FILES['job']}; give the "
                             "folder of an `srl sweep -m` run (its hydra.sweep.dir), e.g. outputs/multirun/sweep")
-    found = read_job_records(path)
+    every = read_job_records(path, archived=True)
+    found = [r for r in every if r.get("status") != ARCHIVED]  # a job that found its run archived ran nothing
+    into.archived += [r["archived"] for r in every if r.get("status") == ARCHIVED]
     invocations = read_invocations(path) or [{}]
     by_invocation: dict[int | None, list[dict[str, Any]]] = {}
     for r in found:
         by_invocation.setdefault(invocation_of(r["job"], invocations), []).append(r)
-    done = {r["job"] for r in found}
+    done = {r["job"] for r in every}
     for i, inv in enumerate(invocations):  # a job folder without its record: still running, or killed
         own = [int(j.name) for j in jobs if invocation_of(int(j.name), invocations) == i]
         into.sweeps.append(_sweep_line(folder, inv, by_invocation.get(i, []), sum(j not in done for j in own)))
@@ -154,6 +159,10 @@ def load_runs(c: ReportConfig) -> Loaded:
         _load_archive(folder, loaded)
     if not any(r.get("status") == "ok" for r in loaded.records):
         where = ", ".join([*c.sweeps, *c.archive])
+        if loaded.archived:
+            first = Path(loaded.archived[0])
+            raise ArtefactError(f"no job in {where} ran: each found its run archived already (as {first}); "
+                                f"report the archive: archive=[{first.parent}]")
         raise ArtefactError(f"no finished job in {where}: wait for the sweep to finish, or rerun it")
     loaded.records = _once(loaded.records, loaded.episodes)
     for r in loaded.records:

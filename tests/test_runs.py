@@ -274,6 +274,11 @@ def test_a_sweep_with_archive_to_runs_only_what_the_archive_lacks_and_archives_e
     assert "0 runs written, 1 already there" in folder.stderr and "2 jobs found their runs archived" in folder.stderr
     done = srl("sweep", "-m", *TINY, "seed=0,1,2", "archive_to=results/tiny", "plan=true", cwd=tmp_path)
     assert "archived: 3 of 3 jobs" in done.stderr and "srl sweep -m" not in done.stderr
+    # a multirun whose every run is archived runs nothing, and its folder's report says where the runs are
+    none = srl("sweep", "-m", *TINY, "seed=0,1", "archive_to=results/tiny", "hydra.sweep.dir=outputs/multirun/c",
+               cwd=tmp_path)
+    assert none.returncode == 0 and "no runs under outputs/multirun/c (2 found in the archive" in none.stderr
+    refused(srl("report", "sweeps=[outputs/multirun/c]", cwd=tmp_path), "report the archive: archive=[results/tiny]")
 
 
 @pytest.mark.slow
