@@ -26,7 +26,7 @@ from srlcli.outcome import StageResult
 from srlcli.plots.calibration import episode_lengths
 from srlcli.plots.figures import visited_positions
 from srlcli.progress import stderr_console
-from srlcli.rl.curriculum import crash_baseline_steps
+from srlcli.rl.curriculum import LEVELS, crash_baseline_steps, gated_level
 from srlcli.rl.reward import PATH_MARGIN_M, path_margin, robot_paths
 from srlcli.runs import CALIBRATE_FILES, RL_FILES, atomic_write, calibrate_dir, ensure_writable_dir, git_commit
 from srlcli.schema import CalibrateConfig, to_object, validate_calibrate
@@ -89,6 +89,48 @@ def recommended_command(overrides: list[str] | None, room: str) -> str:
     return " ".join(["srl calibrate", *kept, f"rl={RECOMMENDED}", f"name={RECOMMENDED}"])
 
 
+def longer_command(overrides: list[str] | None, room: str, c: CalibrateConfig) -> str:
+    """The command that calibrates the same room, seeds and learner with twice the episodes and twice the start
+    curriculum's (``rl.episodes``, ``rl.start_curriculum``), under a name of its own."""
+    kept = [o for o in (overrides if overrides is not None else [f"env={room}"])
+            if not o.lstrip("+~").startswith(("rl.episodes=", "rl.start_curriculum=", "name="))]
+    return " ".join(["srl calibrate", *kept, f"rl.episodes={2 * c.rl.episodes}",
+                     f"rl.start_curriculum={2 * c.rl.start_curriculum}", f"name={c.name}_longer"])
+
+
+def _gated(c: CalibrateConfig) -> bool:
+    return c.rl.start_curriculum > 0 and c.rl.curriculum_gate > 0
+
+
+def _level(level: int) -> str:
+    return "finished" if level > LEVELS else f"level {level} of {LEVELS}"
+
+
+def _suggestion(c: CalibrateConfig, overall: str, results: dict[int, dict[str, Any]], straight: float,
+                path: float) -> str:
+    """What to try where the room is not solved: the recommended setting (where this was not it), twice the
+    budget where a gated curriculum stopped short of the room's start in most seeds not solved, and what fixed
+    comparable rooms for the room's failure."""
+    if overall == "solved":
+        return ""
+    suggestion = SUGGESTIONS.get(overall, "")
+    if path > 1.2 * straight:
+        suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
+                       "straight), so eq. 4.3's step reward pulls toward the wall's near side")
+    failed = [r for r in results.values() if r["verdict"] != "solved"]
+    short = [r["curriculum_level"] for r in failed if _gated(c) and r["curriculum_level"] <= LEVELS]
+    if failed and 2 * len(short) >= len(failed):
+        suggestion = (f"the gated start curriculum stopped short of the room's start in {len(short)} of the "
+                      f"{len(failed)} seeds not solved (level {', '.join(map(str, short))} of {LEVELS} after its "
+                      f"{c.rl.start_curriculum} episodes), so their last episodes begin farther out than the policy "
+                      f"was ever brought; twice the budget: `{longer_command(_overrides(), c.env.name, c)}`"
+                      + (f"; otherwise {suggestion}" if suggestion else ""))
+    if c.rl.name != RECOMMENDED:
+        suggestion = (f"the recommended setting, `{recommended_command(_overrides(), c.env.name)}`"
+                      + (f"; otherwise {suggestion}" if suggestion else ""))
+    return suggestion
+
+
 def run(cfg: DictConfig) -> StageResult:
     """Calibrates one room; returns the calibration folder as the run, with metrics {"overall": verdict, "iqm":
     Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
@@ -113,6 +155,9 @@ def run(cfg: DictConfig) -> StageResult:
         evaluation = run_dir / RL_FILES["evaluation"]
         results[seed] = {"run": str(run_dir), **seed_verdict(episodes[seed], c.solved_hits, baseline,
                                                              pd.read_csv(evaluation) if evaluation.exists() else None)}
+        if _gated(c):  # where its curriculum got to, read back from the run's own outcomes
+            results[seed]["curriculum_level"] = gated_level(episodes[seed]["outcome"].tolist(), c.rl.start_curriculum,
+                                                            c.rl.curriculum_gate)
         with np.load(run_dir / RL_FILES["trajectories"]) as traj:
             visited_positions(traj["pose"], traj["episode"], c.env, f"{c.env.name}, seed {seed}: visited positions",
                               out / f"visited_seed{seed}.png")
@@ -123,13 +168,7 @@ def run(cfg: DictConfig) -> StageResult:
     rows = pd.DataFrame([{"seed": seed, **r} for seed, r in results.items()])
     with atomic_write(out / CALIBRATE_FILES["rows"]) as tmp:
         rows.to_csv(tmp, index=False, float_format="%.4g")
-    suggestion = SUGGESTIONS.get(overall, "")
-    if path > 1.2 * straight and overall != "solved":
-        suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
-                       "straight), so eq. 4.3's step reward pulls toward the wall's near side")
-    if overall != "solved" and c.rl.name != RECOMMENDED:
-        suggestion = (f"the recommended setting, `{recommended_command(_overrides(), c.env.name)}`"
-                      + (f"; otherwise {suggestion}" if suggestion else ""))
+    suggestion = _suggestion(c, overall, results, straight, path)
     n = len(results)
     judged = (f"IQM of the seeds' scores {estimate.point:.1f}, 95% bootstrap interval [{estimate.low:.1f}, "
               f"{estimate.high:.1f}], n = {n} seeds; a seed's score is its hits in the last 100 episodes or its "
@@ -150,7 +189,8 @@ def run(cfg: DictConfig) -> StageResult:
                  else f"{r['mean_steps_first50']:.0f}") if r["mean_steps_first50"] is not None else None
         steps = f"{first} / {r['mean_steps_last50']:.0f}" if first is not None else "-"
         evaluated = "-" if r["eval_success"] is None else f"{r['eval_success']:.0%}"
-        lines.append(f"| {seed} | {r['verdict']} | {r['hits_last100']} | {evaluated} | {r['collisions']} / "
+        verdict = r["verdict"] + (f" (curriculum {_level(r['curriculum_level'])})" if _gated(c) else "")
+        lines.append(f"| {seed} | {verdict} | {r['hits_last100']} | {evaluated} | {r['collisions']} / "
                      f"{r['timeouts']} / "
                      f"{r['targets']} | {steps} | {r['timeout_share_last50']:.0%} | {r['hit_trend_last50']:+d} |")
     lines += ["", f"![episode lengths]({CALIBRATE_FILES['lengths']})"]

@@ -140,3 +140,19 @@ def test_the_readme_and_the_help_name_the_verdicts_the_code_gives():
     for verdict in VERDICTS:
         assert verdict in row, f"README's calibrate row lacks the verdict {verdict!r}"
         assert verdict in COMMANDS["calibrate"].summary, f"`srl --help` lacks the verdict {verdict!r}"
+
+
+@pytest.mark.slow
+def test_a_gated_curriculum_that_stopped_short_of_the_start_is_named_with_a_longer_budget(srl, tmp_path):
+    # 6 episodes, the first 3 under a curriculum gated at 0.8: fewer than a level's window of 10 episodes, so it
+    # never leaves its first level (the level read back from the outcomes is the curriculum's own: test_curriculum)
+    gated = ("rl.start_curriculum=3", "rl.curriculum_gate=0.8")
+    proc = srl("calibrate", "seeds=[0]", *TINY, *gated, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    md = (tmp_path / "outputs/small_square/calibrate/default/calibration.md").read_text()
+    assert "(curriculum level 1 of 10) |" in md
+    assert ("the gated start curriculum stopped short of the room's start in 1 of the 1 seeds not solved (level 1 "
+            "of 10 after its 3 episodes)") in md
+    longer = ("`srl calibrate seeds=[0] env.max_steps=20 rl.batch_size=16 rl.curriculum_gate=0.8 rl.episodes=12 "
+              "rl.start_curriculum=6 name=default_longer`")
+    assert longer in md and longer in " ".join(proc.stderr.split())

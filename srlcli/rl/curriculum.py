@@ -36,6 +36,19 @@ LEVELS = 10  # a gated curriculum's stages along the path
 WINDOW = 10  # a gated level ends once the hit rate over its last WINDOW episodes reaches the gate
 
 
+def gated_level(outcomes: list[str], episodes: int, gate: float) -> int:
+    """The level (1 to LEVELS, or LEVELS + 1 when done) of a curriculum gated at hit rate ``gate`` over its first
+    ``episodes`` episodes, after episodes with ``outcomes``: a run's own episodes table tells where it got to."""
+    level, hits = 1, []
+    for outcome in outcomes[:episodes]:
+        hits.append(outcome == "target")
+        if len(hits) >= WINDOW and np.mean(hits[-WINDOW:]) >= gate:
+            level, hits = level + 1, []
+        if level > LEVELS:
+            break
+    return level
+
+
 class StartCurriculum:
     """``start(episode, rng)``: the pose (x, y, theta) episode ``episode`` (1-based) starts at, or None for
     the room's own start."""
@@ -58,14 +71,7 @@ class StartCurriculum:
 
     def level(self, outcomes: list[str]) -> int:
         """A gated curriculum's level (1 to LEVELS, or LEVELS + 1 when done) after episodes with ``outcomes``."""
-        level, hits = 1, []
-        for outcome in outcomes[:self.episodes]:
-            hits.append(outcome == "target")
-            if len(hits) >= WINDOW and np.mean(hits[-WINDOW:]) >= self.gate:
-                level, hits = level + 1, []
-            if level > LEVELS:
-                break
-        return level
+        return gated_level(outcomes, self.episodes, self.gate)
 
     def target(self, episode: int, rng: np.random.Generator) -> int | None:
         """The target episode ``episode`` walks back from, drawn with ``rng``, in a room that draws its target per

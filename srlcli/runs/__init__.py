@@ -1,7 +1,8 @@
 """A run's life, owned in one place: its names and folders (``layout``), its identity and provenance
 (``identity``), what to do with a folder that holds one already (``existing``), its files written safely
 (``files``), its sweep record and the archive's entries (``records``), adding to the archive and asking it which
-runs it holds (``archive``), and reading a finished run (``finished``, imported by name: it loads encoders). The stages ask this package; nothing else builds or reads a run's name.
+runs it holds (``archive``), and reading a finished run (``finished``, imported by name: it loads encoders). The
+stages ask this package; nothing else builds or reads a run's name.
 """
 
 from srlcli.files import atomic_write, ensure_writable_dir, file_lock, file_sha256
