@@ -12,6 +12,9 @@ pages:
              "markdown=docs/results/recommended.md"]
   - page: docs/results/rq1.md
     report: ["archive=[results/rq1]", "out=docs/results/rq1", "markdown=docs/results/rq1.md"]
+  - page: docs/results/rq1_recommended.md
+    report: ["archive=[results/rq1_recommended,results/recommended]", "out=docs/results/rq1_recommended",
+             "markdown=docs/results/rq1_recommended.md"]
 # Pages whose runs were made before the archive existed, on machines whose outputs/ are gone: kept as they were
 # measured, each saying so at its top; no number on them can be re-derived.
 lost:
