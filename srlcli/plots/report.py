@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,8 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import ScaledTranslation
 
 from srlcli.plots import save_figure
+
+LABEL_WIDTH = 48  # characters a line of a row's label holds in the hits figure
 
 
 def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: Path) -> None:
@@ -20,8 +23,11 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
     rooms = list(dict.fromkeys(zip(rows["env"], rows["target"], strict=True)))
     if not rooms:
         raise ValueError("nothing to plot: no finished runs")
+    labels = [_label(r) for _, r in rows.iterrows()]
+    # a panel's height: its rows, each as tall as its label's lines need (a variant's label wraps)
+    tall = max(1.0, max(label.count("\n") + 1 for label in labels) / 2)
     sizes = [int(((rows["env"] == env) & (rows["target"] == target)).sum()) for env, target in rooms]
-    fig = Figure(figsize=(8.0, 1.0 + sum(0.42 * n + 0.7 for n in sizes)))
+    fig = Figure(figsize=(8.0, 1.0 + sum(0.42 * tall * n + 0.7 for n in sizes)))
     space = 0.25 + 0.35 / min(sizes)  # room for each panel's title above it, more where a panel is one row high
     axes = fig.subplots(len(rooms), 1, squeeze=False, sharex=True,
                         gridspec_kw={"height_ratios": sizes, "hspace": space})[:, 0]
@@ -39,8 +45,7 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
         if known.any():
             ax.scatter(g.loc[known, "thesis_hits"], y[known], marker="*", s=150, color="C3", zorder=4, label="thesis")
         ax.axvline(solved_hits, ls="--", color="0.5", lw=1, label=f"{solved_hits} hits: solved")
-        ax.set_yticks(y, [f"{src} ({_runs(r)})" for src, (_, r) in zip(g["source"], g.iterrows(), strict=True)],
-                      fontsize=8)
+        ax.set_yticks(y, [_label(r) for _, r in g.iterrows()], fontsize=8)
         ax.set_ylim(-0.7, len(g) - 0.4)
         ax.set_title(f"{env}, target {target}", fontsize=10, loc="left")
         ax.grid(alpha=0.3, axis="x")
@@ -55,6 +60,13 @@ def hits_figure(rows: pd.DataFrame, solved_hits: int, confidence: float, path: P
                     bbox_to_anchor=(0.5, 0.0), bbox_transform=below)  # clear of the x label at any panel height
     fig.suptitle(f"Target hits over seeds (dashed: {solved_hits}, counted as solved; star: the thesis)")
     save_figure(fig, path)
+
+
+def _label(row: pd.Series) -> str:
+    """A row's label: its state source (with its variant) and its n, in lines of at most LABEL_WIDTH characters,
+    so that a long variant does not squeeze the panels."""
+    n = _runs(row).replace(" ", "\u00a0")  # its n kept on one line
+    return textwrap.fill(f"{row['source']} ({n})", LABEL_WIDTH)
 
 
 def _runs(row: pd.Series) -> str:
