@@ -52,15 +52,16 @@ def start_to_target(c: CalibrateConfig) -> tuple[float, float]:
     return math.dist(start, target), paths(*start, target)
 
 
-def _geometry(c: CalibrateConfig) -> tuple[str, float, float]:
-    """The page's sentence on the way from start to target, and its straight and path lengths (``start_to_target``).
-    Raises ConfigError where no path joins the start to the target (``robot_paths``)."""
-    margin = path_margin(robot_paths(c.env, c.robot.collision_distance_m), c.robot.collision_distance_m)
+def _geometry(c: CalibrateConfig) -> tuple[str, float, float, PathDistance]:
+    """The page's sentence on the way from start to target, its straight and path lengths (``start_to_target``),
+    and the room's ``robot_paths``. Raises ConfigError where no path joins the start to the target."""
+    paths = robot_paths(c.env, c.robot.collision_distance_m)
+    margin = path_margin(paths, c.robot.collision_distance_m)
     straight, path = start_to_target(c)
     return (f"Start to target: {straight:.1f} m in a straight line, {path:.1f} m along the shortest collision-free "
             "path." + (f" The learner's path options keep {margin:g} m beyond the collision distance from walls and "
                        f"blocks here, not {PATH_MARGIN_M:g} m: the full margin closes a passage between them."
-                       if margin < PATH_MARGIN_M else ""), straight, path)
+                       if margin < PATH_MARGIN_M else ""), straight, path, paths)
 
 
 def _overrides() -> list[str] | None:
@@ -136,7 +137,7 @@ def run(cfg: DictConfig) -> StageResult:
     Estimate, "seeds": {seed: verdict numbers}}; a seed's failing train-rl fails the calibration."""
     c: CalibrateConfig = to_object(cfg, CalibrateConfig)
     validate_calibrate(c)
-    geometry, straight, path = _geometry(c)  # before anything is written: a room no path crosses is refused
+    geometry, straight, path, paths = _geometry(c)  # before anything is written: a room no path crosses is refused
     console = stderr_console()
     out = calibrate_dir(c.out_root, c.env.name, c.name)
     ensure_writable_dir(out)
@@ -144,7 +145,7 @@ def run(cfg: DictConfig) -> StageResult:
     episodes: dict[int, pd.DataFrame] = {}
     results: dict[int, dict[str, Any]] = {}
     # a start curriculum's first episodes are short by design: the crash check compares with the shortest drive
-    baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m)
+    baseline = crash_baseline_steps(c.env, c.rl.start_curriculum, c.robot.collision_distance_m, paths)
     for seed in c.seeds:
         console.print(f"calibrate {c.env.name}: seed {seed} ({len(episodes) + 1} of {len(c.seeds)})")
         trained = run_stage("train_rl", train_rl_config(cfg, seed, runs_root))
