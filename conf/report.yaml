@@ -23,6 +23,8 @@ seed: 0
 solved_hits: 90               # solved: at least this many target hits in the last 100 episodes
 min_seeds: 3                  # fewer seeds: numbers, no verdict
 window: 10                    # reward curves: moving average over this many episodes
+figures: true                 # false: the tables and the markdown as ever, but the figures it links are not drawn
+                              # (what srl pages check=true compares: a check, not a report to read)
 
 hydra:
   help:

@@ -179,7 +179,8 @@ def run(cfg: DictConfig) -> StageResult:
     lines = [f"# Calibration of {c.env.name} on ground truth", "",
              f"Made by `{_command()}` at commit `{git_commit()}`.", "",
              geometry, "",
-             f"DDPG on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, {c.rl.episodes} episodes, seeds "
+             f"{c.rl.algorithm.upper()} (rl={c.rl.name}) on (x_r, y_r, theta_r, x_t, y_t) with the room's settings, "
+             f"{c.rl.episodes} episodes, seeds "
              f"{', '.join(map(str, c.seeds))}. Overall: **{overall}** ({judged})."
              + (f" Suggestion: {suggestion}." if suggestion else ""), "",
              "| seed | verdict | hits in the last 100 | evaluation success | collisions / time-outs / targets | "

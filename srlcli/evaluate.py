@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
+from rich.markup import escape
 
 from srlcli.analysis.metrics import near_wall, representation_metrics, target_probe
 from srlcli.analysis.outcomes import crash_warning, rl_metrics
@@ -121,7 +122,7 @@ def run(cfg: DictConfig) -> StageResult:
                       + ", ".join(f"{k} {v}" for k, v in m["outcomes"].items()))
         warning = crash_warning(m["crash_optimum"])
         if warning:
-            console.print(f"[yellow]evaluate: warning: {warning}[/]")
+            console.print(f"[yellow]evaluate: warning: {escape(warning)}[/]")
     evaluated = (rl_run_dir(c.out_root, c.env.name, c.rl_run) if rl_files is not None
                  else srl_run_dir(c.out_root, c.env.name, c.srl_run))
     return StageResult("evaluate", run=evaluated, metrics=out)

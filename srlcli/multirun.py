@@ -101,7 +101,8 @@ def compare_runs(records: list[dict[str, Any]], sweep_dir: Path, out_root: str) 
         if result.ok:
             written.append(compare_dir(out_root, env, name))
         else:
-            stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {reason(result.failure)}")
+            stderr_console().print(f"sweep: no comparison of {', '.join(runs)} in {env}: {reason(result.failure)}",
+                                   markup=False)
     return written
 
 
@@ -113,7 +114,8 @@ def report_on(sweep_dir: Path, out_root: str) -> Path | None:
         "report", [f"sweeps=['{sweep_dir}']", f"out='{out}'", f"out_root='{out_root}'"]))
     if result.ok:
         return out
-    stderr_console().print(f"sweep: no report: {reason(result.failure)}")
+    stderr_console().print(f"sweep: no report: {reason(result.failure, limit=10_000)}",  # whole: a command ends it
+                           markup=False)  # its archive=[/...] is text, not markup
     return None
 
 
@@ -192,14 +194,14 @@ class SweepSummary(Callback):
         archived = sum(r.get("status") == ARCHIVED for r in read_job_records(sweep_dir, archived=True))
         skipped = f", {archived} found in the archive and not run" if archived else ""
         if frame is None:
-            console.print(f"sweep: no runs under {sweep_dir}" + (f" ({skipped[2:]})" if archived else ""))
+            console.print(f"sweep: no runs under {sweep_dir}" + (f" ({skipped[2:]})" if archived else ""), markup=False)
         else:
             failed = int((frame["status"] != "ok").sum())
             compare_runs(read_job_records(sweep_dir), sweep_dir, str(config.out_root))
             report_on(sweep_dir, str(config.out_root))
-            console.print((sweep_dir / "summary.md").read_text())
+            console.print((sweep_dir / "summary.md").read_text(), markup=False)
             console.print(f"sweep summary: {sweep_dir / 'summary.csv'}, summary.md, summary.png "
-                          f"({len(frame) - failed} ok, {failed} failed{skipped})")
+                          f"({len(frame) - failed} ok, {failed} failed{skipped})", markup=False)
             if "optuna" in str(config.hydra.sweeper.get("_target_", "")).lower():
                 _study_report(config, sweep_dir, console)
         self._note_end(sweep_dir)  # again: the wall time covers the summary, comparisons and report too

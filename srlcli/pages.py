@@ -26,7 +26,7 @@ from srlcli.stages import run_stage
 # The first line under the title of a page whose records are lost.
 LOST_NOTE = ("**The records of this page are lost.** Its runs were made on machines whose `outputs/` no longer "
              "exist, before runs were archived: no number below can be re-derived, and none is in `results/`.")
-COMPARED = (".md", ".csv")  # what check=true compares; the figures are made again but not compared
+COMPARED = (".md", ".csv")  # what check=true compares; it draws no figure (report figures=false)
 
 
 def read_manifest(path: Path) -> dict[str, Any]:
@@ -43,11 +43,13 @@ def read_manifest(path: Path) -> dict[str, Any]:
     return {"pages": data.get("pages") or [], "lost": data.get("lost") or []}
 
 
-def make_pages(manifest: dict[str, Any]) -> list[Path]:
-    """Runs each page's report in the working folder; returns the files each wrote (page and report folder)."""
+def make_pages(manifest: dict[str, Any], figures: bool = True) -> list[Path]:
+    """Runs each page's report in the working folder; returns the files each wrote (page and report folder).
+    ``figures=False``: the reports draw no PNG (their markdown and tables are the same)."""
     written = []
     for entry in manifest["pages"]:
-        result = run_stage("report", compose_config("report", list(entry["report"])))
+        args = list(entry["report"]) + ([] if figures else ["figures=false"])
+        result = run_stage("report", compose_config("report", args))
         if result.failure is not None:
             raise result.failure
         written += [Path(entry["page"]), *sorted(Path(result.run).iterdir())]
@@ -76,7 +78,7 @@ def check_pages(manifest: dict[str, Any], root: Path) -> list[str]:
         (Path(scratch) / "results").symlink_to((root / "results").resolve())
         os.chdir(scratch)
         try:
-            made = make_pages(manifest)
+            made = make_pages(manifest, figures=False)  # what is compared is the same without them
         finally:
             os.chdir(here)
         for f in made:

@@ -71,7 +71,7 @@ def command_line(c: ReportConfig) -> str:
     parts += [f"archive=[{','.join(c.archive)}]"] if c.archive else []
     for f in fields(ReportConfig):
         value = getattr(c, f.name)
-        if f.name not in ("sweeps", "archive") and value != default.get(f.name):
+        if f.name not in ("sweeps", "archive", "figures") and value != default.get(f.name):  # figures: no number
             parts.append(f"{f.name}={str(value).lower() if isinstance(value, bool) else value}")
     return "srl report " + " ".join(parts)
 
@@ -148,6 +148,10 @@ def _load_archive(folder: str, into: Loaded) -> None:
         into.sweeps.append(_sweep_line(line.get("folder") or folder, line, line["runs"], "-"))
 
 
+def _jobs(n: int) -> str:
+    return f"{n} job" + ("" if n == 1 else "s")
+
+
 def load_runs(c: ReportConfig) -> Loaded:
     """Every record of the sweep folders and archive folders, each finished run once with its episodes read at
     the version its record names; raises ArtefactError for a folder that is neither, a bad record or artefact,
@@ -161,8 +165,10 @@ def load_runs(c: ReportConfig) -> Loaded:
         where = ", ".join([*c.sweeps, *c.archive])
         if loaded.archived:
             first = Path(loaded.archived[0])
-            raise ArtefactError(f"no job in {where} ran: each found its run archived already (as {first}); "
-                                f"report the archive: archive=[{first.parent}]")
+            others = len(loaded.records)  # failed or unfinished: no run of theirs either
+            raise ArtefactError(f"no run finished in {where}: {_jobs(len(loaded.archived))} found the run archived "
+                                "already" + (f", {_jobs(others)} did not finish" if others else "")
+                                + f"; report the archive: archive=[{first.parent}]")
         raise ArtefactError(f"no finished job in {where}: wait for the sweep to finish, or rerun it")
     loaded.records = _once(loaded.records, loaded.episodes)
     for r in loaded.records:
@@ -413,18 +419,21 @@ def run(cfg: DictConfig) -> StageResult:
         figures = []
         if len(rows):
             figures.append(REPORT_FILES["hits"])
-            hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
+            if c.figures:
+                hits_figure(rows, c.solved_hits, c.confidence, tmp / REPORT_FILES["hits"])
         if len(tasks):
             tasks.to_csv(tmp / REPORT_FILES["tasks"], index=False, float_format="%.6g")
         if len(probes):
             probes.to_csv(tmp / REPORT_FILES["probes"], index=False, float_format="%.6g")
-            probe_figure(probes, tmp / REPORT_FILES["probe_figure"])
+            if c.figures:
+                probe_figure(probes, tmp / REPORT_FILES["probe_figure"])
             figures.append(REPORT_FILES["probe_figure"])
         task_envs = {r["env"] for r in records if r.get("task")}
         for (env, target), curves in sorted(bands.items()):
             name = f"rewards_{env}_target{target}.png"
-            reward_bands(curves, c.window, c.confidence, env if env in task_envs else f"{env}, target {target}",
-                         tmp / name)
+            if c.figures:
+                reward_bands(curves, c.window, c.confidence, env if env in task_envs else f"{env}, target {target}",
+                             tmp / name)
             figures.append(name)
         (tmp / REPORT_FILES["markdown"]).write_text(markdown(c, rows, improvement, sweeps, records, figures, missing,
                                                              tasks=tasks, probes=probes))

@@ -148,7 +148,8 @@ def run(cfg: DictConfig) -> StageResult:
     if collection is not None and (found := archived_run([collection], record)) is not None:
         record.update(status=ARCHIVED, archived=str(found), seconds=0.0)  # it runs nothing
         write_job_record(job_dir, record)
-        stderr_console().print(f"sweep job {job_label(record)}: its run is archived already ({found}); nothing run")
+        stderr_console().print(f"sweep job {job_label(record)}: its run is archived already ({found}); nothing run",
+                                 markup=False)
         return StageResult("sweep", metrics=record)
     start, failure = time.perf_counter(), None
     try:
@@ -159,7 +160,7 @@ def run(cfg: DictConfig) -> StageResult:
         record["seconds"] = round(time.perf_counter() - start, 2)
         if collection is not None:  # as it ends, so that a matrix killed at any time keeps every run it finished
             stderr_console().print(f"sweep job {job_label(record)}: archived as "
-                                   f"{archive_job(record, job_dir, collection)}")
+                                   f"{archive_job(record, job_dir, collection)}", markup=False)
     except Exception as exc:  # the record says why; the multirun goes on with the next job
         record.update(status="failed", reason=reason(exc))
         if not isinstance(exc, SrlError):
@@ -178,7 +179,7 @@ def run(cfg: DictConfig) -> StageResult:
         _report(record, console)
     else:
         console.print(f"sweep job {job_label(record)} done in {record['seconds']:.0f} s: "
-                      + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()))
+                      + ", ".join(f"{k} {v}" for k, v in _flat_metrics(record).items()), markup=False)
     value = None if c.objective is None else record["objective"]["value"]
     return StageResult("sweep", metrics=record, value=value)
 

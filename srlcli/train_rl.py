@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
+from rich.markup import escape
 from torch import nn
 
 from srlcli import __version__
@@ -329,7 +330,7 @@ def _report(c: TrainRlConfig, console, run_dir: Path, loop: RlLoop, episodes: pd
                                     None if loop.curriculum is None else loop.curriculum.path)
     warning = crash_warning(crash_optimum(episodes, baseline_steps=baseline))
     if warning:
-        console.print(f"[yellow]train-rl: warning: {warning}[/]")
+        console.print(f"[yellow]train-rl: warning: {escape(warning)}[/]")
 
 
 def _checkpoint_episode(path: Path) -> int:

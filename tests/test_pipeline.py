@@ -19,6 +19,8 @@ SRL_RUN = "outputs/small_square/srl/set3-early_fusion-seed0"
 RL_RUN = "outputs/small_square/rl/set3-early_fusion-target0-seed0"
 # A sweep job small enough for a test: every stage runs for real on a few hundred samples.
 SWEEP_TINY = ("collect.samples=400", "collect.preview_frames=2", *SRL_TINY, *RL_TINY, "plot.tsne_samples=100")
+# The same, for tests of what a sweep runs and records rather than of its figures: no plot stage.
+NO_PLOT = "stages=[collect,train_srl,train_rl,evaluate]"
 # the tests of each shared fixture run on one worker, which builds it once
 WORKSPACE = pytest.mark.xdist_group("pipeline_workspace")
 SWEEPS = pytest.mark.xdist_group("two_job_sweeps")
@@ -210,7 +212,7 @@ def test_the_basic_and_joblib_launchers_give_the_same_metrics(two_job_sweeps):
 @pytest.mark.slow
 def test_one_dataset_and_one_encoder_of_the_room_serve_both_targets_of_a_sweep(srl, tmp_path):
     # appendix F: the large square's one set-3 encoder, DDPG to each of its two targets
-    ok(srl("sweep", "-m", "env=large_square", "env.target=0,1", *SWEEP_TINY, cwd=tmp_path))
+    ok(srl("sweep", "-m", "env=large_square", "env.target=0,1", *SWEEP_TINY, NO_PLOT, cwd=tmp_path))
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["status"].tolist() == ["ok", "ok"] and summary["target"].tolist() == [0, 1]
     room = tmp_path / "outputs/large_square"
@@ -228,7 +230,7 @@ def test_one_dataset_and_one_encoder_of_the_room_serve_both_targets_of_a_sweep(s
 @pytest.mark.slow
 def test_learner_seeds_reuse_the_encoder_of_their_seed_and_are_runs_of_one_identity(srl, tmp_path):
     # seed picks the dataset's encoder, rl.seed the learner: one encoder, two learner runs on it
-    ok(srl("sweep", "-m", "seed=0", "rl.seed=0,1", *SWEEP_TINY, "hydra/launcher=joblib", cwd=tmp_path))
+    ok(srl("sweep", "-m", "seed=0", "rl.seed=0,1", *SWEEP_TINY, NO_PLOT, "hydra/launcher=joblib", cwd=tmp_path))
     room = tmp_path / "outputs/small_square"
     runs = lambda stage: sorted(p.name for p in (room / stage).iterdir() if p.is_dir())  # noqa: E731  (no locks)
     assert runs("srl") == ["set3-early_fusion-seed0"]
@@ -264,8 +266,8 @@ def test_a_failing_job_is_reported_and_the_others_finish(srl, tmp_path):
 
 @pytest.mark.slow
 def test_submitit_local_runs_a_sweep_job(srl, tmp_path):
-    ok(srl("sweep", "-m", "seed=0", *SWEEP_TINY, "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10",
-           cwd=tmp_path))
+    ok(srl("sweep", "-m", "seed=0", *SWEEP_TINY, NO_PLOT, "hydra/launcher=submitit_local",
+           "hydra.launcher.timeout_min=10", cwd=tmp_path))
     summary = _summary(tmp_path / "outputs/multirun/sweep")
     assert summary["status"].tolist() == ["ok"]
 

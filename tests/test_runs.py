@@ -171,6 +171,9 @@ def test_a_run_replaced_since_its_record_is_refused_naming_it(srl, tmp_path):
         proc.stderr and "\n" not in proc.stderr.strip()
 
 
+SHARES_TINY_SWEEP = pytest.mark.xdist_group("tiny_sweep")  # its tests on one worker, which builds it once
+
+
 @pytest.fixture(scope="module")
 def tiny_sweep(tmp_path_factory, srl) -> Path:
     """A finished tiny ground-truth sweep (seeds 0, 1) with its runs, in a workspace of its own."""
@@ -180,6 +183,7 @@ def tiny_sweep(tmp_path_factory, srl) -> Path:
     return root
 
 
+@SHARES_TINY_SWEEP
 @pytest.mark.slow
 @pytest.mark.parametrize("content, says", [("", "is not a readable sweep job record"),
                                            ('{"env": "small_square", "seed"', "is not a readable sweep job record"),
@@ -199,6 +203,7 @@ def test_a_bad_job_record_is_refused_in_one_line_naming_it(srl, tiny_sweep, tmp_
     assert proc.returncode == 2 and says in proc.stderr and not (work / "results").exists()
 
 
+@SHARES_TINY_SWEEP
 @pytest.mark.slow
 def test_a_plan_marks_the_jobs_whose_runs_the_archive_holds_and_costs_only_the_rest(srl, tiny_sweep, tmp_path):
     import shutil
@@ -279,8 +284,16 @@ def test_a_sweep_with_archive_to_runs_only_what_the_archive_lacks_and_archives_e
                cwd=tmp_path)
     assert none.returncode == 0 and "no runs under outputs/multirun/c (2 found in the archive" in none.stderr
     refused(srl("report", "sweeps=[outputs/multirun/c]", cwd=tmp_path), "report the archive: archive=[results/tiny]")
+    # one archived, one failed (no such target), the archive named by an absolute path: the summary and the reason
+    # there is no report are printed whole (a path's [/...] is text, not console markup)
+    mixed = srl("sweep", "-m", *TINY, "seed=0", "env.target=0,3", f"archive_to={tmp_path}/results/tiny",
+                "hydra.sweep.dir=outputs/multirun/d", cwd=tmp_path)
+    assert mixed.returncode == 2 and "(0 ok, 1 failed, 1 found in the archive and not run)" in mixed.stderr
+    assert "MarkupError" not in mixed.stderr and "1 job did not finish; report the archive: archive=[" \
+        f"{tmp_path}/results/tiny]" in mixed.stderr, mixed.stderr
 
 
+@SHARES_TINY_SWEEP
 @pytest.mark.slow
 @pytest.mark.parametrize("damage, says", [
     (lambda f: f.write_text(""), "is not a readable episodes table"),
@@ -308,6 +321,7 @@ def test_a_bad_episodes_table_is_refused_by_report_evaluate_and_plot(srl, tiny_s
         assert "\n" not in proc.stderr.strip(), args
 
 
+@SHARES_TINY_SWEEP
 @pytest.mark.slow
 @pytest.mark.parametrize("content", [b"", b"PK\x03\x04broken"], ids=["empty", "truncated"])
 def test_bad_trajectories_are_refused_by_evaluate_and_plot(srl, tiny_sweep, tmp_path, content):
@@ -322,6 +336,7 @@ def test_bad_trajectories_are_refused_by_evaluate_and_plot(srl, tiny_sweep, tmp_
         assert "\n" not in proc.stderr.strip()
 
 
+@SHARES_TINY_SWEEP
 @pytest.mark.slow
 def test_the_archive_holds_each_run_once_in_a_small_file_and_reports_as_the_sweep_does(srl, tiny_sweep, tmp_path):
     import shutil

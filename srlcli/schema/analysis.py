@@ -91,6 +91,7 @@ class ReportConfig:
     solved_hits: int = MISSING  # a room counts as solved with at least this many hits in the last 100 episodes
     min_seeds: int = MISSING  # fewer seeds than this give numbers but no verdict
     window: int = MISSING  # moving average of the reward curves
+    figures: bool = MISSING  # false: the tables and the markdown (its figure links as ever), no PNG drawn
 
 
 def validate_evaluate(cfg: EvaluateConfig) -> None:
