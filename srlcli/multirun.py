@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 
 from srlcli.analysis.thesis import thesis_result
 from srlcli.config import compose_config
-from srlcli.errors import SrlError, SweepJobFailed
+from srlcli.errors import ArtefactError, SrlError, SweepJobFailed
 from srlcli.paths import conf_dir
 from srlcli.progress import stderr_console
 from srlcli.runs import (
@@ -204,14 +204,17 @@ class SweepSummary(Callback):
                           f"({len(frame) - failed} ok, {failed} failed{skipped})", markup=False)
             if "optuna" in str(config.hydra.sweeper.get("_target_", "")).lower():
                 _study_report(config, sweep_dir, console)
-        self._note_end(sweep_dir)  # again: the wall time covers the summary, comparisons and report too
+        # again: the wall time covers the summary, comparisons and report too; and that they were made (Hydra turns
+        # a callback's exception into a warning: HeldMultirun.failures reads this to fail the command instead)
+        self._note_end(sweep_dir, summarised=True)
 
-    def _note_end(self, sweep_dir: Path) -> None:
+    def _note_end(self, sweep_dir: Path, summarised: bool = False) -> None:
         invocations = read_invocations(sweep_dir)
         if hasattr(self, "_t0") and invocations:
             last = next_job_number(sweep_dir) - 1
             invocations[-1].update(ended=_now(), wall_seconds=round(time.perf_counter() - self._t0, 1),
-                                   last_job=last if last >= invocations[-1]["first_job"] else None)
+                                   last_job=last if last >= invocations[-1]["first_job"] else None,
+                                   summarised=summarised)
             write_invocations(sweep_dir, invocations)
 
 
@@ -261,6 +264,11 @@ class HeldMultirun:
                    else f"job {n} left no record")
             log = ", ".join(record.get("log", [])) if record else ""  # a launcher's log files (Slurm's)
             found.append(SweepJobFailed(f"{why}; its log: {log or job}"))
+        mine = [i for i in read_invocations(self.sweep_dir) if i.get("first_job") == self.first_job]
+        if mine and mine[-1].get("summarised") is not True:  # its end did not finish (a warning above says why)
+            found.append(ArtefactError(f"the summary of {self.sweep_dir} was not finished (see the warning above); "
+                                       f"its job records are whole: `srl report sweeps=[{self.sweep_dir}]` reports "
+                                       "them"))
         return found
 
 

@@ -117,6 +117,19 @@ def test_a_sweep_into_a_folder_with_records_adds_to_them_and_never_rewrites_one(
 
 
 @pytest.mark.slow
+def test_a_sweep_whose_summary_cannot_be_written_fails_and_keeps_its_job_records(srl, tmp_path):
+    sweep = tmp_path / "outputs/multirun/s"
+    (sweep / "summary.csv").mkdir(parents=True)  # a folder where the summary goes: writing it fails
+    proc = srl("sweep", "-m", *TINY, "seed=0", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+    error = proc.stderr.strip().splitlines()[-1]  # after Hydra's warning, which names the callback's exception
+    assert proc.returncode == 2 and error == (f"srl sweep: error: the summary of {sweep} was not finished (see the "
+                                              f"warning above); its job records are whole: `srl report "
+                                              f"sweeps=[{sweep}]` reports them")
+    assert "IsADirectoryError" in proc.stderr
+    assert json.loads((sweep / "0/job.json").read_text())["status"] == "ok"
+
+
+@pytest.mark.slow
 def test_two_sweeps_at_once_into_one_folder_never_mix(srl, tmp_path):
     sweep = tmp_path / "outputs/multirun/busy"
     log = (tmp_path / "first.log").open("w")
