@@ -115,7 +115,7 @@ def _suggestion(c: CalibrateConfig, overall: str, results: dict[int, dict[str, A
     if overall == "solved":
         return ""
     suggestion = SUGGESTIONS.get(overall, "")
-    if path > 1.2 * straight:
+    if path > 1.2 * straight and c.rl.reward.distance != "path":  # eq. 4.3 on the straight-line distance only
         suggestion += (f"; here a wall stands on the straight line ({path:.1f} m round it against {straight:.1f} m "
                        "straight), so eq. 4.3's step reward pulls toward the wall's near side")
     failed = [r for r in results.values() if r["verdict"] != "solved"]

@@ -156,3 +156,17 @@ def test_a_gated_curriculum_that_stopped_short_of_the_start_is_named_with_a_long
     longer = ("`srl calibrate seeds=[0] env.max_steps=20 rl.batch_size=16 rl.curriculum_gate=0.8 rl.episodes=12 "
               "rl.start_curriculum=6 name=default_longer`")
     assert longer in md and longer in " ".join(proc.stderr.split())
+
+
+def test_a_wall_on_the_straight_line_is_blamed_on_eq_4_3_only_under_a_learner_that_uses_it():
+    # eq. 4.3's step reward falls with the straight-line distance: a learner on the path distance
+    # (rl.reward.distance=path, as rl=recommended) is not pulled toward the wall's near side
+    from srlcli.calibrate import _suggestion
+    from srlcli.config import compose_config
+    from srlcli.schema import CalibrateConfig, to_object
+
+    not_learned = {0: {"verdict": "not learned", "curriculum_level": 11}}  # a curriculum that finished, if any
+    for rl, blamed in (("ddpg", True), ("recommended", False)):
+        c = to_object(compose_config("calibrate", [f"rl={rl}"]), CalibrateConfig)
+        text = _suggestion(c, "not learned", not_learned, straight=4.8, path=7.5)
+        assert ("here a wall stands on the straight line (7.5 m round it against 4.8 m straight)" in text) is blamed, rl
