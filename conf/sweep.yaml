@@ -26,6 +26,7 @@ precision: auto               # train-srl's and train-rl's precision (auto: bf16
 out_root: outputs
 stages: [collect, train_srl, train_rl, evaluate, plot]
 archive_to: null              # results/<name>: skip the jobs whose runs it holds, archive the others as they end
+resume: false                 # true: train-srl/train-rl runs a killed job left unfinished go on from their checkpoint
 objective: null               # a metric the job returns for an optimising sweeper: gtc_mean, knn_mse, hits_last100 (+experiment=tune_weights)
 # Keys for one stage, as that command takes them (the same defaults): collect.samples=5000,
 # train_rl.checkpoint_every=25; a key not listed here is added with +, e.g. +collect.noise.sigma=0.5.

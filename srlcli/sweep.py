@@ -63,6 +63,8 @@ def stage_config(stage: str, cfg: DictConfig) -> DictConfig:
         values["name"] = resolved["dataset"]
     if stage == "train_srl":
         values["dataset"] = resolved["dataset"]
+    if stage in ("train_srl", "train_rl") and resolved["resume"]:  # a killed job's unfinished run goes on
+        values["resume"] = True
     if stage in ("evaluate", "plot"):  # the RL run they read is named after the job's learner and its seed
         values["learner"], values["rl_seed"] = resolved["rl"]["name"], resolved["rl"]["seed"]
     if stage in ("evaluate", "plot") and resolved["state"]["source"] == "gt":

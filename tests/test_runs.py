@@ -74,7 +74,7 @@ def test_a_jobs_identity_is_its_whole_config_less_what_changes_no_number():
     assert "seed" not in config and "priors" not in config and "encoder" not in config  # gt reads neither
     assert config["stages"] == ["train_rl", "evaluate"]  # figures make no number
     for same in ("seed=3", "out_root=elsewhere", "logger=tensorboard", "plot.tsne_samples=100",
-                 "train_rl.checkpoint_every=5", "priors=set1", "archive_to=results/rq1"):
+                 "train_rl.checkpoint_every=5", "priors=set1", "archive_to=results/rq1", "resume=true"):
         assert identity(same)[1] == digest, same
     for other in ("rl.lr_critic=0.002", "rl.gamma=0.9", "env=l_shape", "threads=2", "rl.reward.shaping=1"):
         assert identity(other)[1] != digest, other
@@ -85,6 +85,16 @@ def test_a_jobs_identity_is_its_whole_config_less_what_changes_no_number():
     assert learned["priors"]["name"] == "set3" and learned["encoder"]["arch"] == "early_fusion"
     assert learned_digest == job_identity(compose_config("sweep", ["priors=set3", "seed=0"]),
                                           ["collect", "train_srl", "train_rl", "evaluate"], False)[1]
+
+
+def test_a_sweeps_resume_reaches_both_training_stages_and_only_them():
+    # what a killed job's unfinished run asks for ("pass resume=true to continue it") is a key of the sweep too
+    from srlcli.sweep import stage_config
+
+    for stage in ("train_srl", "train_rl"):
+        assert stage_config(stage, compose_config("sweep", ["resume=true"])).resume is True, stage
+        assert stage_config(stage, compose_config("sweep", [])).resume is False, stage
+    assert "resume" not in stage_config("collect", compose_config("sweep", ["resume=true"]))
 
 
 def _records(folder: Path) -> dict[str, str]:

@@ -41,6 +41,9 @@ class SweepConfig:
     # results/<name>: a multirun job whose run that archive collection holds (same identity, seeds and numerics
     # version) runs nothing, and every other job is archived there as it ends. None: no archive is read or written.
     archive_to: str | None = MISSING
+    # True: a train-srl or train-rl run that a killed job left unfinished goes on from its last checkpoint (the
+    # stages' own resume=true; changes no identity). False: such a run is refused, naming this key.
+    resume: bool = MISSING
     collect: dict[str, Any] = field(default_factory=dict)
     train_srl: dict[str, Any] = field(default_factory=dict)
     train_rl: dict[str, Any] = field(default_factory=dict)
